@@ -1,0 +1,10 @@
+kinsim_add_library(kinsim_harness
+  SRCS paths.cc bench.cc progress.cc
+  PUBLIC_LINK_LIBS kinsim_sim
+  PRIVATE_LINK_LIBS yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
+target_compile_definitions(kinsim_harness PRIVATE
+  KINSIM_SCENARIO_DIR="${KINSIM_SCENARIO_DIR}" KINSIM_VERSION="${PROJECT_VERSION}")
+
+add_executable(kinsim main.cc)
+target_link_libraries(kinsim PRIVATE kinsim_harness CLI11::CLI11 TBB::tbb)
+target_compile_definitions(kinsim PRIVATE KINSIM_VERSION="${PROJECT_VERSION}")

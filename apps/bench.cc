@@ -1,0 +1,179 @@
+#include "apps/bench.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "apps/paths.h"
+#include "core/atomic_file.h"
+#include "core/check.h"
+#include "sim/raycaster.h"
+#include "sim/rgb_renderer.h"
+
+namespace kinsim::harness {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Several cases timed in interleaved rounds, so a noisy neighbour hits them alike; each
+/// case's figure is the median over rounds of the mean ms per call within a round.
+class Interleaved {
+ public:
+  void Add(std::string name, std::function<void(int)> call) { cases_.push_back({std::move(name), std::move(call), {}}); }
+
+  void Run(double seconds_per_case) {
+    for (auto& c : cases_) c.call(0);  // warm up
+    constexpr int kRounds = 7;
+    // Calibrate the number of calls per round from one timed call of each.
+    for (auto& c : cases_) {
+      const auto t0 = Clock::now();
+      c.call(1);
+      const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+      c.calls = std::max(1, static_cast<int>(seconds_per_case / kRounds / std::max(s, 1e-6)));
+    }
+    int frame = 2;
+    for (int r = 0; r < kRounds; ++r)
+      for (auto& c : cases_) {
+        const auto t0 = Clock::now();
+        for (int i = 0; i < c.calls; ++i) c.call(frame++);
+        c.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / c.calls);
+      }
+  }
+
+  double Median(const std::string& name) const {
+    for (const auto& c : cases_)
+      if (c.name == name) {
+        std::vector<double> ms = c.ms;
+        std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+        return ms[ms.size() / 2];
+      }
+    KINSIM_DEMAND(false);
+    return 0;
+  }
+
+ private:
+  struct Case {
+    std::string name;
+    std::function<void(int)> call;  // argument: frame index
+    std::vector<double> ms;
+    int calls = 1;
+  };
+  std::vector<Case> cases_;
+};
+
+BenchResult Result(const Interleaved& timer, const std::string& name, const std::string& reference, std::string note) {
+  BenchResult r;
+  r.name = name;
+  r.ms_per_frame = timer.Median(name);
+  r.fps = 1000.0 / r.ms_per_frame;
+  r.reference = reference;
+  if (!reference.empty()) r.ratio_to_reference = r.ms_per_frame / timer.Median(reference);
+  r.note = std::move(note);
+  return r;
+}
+
+std::string Machine() {
+  char host[256] = {0};
+  ::gethostname(host, sizeof(host) - 1);
+  std::string cpu;
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  return std::string(host) + ", " + std::to_string(std::thread::hardware_concurrency()) + " threads, " + cpu;
+}
+
+}  // namespace
+
+void BenchOptions::Check() const {
+  KINSIM_THROW_UNLESS(seconds_per_case > 0 && seconds_per_case <= 600,
+                      "--seconds: expected a number in (0, 600] (got ", seconds_per_case, ")");
+}
+
+std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
+  options.Check();
+  const sim::Scenario room = LoadNamedScenario("room_ball");
+  const sim::Scenario rig = LoadNamedScenario("room_10k");
+  const sim::SensorSpec& sensor = room.sensors.front();
+  const double fps = room.fps;
+
+  sim::RayScene instanced(room, sim::MotionMode::kInstances);
+  sim::RayScene flat(room, sim::MotionMode::kGeometryUpdates);
+  sim::RayScene rig_scene(rig, sim::MotionMode::kInstances);
+  sim::RgbRenderer rgb(room);
+  sim::DepthRender depth;
+  std::vector<sim::DepthRender> rig_depth(rig.sensors.size());
+  sim::RgbRender colour;
+  size_t sink = 0;
+
+  Interleaved timer;
+  timer.Add("render.embree_bare", [&](int f) {
+    instanced.SetTime(f / fps);
+    sink += instanced.CastBare(sensor);
+  });
+  timer.Add("render.ideal", [&](int f) {
+    instanced.SetTime(f / fps);
+    instanced.Render(sensor, &depth);
+  });
+  timer.Add("render.ideal_geometry_updates", [&](int f) {
+    flat.SetTime(f / fps);
+    flat.Render(sensor, &depth);
+  });
+  timer.Add("render.rgb_osmesa", [&](int f) {
+    rgb.Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
+               instanced.world_from_object(), &colour);
+  });
+  timer.Add("render.rig10", [&](int f) {
+    rig_scene.SetTime(f / rig.fps);
+    for (size_t s = 0; s < rig.sensors.size(); ++s) rig_scene.Render(rig.sensors[s], &rig_depth[s]);
+  });
+  timer.Run(options.seconds_per_case);
+  if (sink == 0) std::fprintf(stderr, "bench: warning: no ray returned\n");
+
+  size_t room_tris = 0, rig_tris = 0;
+  for (const auto& o : room.objects) room_tris += o.mesh->TriangleCount();
+  for (const auto& o : rig.objects) rig_tris += o.mesh->TriangleCount();
+  const std::string room_note = "room_ball, " + std::to_string(room_tris) + " triangles, 640x480";
+  return {
+      Result(timer, "render.ideal", "render.embree_bare",
+             room_note + ": depth + labels + normals + projector shadow, instanced motion"),
+      Result(timer, "render.embree_bare", "", room_note + ": the same primary and shadow rays, nothing stored"),
+      Result(timer, "render.ideal_geometry_updates", "render.ideal",
+             room_note + ": moving objects by vertex rewrite + refit instead of instances"),
+      Result(timer, "render.rgb_osmesa", "render.ideal", room_note + ": colour + labels + z-buffer readback"),
+      Result(timer, "render.rig10", "render.ideal",
+             "room_10k, " + std::to_string(rig.sensors.size()) + " Kinects, " + std::to_string(rig_tris) +
+                 " triangles: ideal depth of every sensor per rig-frame (fps = rig-frames/s)"),
+  };
+}
+
+void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json) {
+  std::printf("%-32s %10s %10s  %-24s %8s\n", "benchmark", "ms/frame", "fps", "reference", "ratio");
+  for (const auto& r : results) {
+    std::printf("%-32s %10.3f %10.1f  %-24s %8s\n", r.name.c_str(), r.ms_per_frame, r.fps,
+                r.reference.empty() ? "-" : r.reference.c_str(),
+                r.reference.empty() ? "-" : (std::to_string(r.ratio_to_reference).substr(0, 5) + "x").c_str());
+  }
+  for (const auto& r : results) std::printf("  %s: %s\n", r.name.c_str(), r.note.c_str());
+  if (!json) return;
+  nlohmann::json out = {{"machine", Machine()}, {"benchmarks", nlohmann::json::array()}};
+  for (const auto& r : results) {
+    nlohmann::json b = {{"name", r.name}, {"ms_per_frame", r.ms_per_frame}, {"fps", r.fps}, {"note", r.note}};
+    if (!r.reference.empty()) {
+      b["reference"] = r.reference;
+      b["ratio_to_reference"] = r.ratio_to_reference;
+    }
+    out["benchmarks"].push_back(b);
+  }
+  WriteFileAtomic(*json, out.dump(2) + "\n");
+}
+
+}  // namespace kinsim::harness

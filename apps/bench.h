@@ -1,0 +1,32 @@
+#pragma once
+/// `kinsim bench`: timings measured in one process, each against a reference measured in the
+/// same run, printed as a table and written in DESIGN.md's bench JSON.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kinsim::harness {
+
+struct BenchResult {
+  std::string name;
+  double ms_per_frame = 0;
+  double fps = 0;
+  std::string reference;      // empty when none
+  double ratio_to_reference = 0;
+  std::string note;
+};
+
+struct BenchOptions {
+  double seconds_per_case = 2.0;  // measuring time per benchmark, s, > 0
+  void Check() const;
+};
+
+/// Runs the render benchmarks on the bundled room_ball and room_10k scenarios.
+std::vector<BenchResult> RunRenderBench(const BenchOptions& options);
+
+/// Prints the table to stdout and, when `json` is set, writes the bench JSON there.
+void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json);
+
+}  // namespace kinsim::harness

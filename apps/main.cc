@@ -1,0 +1,181 @@
+// kinsim: the command line. Exit codes: 0 success, 1 failed check, 2 bad input (one line on
+// stderr, nothing written), 3 a failure of the environment (disk, Embree, OSMesa).
+
+#include <tbb/global_control.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/bench.h"
+#include "apps/paths.h"
+#include "apps/progress.h"
+#include "core/check.h"
+#include "sim/dataset.h"
+#include "sim/noise.h"
+
+namespace kinsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Common {
+  int threads = 0;  // 0 = all cores
+  std::vector<std::string> mesh_dirs;
+};
+
+sim::RenderSummary RenderOne(const sim::Scenario& scenario,
+                             const fs::path& out,
+                             std::optional<int> frames,
+                             std::optional<uint64_t> seed) {
+  sim::RenderOptions options;
+  options.out = out;
+  options.frames = frames;
+  options.seed = seed;
+  options.Check();  // before anything is written
+  harness::Progress progress("render " + scenario.name, frames.value_or(scenario.frames));
+  options.progress = [&](int done, int) { progress.Update(done); };
+  return sim::RenderDataset(scenario, options);
+}
+
+std::vector<fs::path> ToPaths(const std::vector<std::string>& v) { return {v.begin(), v.end()}; }
+
+int Main(int argc, char** argv) {
+  CLI::App app{"kinsim: a synthetic Kinect v1 and evaluation harness for RGB-D scene capture"};
+  app.set_version_flag("--version", KINSIM_VERSION);
+  app.require_subcommand(1);
+  Common common;
+  app.add_option("--threads", common.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 1024));
+
+  // render
+  auto* render = app.add_subcommand("render", "render a scenario to a dataset (native format)");
+  std::string scenario_arg, out_dir;
+  std::optional<int> frames;
+  std::optional<uint64_t> seed;
+  render->add_option("scenario", scenario_arg, "scenario file or bundled name")->required();
+  render->add_option("--out", out_dir, "output directory")->required();
+  render->add_option("--frames", frames, "frame count (overrides the scenario)")->check(CLI::Range(1, 10000000));
+  render->add_option("--seed", seed, "seed (overrides the scenario)");
+  render->add_option("--mesh-dir", common.mesh_dirs, "extra directory mesh paths may point into");
+  std::string format = "native";
+  render->add_option("--format", format, "output format")->check(CLI::IsMember({"native"}));
+
+  // run
+  auto* run = app.add_subcommand("run", "render (and, once algorithms land, score) a suite or scenarios");
+  std::vector<std::string> run_targets;
+  std::string run_out = "reports/latest";
+  std::string suite = "ci";
+  run->add_option("targets", run_targets, "scenario files or names (default: the default suite)");
+  run->add_option("--suite", suite, "suite to run when no scenario is named");
+  run->add_option("--out", run_out, "output directory");
+  run->add_option("--frames", frames, "frame count per scenario (overrides)")->check(CLI::Range(1, 10000000));
+
+  // list
+  auto* list = app.add_subcommand("list", "list scenarios or noise models");
+  std::string what = "scenarios";
+  list->add_option("what", what, "scenarios | noise")->check(CLI::IsMember({"scenarios", "noise"}));
+
+  // bench
+  auto* bench = app.add_subcommand("bench", "benchmarks, each as a ratio to a reference in the same run");
+  std::string bench_what = "render";
+  std::optional<std::string> bench_json;
+  harness::BenchOptions bench_options;
+  bench->add_option("what", bench_what, "render | all")->check(CLI::IsMember({"render", "all"}));
+  bench->add_option("--json", bench_json, "write DESIGN.md's bench JSON here");
+  bench->add_option("--seconds", bench_options.seconds_per_case, "measuring time per benchmark (s)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "kinsim: error: %s (see kinsim --help)\n", e.what());
+    return 2;
+  }
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (common.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, common.threads);
+
+  if (*render) {
+    const sim::Scenario scenario = harness::LoadNamedScenario(scenario_arg, ToPaths(common.mesh_dirs));
+    const auto summary = RenderOne(scenario, out_dir, frames, seed);
+    std::printf("rendered %s: %d frames, %zu files in %s (%.1f ms/frame)\n", scenario.name.c_str(), summary.frames,
+                summary.files, out_dir.c_str(), 1000.0 * summary.seconds / std::max(1, summary.frames));
+    return 0;
+  }
+  if (*run) {
+    std::vector<fs::path> files;
+    if (run_targets.empty()) {
+      files = harness::SuiteScenarios(suite);
+    } else {
+      for (const auto& t : run_targets) {
+        std::error_code ec;
+        const fs::path suite_file = harness::ScenarioDir() / "suites" / (t + ".yaml");
+        if (fs::exists(suite_file, ec)) {
+          for (auto& f : harness::SuiteScenarios(t)) files.push_back(f);
+        } else {
+          files.push_back(harness::ResolveScenario(t));
+        }
+      }
+    }
+    // Load everything first: bad input anywhere stops the run before anything is written.
+    std::vector<sim::Scenario> scenarios;
+    for (const auto& f : files) scenarios.push_back(harness::LoadNamedScenario(f.string()));
+    for (const auto& s : scenarios) {
+      const auto summary = RenderOne(s, fs::path(run_out) / s.name, frames, std::nullopt);
+      std::printf("%-12s %5d frames  %6zu files  %7.1f ms/frame  -> %s\n", s.name.c_str(), summary.frames,
+                  summary.files, 1000.0 * summary.seconds / std::max(1, summary.frames),
+                  (fs::path(run_out) / s.name).c_str());
+    }
+    return 0;
+  }
+  if (*list) {
+    if (what == "noise") {
+      for (const auto& n : sim::NoiseModelNames()) std::printf("%s\n", n.c_str());
+      return 0;
+    }
+    std::printf("%-12s %7s %8s %8s  %s\n", "scenario", "frames", "sensors", "objects", "description");
+    for (const auto& file : harness::ListScenarioFiles()) {
+      try {
+        const sim::Scenario s = harness::LoadNamedScenario(file.string());
+        std::printf("%-12s %7d %8zu %8zu  %s\n", s.name.c_str(), s.frames, s.sensors.size(), s.objects.size(),
+                    s.description.c_str());
+      } catch (const InputError& e) {
+        std::printf("%-12s  (invalid: %s)\n", file.stem().c_str(), e.what());
+      }
+    }
+    return 0;
+  }
+  if (*bench) {
+    bench_options.Check();
+    const auto results = harness::RunRenderBench(bench_options);
+    harness::ReportBench(results, bench_json ? std::optional<fs::path>(*bench_json) : std::nullopt);
+    return 0;
+  }
+  return 2;
+}
+
+}  // namespace
+}  // namespace kinsim
+
+int main(int argc, char** argv) {
+  try {
+    return kinsim::Main(argc, argv);
+  } catch (const kinsim::InputError& e) {
+    std::fprintf(stderr, "kinsim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kinsim: failure: %s\n", e.what());
+    return 3;
+  }
+}

@@ -1,0 +1,213 @@
+#include "sim/dataset.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/atomic_file.h"
+#include "core/check.h"
+
+namespace kinsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json Pose(const Eigen::Isometry3d& pose) {
+  json r = json::array(), t = json::array();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.push_back(pose.linear()(i, j));
+  for (int i = 0; i < 3; ++i) t.push_back(pose.translation()(i));
+  return {{"R", r}, {"t", t}};
+}
+
+json IntrinsicsJson(const Intrinsics& k) {
+  return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
+}
+
+std::string Encode(const cv::Mat& m) {
+  std::vector<uchar> buf;
+  if (!cv::imencode(".png", m, buf, {cv::IMWRITE_PNG_COMPRESSION, 3}))
+    throw RuntimeError("PNG encoding failed");
+  return std::string(buf.begin(), buf.end());
+}
+
+std::string FrameName(int index, const char* ext) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%06d.%s", index, ext);
+  return name;
+}
+
+void Write(const fs::path& path, const std::string& bytes, size_t* files) {
+  WriteFileAtomic(path, bytes);
+  ++*files;
+}
+
+json SensorsJson(const Scenario& s) {
+  json sensors = json::array();
+  for (const SensorSpec& sensor : s.sensors) {
+    const KinectParams& p = sensor.params;
+    sensors.push_back({
+        {"name", sensor.name},
+        {"model", sensor.model},
+        {"noise", sensor.noise},
+        {"depth_intrinsics", IntrinsicsJson(p.depth)},
+        {"rgb_intrinsics", IntrinsicsJson(p.rgb)},
+        {"world_from_depth", Pose(sensor.world_from_depth)},
+        {"world_from_rgb", Pose(p.WorldFromRgb(sensor.world_from_depth))},
+        {"world_from_projector", Pose(p.WorldFromProjector(sensor.world_from_depth))},
+        {"depth_scale_mm", 1.0},
+        {"params",
+         {{"baseline_m", p.baseline_m},
+          {"rgb_offset_m", p.rgb_offset_m},
+          {"depth_min_m", p.depth_min_m},
+          {"depth_max_m", p.depth_max_m},
+          {"near_mode", p.near_mode},
+          {"shadow", p.shadow},
+          {"disparity_subpixel", p.disparity_subpixel}}},
+    });
+  }
+  return sensors;
+}
+
+json ObjectsJson(const Scenario& s) {
+  json objects = json::array();
+  for (size_t i = 0; i < s.objects.size(); ++i) {
+    const ObjectSpec& o = s.objects[i];
+    json shape = {{"type", ToString(o.shape.kind)}};
+    switch (o.shape.kind) {
+      case ShapeSpec::Kind::kBox: shape["size"] = {o.shape.size.x(), o.shape.size.y(), o.shape.size.z()}; break;
+      case ShapeSpec::Kind::kPlane: shape["size"] = {o.shape.size.x(), o.shape.size.y()}; break;
+      case ShapeSpec::Kind::kSphere: shape["radius"] = o.shape.radius; break;
+      case ShapeSpec::Kind::kCylinder:
+        shape["radius"] = o.shape.radius;
+        shape["height"] = o.shape.height;
+        break;
+      case ShapeSpec::Kind::kMesh:
+        shape["file"] = o.shape.mesh_file_as_written;
+        shape["scale"] = o.shape.scale;
+        break;
+    }
+    objects.push_back({{"id", i + 1},
+                       {"name", o.name},
+                       {"class", ToString(o.object_class)},
+                       {"shape", shape},
+                       {"template", o.is_template},
+                       {"diameter_m", o.mesh->Diameter()},
+                       {"triangles", o.mesh->TriangleCount()},
+                       {"ir_reflectance", o.material.ir_reflectance}});
+  }
+  return objects;
+}
+
+}  // namespace
+
+void RenderOptions::Check() const {
+  KINSIM_THROW_UNLESS(!out.empty(), "--out: an output directory is required");
+  KINSIM_THROW_UNLESS(!frames || (*frames >= 1 && *frames <= 10'000'000),
+                      "--frames: expected an integer in [1, 10000000] (got ", frames.value_or(0), ")");
+}
+
+std::string EncodeDepthPng(const Image<float>& depth_m) {
+  cv::Mat m(depth_m.height(), depth_m.width(), CV_16UC1);
+  for (int v = 0; v < depth_m.height(); ++v) {
+    const float* src = depth_m.row(v);
+    uint16_t* dst = m.ptr<uint16_t>(v);
+    for (int u = 0; u < depth_m.width(); ++u) {
+      const float mm = std::nearbyint(src[u] * 1000.f);
+      dst[u] = src[u] > 0.f ? static_cast<uint16_t>(std::min(mm, 65535.f)) : 0;
+    }
+  }
+  return Encode(m);
+}
+
+std::string EncodeLabelPng(const Image<uint16_t>& label) {
+  const cv::Mat m(label.height(), label.width(), CV_16UC1, const_cast<uint16_t*>(label.data()));
+  return Encode(m);
+}
+
+std::string EncodeRgbPng(const Image<Rgb8>& rgb) {
+  cv::Mat m(rgb.height(), rgb.width(), CV_8UC3);
+  for (int v = 0; v < rgb.height(); ++v) {
+    const Rgb8* src = rgb.row(v);
+    uint8_t* dst = m.ptr<uint8_t>(v);
+    for (int u = 0; u < rgb.width(); ++u) {  // OpenCV writes BGR
+      dst[3 * u] = src[u].b;
+      dst[3 * u + 1] = src[u].g;
+      dst[3 * u + 2] = src[u].r;
+    }
+  }
+  return Encode(m);
+}
+
+RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& options) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  const int frames = options.frames.value_or(scenario.frames);
+  const uint64_t seed = options.seed.value_or(scenario.seed);
+  RenderSummary summary;
+
+  std::error_code ec;
+  fs::create_directories(options.out, ec);
+  if (ec) throw RuntimeError(options.out.string() + ": cannot create directory: " + ec.message());
+  static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "gt"};
+  for (const SensorSpec& s : scenario.sensors)
+    for (const char* d : kDirs) {
+      if (!options.sim.render_rgb && (std::string(d) == "rgb" || std::string(d) == "rgb_labels")) continue;
+      fs::create_directories(options.out / s.name / d, ec);
+      if (ec) throw RuntimeError((options.out / s.name / d).string() + ": cannot create directory: " + ec.message());
+    }
+
+  YAML::Node resolved = YAML::Load(scenario.yaml);
+  resolved["seed"] = seed;
+  resolved["frames"] = frames;
+  YAML::Emitter emitter;
+  emitter << resolved;
+  Write(options.out / "scenario.yaml", std::string(emitter.c_str()) + "\n", &summary.files);
+  Write(options.out / "sensors.json", SensorsJson(scenario).dump(2) + "\n", &summary.files);
+  Write(options.out / "objects.json", ObjectsJson(scenario).dump(2) + "\n", &summary.files);
+
+  Simulator sim(scenario, options.sim);
+  FrameTruth truth;
+  std::vector<SensorFrame> sensor_frames;
+  for (int f = 0; f < frames; ++f) {
+    sim.Render(f, seed, &truth, &sensor_frames);
+    for (size_t s = 0; s < scenario.sensors.size(); ++s) {
+      const SensorSpec& sensor = scenario.sensors[s];
+      const SensorFrame& sf = sensor_frames[s];
+      const fs::path dir = options.out / sensor.name;
+      Write(dir / "depth" / FrameName(f, "png"), EncodeDepthPng(sf.depth_m), &summary.files);
+      Write(dir / "depth_ideal" / FrameName(f, "png"), EncodeDepthPng(sf.ideal.depth_m), &summary.files);
+      Write(dir / "labels" / FrameName(f, "png"), EncodeLabelPng(sf.ideal.label), &summary.files);
+      if (options.sim.render_rgb) {
+        Write(dir / "rgb" / FrameName(f, "png"), EncodeRgbPng(sf.rgb.rgb), &summary.files);
+        Write(dir / "rgb_labels" / FrameName(f, "png"), EncodeLabelPng(sf.rgb.label), &summary.files);
+      }
+      json objects = json::array();
+      for (size_t o = 0; o < scenario.objects.size(); ++o)
+        objects.push_back({{"id", o + 1},
+                           {"name", scenario.objects[o].name},
+                           {"world_from_object", Pose(truth.world_from_object[o])},
+                           {"camera_from_object", Pose(sensor.world_from_depth.inverse() * truth.world_from_object[o])},
+                           {"visible_pixels", sf.visible_pixels[o]},
+                           {"visible_pixels_rgb", sf.visible_pixels_rgb[o]}});
+      const json gt = {{"frame", f},
+                       {"time_s", truth.time_s},
+                       {"world_from_depth", Pose(sensor.world_from_depth)},
+                       {"world_from_rgb", Pose(sensor.params.WorldFromRgb(sensor.world_from_depth))},
+                       {"world_from_projector", Pose(sensor.params.WorldFromProjector(sensor.world_from_depth))},
+                       {"objects", objects}};
+      Write(dir / "gt" / FrameName(f, "json"), gt.dump() + "\n", &summary.files);
+    }
+    ++summary.frames;
+    if (options.progress) options.progress(f + 1, frames);
+  }
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace kinsim::sim

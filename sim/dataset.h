@@ -1,0 +1,54 @@
+#pragma once
+/// `kinsim render`'s native dataset format (DESIGN.md "Output of kinsim render"):
+///
+///   DIR/scenario.yaml                     the scenario with the seed and frame count used
+///   DIR/sensors.json                      intrinsics and poses of depth, RGB and projector
+///   DIR/objects.json                      id, name, class, shape, diameter
+///   DIR/<sensor>/depth/NNNNNN.png         uint16 mm, the sensor's noise model, 0 = no return
+///   DIR/<sensor>/depth_ideal/NNNNNN.png   uint16 mm, noise-free
+///   DIR/<sensor>/rgb/NNNNNN.png           8-bit colour from the RGB camera
+///   DIR/<sensor>/labels/NNNNNN.png        uint16 instance id per depth pixel, 0 = none
+///   DIR/<sensor>/rgb_labels/NNNNNN.png    uint16 instance id per RGB pixel, 0 = none
+///   DIR/<sensor>/gt/NNNNNN.json           time, camera poses, per object pose and visibility
+///
+/// Every file is written to a temporary name and renamed into place.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "sim/scenario.h"
+#include "sim/simulator.h"
+
+namespace kinsim::sim {
+
+struct RenderOptions {
+  std::filesystem::path out;            // output directory, created if missing
+  std::optional<int> frames;            // overrides the scenario's frame count, >= 1
+  std::optional<uint64_t> seed;         // overrides the scenario's seed
+  SimOptions sim;
+  /// Called after each frame with (frames done, frames in all); may be empty.
+  std::function<void(int, int)> progress;
+
+  /// Throws InputError naming the field when a value is out of range.
+  void Check() const;
+};
+
+struct RenderSummary {
+  int frames = 0;
+  size_t files = 0;
+  double seconds = 0;
+};
+
+/// Renders a scenario to `options.out` in the native format.
+RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& options);
+
+/// PNG encodings: depth in metres to uint16 millimetres (rounded, 0 = no return, clamped at
+/// 65535), labels as uint16, colour as 8-bit RGB.
+std::string EncodeDepthPng(const Image<float>& depth_m);
+std::string EncodeLabelPng(const Image<uint16_t>& label);
+std::string EncodeRgbPng(const Image<Rgb8>& rgb);
+
+}  // namespace kinsim::sim

@@ -1,0 +1,251 @@
+#include "sim/mesh.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/check.h"
+
+namespace kinsim::sim {
+namespace {
+
+using Tri = Eigen::Matrix<uint32_t, 3, 1>;
+
+void AddQuad(MeshPart* part,
+             const Eigen::Vector3f& a,
+             const Eigen::Vector3f& b,
+             const Eigen::Vector3f& c,
+             const Eigen::Vector3f& d) {
+  const Eigen::Vector3f n = (b - a).cross(c - a).normalized();
+  const uint32_t base = static_cast<uint32_t>(part->positions.size());
+  for (const auto& p : {a, b, c, d}) {
+    part->positions.push_back(p);
+    part->normals.push_back(n);
+  }
+  part->triangles.push_back(Tri(base, base + 1, base + 2));
+  part->triangles.push_back(Tri(base, base + 2, base + 3));
+}
+
+}  // namespace
+
+size_t Mesh::TriangleCount() const {
+  size_t n = 0;
+  for (const auto& p : parts) n += p.triangles.size();
+  return n;
+}
+
+size_t Mesh::VertexCount() const {
+  size_t n = 0;
+  for (const auto& p : parts) n += p.positions.size();
+  return n;
+}
+
+Eigen::AlignedBox3f Mesh::Bounds() const {
+  Eigen::AlignedBox3f box;
+  for (const auto& p : parts)
+    for (const auto& v : p.positions) box.extend(v);
+  return box;
+}
+
+double Mesh::Diameter() const {
+  if (exact_sphere_radius) return 2.0 * *exact_sphere_radius;
+  std::vector<Eigen::Vector3f> pts;
+  for (const auto& p : parts) pts.insert(pts.end(), p.positions.begin(), p.positions.end());
+  constexpr size_t kMax = 4000;
+  if (pts.size() > kMax) {
+    std::vector<Eigen::Vector3f> sub;
+    sub.reserve(kMax);
+    for (size_t i = 0; i < kMax; ++i) sub.push_back(pts[i * pts.size() / kMax]);
+    pts.swap(sub);
+  }
+  float best = 0;
+  for (size_t i = 0; i < pts.size(); ++i)
+    for (size_t j = i + 1; j < pts.size(); ++j) best = std::max(best, (pts[i] - pts[j]).squaredNorm());
+  return std::sqrt(static_cast<double>(best));
+}
+
+Mesh MakeBox(const Eigen::Vector3d& size) {
+  const Eigen::Vector3f h = (0.5 * size).cast<float>();
+  auto P = [&](float sx, float sy, float sz) {
+    return Eigen::Vector3f(sx * h.x(), sy * h.y(), sz * h.z());
+  };
+  MeshPart part;
+  AddQuad(&part, P(-1, -1, 1), P(1, -1, 1), P(1, 1, 1), P(-1, 1, 1));      // +z
+  AddQuad(&part, P(-1, 1, -1), P(1, 1, -1), P(1, -1, -1), P(-1, -1, -1));  // -z
+  AddQuad(&part, P(1, -1, -1), P(1, 1, -1), P(1, 1, 1), P(1, -1, 1));      // +x
+  AddQuad(&part, P(-1, -1, 1), P(-1, 1, 1), P(-1, 1, -1), P(-1, -1, -1));  // -x
+  AddQuad(&part, P(-1, 1, -1), P(-1, 1, 1), P(1, 1, 1), P(1, 1, -1));      // +y
+  AddQuad(&part, P(-1, -1, -1), P(1, -1, -1), P(1, -1, 1), P(-1, -1, 1));  // -y
+  Mesh mesh;
+  mesh.parts.push_back(std::move(part));
+  return mesh;
+}
+
+Mesh MakeSphere(double radius) {
+  constexpr int kSlices = 64, kStacks = 32;
+  MeshPart part;
+  const float r = static_cast<float>(radius);
+  for (int i = 0; i <= kStacks; ++i) {
+    const double phi = M_PI * i / kStacks;
+    for (int j = 0; j <= kSlices; ++j) {
+      const double lambda = 2 * M_PI * j / kSlices;
+      const Eigen::Vector3f n(std::sin(phi) * std::cos(lambda), std::sin(phi) * std::sin(lambda),
+                              std::cos(phi));
+      part.positions.push_back(r * n);
+      part.normals.push_back(n);
+    }
+  }
+  for (int i = 0; i < kStacks; ++i)
+    for (int j = 0; j < kSlices; ++j) {
+      const uint32_t a = i * (kSlices + 1) + j, b = a + kSlices + 1;
+      if (i != 0) part.triangles.push_back(Tri(a, b, a + 1));
+      if (i != kStacks - 1) part.triangles.push_back(Tri(a + 1, b, b + 1));
+    }
+  Mesh mesh;
+  mesh.parts.push_back(std::move(part));
+  mesh.exact_sphere_radius = r;
+  return mesh;
+}
+
+Mesh MakeCylinder(double radius, double height) {
+  constexpr int kSegments = 96;
+  MeshPart part;
+  const float r = static_cast<float>(radius), hz = static_cast<float>(height / 2);
+  // Side: a ring of vertex pairs with radial normals.
+  for (int j = 0; j <= kSegments; ++j) {
+    const double a = 2 * M_PI * j / kSegments;
+    const Eigen::Vector3f n(std::cos(a), std::sin(a), 0);
+    part.positions.push_back(Eigen::Vector3f(r * n.x(), r * n.y(), -hz));
+    part.positions.push_back(Eigen::Vector3f(r * n.x(), r * n.y(), hz));
+    part.normals.push_back(n);
+    part.normals.push_back(n);
+  }
+  for (uint32_t j = 0; j < kSegments; ++j) {
+    const uint32_t a = 2 * j;
+    part.triangles.push_back(Tri(a, a + 2, a + 1));
+    part.triangles.push_back(Tri(a + 1, a + 2, a + 3));
+  }
+  // Caps: fans around a centre vertex.
+  for (float side : {-1.0f, 1.0f}) {
+    const uint32_t centre = static_cast<uint32_t>(part.positions.size());
+    const Eigen::Vector3f n(0, 0, side);
+    part.positions.push_back(Eigen::Vector3f(0, 0, side * hz));
+    part.normals.push_back(n);
+    for (int j = 0; j <= kSegments; ++j) {
+      const double a = 2 * M_PI * j / kSegments;
+      part.positions.push_back(Eigen::Vector3f(r * std::cos(a), r * std::sin(a), side * hz));
+      part.normals.push_back(n);
+    }
+    for (uint32_t j = 0; j < kSegments; ++j) {
+      if (side > 0)
+        part.triangles.push_back(Tri(centre, centre + 1 + j, centre + 2 + j));
+      else
+        part.triangles.push_back(Tri(centre, centre + 2 + j, centre + 1 + j));
+    }
+  }
+  Mesh mesh;
+  mesh.parts.push_back(std::move(part));
+  return mesh;
+}
+
+Mesh MakePlane(const Eigen::Vector2d& size) {
+  const float hx = static_cast<float>(size.x() / 2), hy = static_cast<float>(size.y() / 2);
+  MeshPart part;
+  AddQuad(&part, {-hx, -hy, 0}, {hx, -hy, 0}, {hx, hy, 0}, {-hx, hy, 0});
+  Mesh mesh;
+  mesh.parts.push_back(std::move(part));
+  return mesh;
+}
+
+Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
+  Assimp::Importer importer;
+  // Points and lines are dropped; everything else becomes triangles in one flat frame.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const unsigned flags = aiProcess_Triangulate | aiProcess_GenSmoothNormals |
+                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
+                         aiProcess_SortByPType | aiProcess_FindInvalidData |
+                         aiProcess_FindDegenerates | aiProcess_ValidateDataStructure;
+  const aiScene* scene = importer.ReadFile(file.string(), flags);
+  if (scene == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
+    std::string why = importer.GetErrorString();
+    if (why.empty()) why = "not a mesh assimp can read";
+    while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
+    std::replace(why.begin(), why.end(), '\n', ' ');
+    throw InputError("cannot read mesh (" + why + ")");
+  }
+  Mesh mesh;
+  const float s = static_cast<float>(scale);
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    const aiMesh* in = scene->mMeshes[mi];
+    if ((in->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0 || in->mNumFaces == 0) continue;
+    MeshPart part;
+    part.positions.reserve(in->mNumVertices);
+    for (unsigned v = 0; v < in->mNumVertices; ++v) {
+      const aiVector3D& p = in->mVertices[v];
+      const Eigen::Vector3f q(p.x * s, p.y * s, p.z * s);
+      KINSIM_THROW_UNLESS(q.allFinite(), "vertex ", v, " is not finite");
+      part.positions.push_back(q);
+      Eigen::Vector3f n(0, 0, 1);
+      if (in->HasNormals()) {
+        n = Eigen::Vector3f(in->mNormals[v].x, in->mNormals[v].y, in->mNormals[v].z);
+        if (!n.allFinite() || n.norm() < 1e-12f) n = Eigen::Vector3f(0, 0, 1);
+        n.normalize();
+      }
+      part.normals.push_back(n);
+      if (in->HasVertexColors(0)) {
+        const aiColor4D& c = in->mColors[0][v];
+        part.colors.push_back(Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.f).cwiseMin(1.f));
+      }
+    }
+    for (unsigned f = 0; f < in->mNumFaces; ++f) {
+      const aiFace& face = in->mFaces[f];
+      if (face.mNumIndices != 3) continue;
+      part.triangles.push_back(Tri(face.mIndices[0], face.mIndices[1], face.mIndices[2]));
+    }
+    if (part.triangles.empty()) continue;
+    if (in->mMaterialIndex < scene->mNumMaterials) {
+      const aiMaterial* mat = scene->mMaterials[in->mMaterialIndex];
+      aiColor4D diffuse;
+      if (mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS)
+        part.file_color = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b).cwiseMax(0.f).cwiseMin(1.f);
+      aiString tex_path;
+      if (in->HasTextureCoords(0) && mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS) {
+        cv::Mat img;
+        if (const aiTexture* embedded = scene->GetEmbeddedTexture(tex_path.C_Str())) {
+          if (embedded->mHeight == 0) {  // compressed (PNG/JPEG) bytes
+            const cv::Mat bytes(1, static_cast<int>(embedded->mWidth), CV_8U, embedded->pcData);
+            img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+          } else {  // raw BGRA texels
+            img.create(static_cast<int>(embedded->mHeight), static_cast<int>(embedded->mWidth), CV_8UC3);
+            for (int y = 0; y < img.rows; ++y)
+              for (int x = 0; x < img.cols; ++x) {
+                const aiTexel& t = embedded->pcData[y * img.cols + x];
+                img.at<cv::Vec3b>(y, x) = cv::Vec3b(t.b, t.g, t.r);
+              }
+          }
+        } else {
+          img = cv::imread((file.parent_path() / tex_path.C_Str()).string(), cv::IMREAD_COLOR);
+        }
+        KINSIM_THROW_UNLESS(!img.empty(), "cannot read texture '", tex_path.C_Str(), "'");
+        cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
+        auto tex = std::make_shared<Texture>();
+        tex->width = img.cols;
+        tex->height = img.rows;
+        tex->rgb.assign(img.data, img.data + img.total() * 3);
+        part.texture = std::move(tex);
+        part.uvs.reserve(in->mNumVertices);
+        for (unsigned v = 0; v < in->mNumVertices; ++v)
+          part.uvs.push_back(Eigen::Vector2f(in->mTextureCoords[0][v].x, in->mTextureCoords[0][v].y));
+      }
+    }
+    mesh.parts.push_back(std::move(part));
+  }
+  KINSIM_THROW_UNLESS(!mesh.parts.empty(), "mesh holds no triangles");
+  return mesh;
+}
+
+}  // namespace kinsim::sim

@@ -1,0 +1,80 @@
+#include "sim/motion.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace kinsim::sim {
+
+void BallisticState(const Ballistic& b,
+                    double contact_height,
+                    double t,
+                    Eigen::Vector3d* position,
+                    Eigen::Vector3d* velocity) {
+  const double g = b.gravity, e = b.restitution;
+  const double rest_z = b.floor_z + contact_height;
+  const double y0 = std::max(0.0, b.position.z() - rest_z), vy0 = b.velocity.z();
+  const Eigen::Vector2d xy = b.position.head<2>() + t * b.velocity.head<2>();
+  double y = 0, vy = 0;
+  const double impact_speed = std::sqrt(vy0 * vy0 + 2 * g * y0);
+  const double t_impact = (vy0 + impact_speed) / g;
+  constexpr double kRestSpeed = 1e-3;  // m/s
+  if (t < t_impact) {
+    y = y0 + vy0 * t - 0.5 * g * t * t;
+    vy = vy0 - g * t;
+  } else {
+    double tau = t - t_impact;
+    double u = e * impact_speed;  // speed just after the current bounce
+    if (e >= 1.0 && u > kRestSpeed) {
+      tau = std::fmod(tau, 2 * u / g);
+    } else {
+      while (u > kRestSpeed && tau > 2 * u / g) {
+        tau -= 2 * u / g;
+        u *= e;
+      }
+    }
+    if (u > kRestSpeed) {
+      y = u * tau - 0.5 * g * tau * tau;
+      vy = u - g * tau;
+    }
+  }
+  *position = Eigen::Vector3d(xy.x(), xy.y(), rest_z + std::max(0.0, y));
+  *velocity = Eigen::Vector3d(b.velocity.x(), b.velocity.y(), vy);
+}
+
+Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t) {
+  const Motion& m = object.motion;
+  switch (m.kind) {
+    case Motion::Kind::kStatic:
+      return object.pose;
+    case Motion::Kind::kBallistic: {
+      Eigen::Vector3d p, v;
+      BallisticState(m.ballistic, object.contact_height, t, &p, &v);
+      Eigen::Isometry3d pose = object.pose;
+      pose.translation() = p;
+      return pose;
+    }
+    case Motion::Kind::kKeyframes: {
+      const auto& k = m.keyframes;
+      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+      if (t <= k.front().t || k.size() == 1) {
+        pose.linear() = k.front().rotation.toRotationMatrix();
+        pose.translation() = k.front().position;
+      } else if (t >= k.back().t) {
+        pose.linear() = k.back().rotation.toRotationMatrix();
+        pose.translation() = k.back().position;
+      } else {
+        const auto next = std::upper_bound(k.begin(), k.end(), t,
+                                           [](double x, const Keyframe& f) { return x < f.t; });
+        const Keyframe& a = *(next - 1);
+        const Keyframe& b = *next;
+        const double s = (t - a.t) / (b.t - a.t);
+        pose.linear() = a.rotation.slerp(s, b.rotation).toRotationMatrix();
+        pose.translation() = (1 - s) * a.position + s * b.position;
+      }
+      return pose;
+    }
+  }
+  return object.pose;
+}
+
+}  // namespace kinsim::sim

@@ -1,0 +1,369 @@
+#include "sim/raycaster.h"
+
+#include <embree3/rtcore.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "core/check.h"
+#include "sim/motion.h"
+
+namespace kinsim::sim {
+namespace {
+
+// Embree reports errors through a callback on the calling thread; we keep the message and
+// throw from our own frame after the call (throwing through Embree's C frames is undefined).
+thread_local std::string last_embree_error;
+
+const char* ErrorName(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "no error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+    default: return "unknown error";
+  }
+}
+
+void OnEmbreeError(void*, RTCError code, const char* message) {
+  last_embree_error = std::string(ErrorName(code)) + (message ? std::string(": ") + message : "");
+}
+
+/// RAII Embree device whose errors become exceptions.
+class Device {
+ public:
+  Device() {
+    device_ = rtcNewDevice("verbose=0");
+    if (device_ == nullptr) throw RuntimeError("Embree: cannot create a device");
+    rtcSetDeviceErrorFunction(device_, OnEmbreeError, nullptr);
+  }
+  ~Device() { rtcReleaseDevice(device_); }
+  Device(const Device&) = delete;
+  Device& operator=(const Device&) = delete;
+  RTCDevice get() const { return device_; }
+  void ThrowIfError(const char* what) const {
+    if (rtcGetDeviceError(device_) != RTC_ERROR_NONE)
+      throw RuntimeError(std::string("Embree: ") + what + ": " + last_embree_error);
+  }
+
+ private:
+  RTCDevice device_ = nullptr;
+};
+
+/// RAII ownership of one Embree handle (scene or geometry), released by `Release`.
+template <typename Handle, void (*Release)(Handle)>
+class Owned {
+ public:
+  explicit Owned(Handle h = nullptr) : h_(h) {}
+  ~Owned() { if (h_) Release(h_); }
+  Owned(Owned&& o) noexcept : h_(o.h_) { o.h_ = nullptr; }
+  Owned& operator=(Owned&& o) noexcept {
+    std::swap(h_, o.h_);
+    return *this;
+  }
+  Owned(const Owned&) = delete;
+  Owned& operator=(const Owned&) = delete;
+  Handle get() const { return h_; }
+
+ private:
+  Handle h_;
+};
+using SceneHandle = Owned<RTCScene, rtcReleaseScene>;
+using GeometryHandle = Owned<RTCGeometry, rtcReleaseGeometry>;
+
+constexpr int kPacket = 8;
+constexpr float kShadowEpsilon = 1e-4f;  // fraction of the surface-to-projector distance
+
+}  // namespace
+
+struct RayScene::Impl {
+  const Scenario& scenario;
+  MotionMode mode;
+  Device device;
+  SceneHandle top{nullptr};
+  std::vector<SceneHandle> object_scenes;    // kInstances: one per object
+  std::vector<GeometryHandle> geometries;    // every geometry we created
+  std::vector<RTCGeometry> instances;        // kInstances: per object
+  // kGeometryUpdates: per Embree geomID, the object it belongs to and its source part.
+  struct FlatGeometry {
+    RTCGeometry geometry;
+    int object;
+    int part;  // -1 for an exact sphere
+    float* vertices;
+  };
+  std::vector<FlatGeometry> flat;
+  std::vector<int> object_of_geom;  // geomID -> object (flat mode)
+  std::vector<bool> moving;
+
+  Impl(const Scenario& s, MotionMode m) : scenario(s), mode(m) {}
+
+  RTCGeometry NewGeometry(RTCGeometryType type) {
+    RTCGeometry g = rtcNewGeometry(device.get(), type);
+    device.ThrowIfError("rtcNewGeometry");
+    geometries.emplace_back(g);
+    return g;
+  }
+
+  // Adds object `o`'s geometry to `scene`, transformed by `world_from_object` (identity for
+  // instance mode, where the instance carries the transform).
+  void AddObjectGeometry(RTCScene scene, int o, const Eigen::Isometry3f& xf, RTCBuildQuality quality) {
+    const Mesh& mesh = *scenario.objects[o].mesh;
+    if (mesh.exact_sphere_radius) {
+      RTCGeometry g = NewGeometry(RTC_GEOMETRY_TYPE_SPHERE_POINT);
+      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                             RTC_FORMAT_FLOAT4, 4 * sizeof(float), 1));
+      device.ThrowIfError("sphere buffer");
+      const Eigen::Vector3f c = xf.translation();
+      v[0] = c.x(); v[1] = c.y(); v[2] = c.z(); v[3] = *mesh.exact_sphere_radius;
+      rtcSetGeometryBuildQuality(g, quality);
+      rtcCommitGeometry(g);
+      const unsigned id = rtcAttachGeometry(scene, g);
+      device.ThrowIfError("sphere geometry");
+      Register(id, g, o, -1, v);
+      return;
+    }
+    for (size_t p = 0; p < mesh.parts.size(); ++p) {
+      const MeshPart& part = mesh.parts[p];
+      RTCGeometry g = NewGeometry(RTC_GEOMETRY_TYPE_TRIANGLE);
+      float* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), part.positions.size()));
+      uint32_t* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), part.triangles.size()));
+      device.ThrowIfError("mesh buffers");
+      for (size_t i = 0; i < part.positions.size(); ++i)
+        Eigen::Map<Eigen::Vector3f>(v + 3 * i) = xf * part.positions[i];
+      std::memcpy(idx, part.triangles.data(), part.triangles.size() * 3 * sizeof(uint32_t));
+      rtcSetGeometryBuildQuality(g, quality);
+      rtcCommitGeometry(g);
+      const unsigned id = rtcAttachGeometry(scene, g);
+      device.ThrowIfError("mesh geometry");
+      Register(id, g, o, static_cast<int>(p), v);
+    }
+  }
+
+  void Register(unsigned geom_id, RTCGeometry g, int object, int part, float* vertices) {
+    if (mode != MotionMode::kGeometryUpdates) return;
+    if (object_of_geom.size() <= geom_id) object_of_geom.resize(geom_id + 1, -1);
+    object_of_geom[geom_id] = object;
+    flat.push_back({g, object, part, vertices});
+  }
+
+  void Build() {
+    const int n = static_cast<int>(scenario.objects.size());
+    moving.resize(n);
+    for (int o = 0; o < n; ++o) moving[o] = scenario.objects[o].motion.kind != Motion::Kind::kStatic;
+    top = SceneHandle(rtcNewScene(device.get()));
+    device.ThrowIfError("rtcNewScene");
+    rtcSetSceneBuildQuality(top.get(), RTC_BUILD_QUALITY_MEDIUM);
+    if (mode == MotionMode::kInstances) {
+      rtcSetSceneFlags(top.get(), RTC_SCENE_FLAG_DYNAMIC);
+      rtcSetSceneBuildQuality(top.get(), RTC_BUILD_QUALITY_LOW);
+      for (int o = 0; o < n; ++o) {
+        object_scenes.emplace_back(rtcNewScene(device.get()));
+        RTCScene os = object_scenes.back().get();
+        rtcSetSceneBuildQuality(os, RTC_BUILD_QUALITY_HIGH);
+        AddObjectGeometry(os, o, Eigen::Isometry3f::Identity(), RTC_BUILD_QUALITY_HIGH);
+        rtcCommitScene(os);
+        RTCGeometry inst = NewGeometry(RTC_GEOMETRY_TYPE_INSTANCE);
+        rtcSetGeometryInstancedScene(inst, os);
+        rtcAttachGeometryByID(top.get(), inst, static_cast<unsigned>(o));
+        instances.push_back(inst);
+        device.ThrowIfError("instance");
+      }
+    } else {
+      bool any_moving = false;
+      for (int o = 0; o < n; ++o) any_moving = any_moving || moving[o];
+      if (any_moving) rtcSetSceneFlags(top.get(), RTC_SCENE_FLAG_DYNAMIC);
+      for (int o = 0; o < n; ++o)
+        AddObjectGeometry(top.get(), o, WorldFromObject(scenario.objects[o], 0.0).cast<float>(),
+                          moving[o] ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+    }
+  }
+
+  void SetTime(double t, std::vector<Eigen::Isometry3d>* poses, bool first) {
+    const int n = static_cast<int>(scenario.objects.size());
+    poses->resize(n);
+    for (int o = 0; o < n; ++o) (*poses)[o] = WorldFromObject(scenario.objects[o], t);
+    if (mode == MotionMode::kInstances) {
+      for (int o = 0; o < n; ++o) {
+        if (!first && !moving[o]) continue;
+        const Eigen::Matrix<float, 3, 4> m = (*poses)[o].matrix().topRows<3>().cast<float>();
+        rtcSetGeometryTransform(instances[o], 0, RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR, m.data());
+        rtcCommitGeometry(instances[o]);
+      }
+    } else {
+      for (const FlatGeometry& fg : flat) {
+        if (!moving[fg.object]) continue;  // static vertices were placed at build time
+        const Eigen::Isometry3f xf = (*poses)[fg.object].cast<float>();
+        const Mesh& mesh = *scenario.objects[fg.object].mesh;
+        if (fg.part < 0) {
+          Eigen::Map<Eigen::Vector3f>(fg.vertices) = xf.translation();
+        } else {
+          const auto& pos = mesh.parts[fg.part].positions;
+          for (size_t i = 0; i < pos.size(); ++i)
+            Eigen::Map<Eigen::Vector3f>(fg.vertices + 3 * i) = xf * pos[i];
+        }
+        rtcUpdateGeometryBuffer(fg.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+        rtcCommitGeometry(fg.geometry);
+      }
+    }
+    rtcCommitScene(top.get());
+    device.ThrowIfError("rtcCommitScene");
+  }
+
+  int ObjectOf(const RTCHit8& hit, int k) const {
+    return mode == MotionMode::kInstances ? static_cast<int>(hit.instID[0][k])
+                                          : object_of_geom[hit.geomID[k]];
+  }
+
+  /// Casts the rows [v0, v1) of `sensor`; with kFull writes every output, else only counts.
+  template <bool kFull>
+  size_t CastRows(const SensorSpec& sensor,
+                  const std::vector<Eigen::Matrix3f>& camera_from_object_rotation,
+                  int v0,
+                  int v1,
+                  DepthRender* out) const {
+    const KinectParams& kp = sensor.params;
+    const Intrinsics& k = kp.depth;
+    const Eigen::Isometry3f world_from_cam = sensor.world_from_depth.cast<float>();
+    const Eigen::Matrix3f r_wc = world_from_cam.linear();
+    const Eigen::Matrix3f r_cw = r_wc.transpose();
+    const Eigen::Vector3f origin = world_from_cam.translation();
+    const Eigen::Vector3f projector = kp.WorldFromProjector(sensor.world_from_depth).translation().cast<float>();
+    const float zmin = static_cast<float>(kp.depth_min_m), zmax = static_cast<float>(kp.depth_max_m);
+    const float inv_fx = static_cast<float>(1.0 / k.fx), inv_fy = static_cast<float>(1.0 / k.fy);
+    const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+    const bool shadow = kp.shadow;
+
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(32) RTCRayHit8 rh;
+    alignas(32) RTCRay8 sr;
+    alignas(32) int valid[kPacket];
+    alignas(32) int svalid[kPacket];
+    size_t returns = 0;
+    for (int v = v0; v < v1; ++v) {
+      const float y = (static_cast<float>(v) - cy) * inv_fy;
+      for (int u0 = 0; u0 < k.width; u0 += kPacket) {
+        for (int i = 0; i < kPacket; ++i) {
+          const int u = u0 + i;
+          valid[i] = u < k.width ? -1 : 0;
+          const Eigen::Vector3f d = r_wc * Eigen::Vector3f((static_cast<float>(u) - cx) * inv_fx, y, 1.f);
+          rh.ray.org_x[i] = origin.x(); rh.ray.org_y[i] = origin.y(); rh.ray.org_z[i] = origin.z();
+          rh.ray.dir_x[i] = d.x(); rh.ray.dir_y[i] = d.y(); rh.ray.dir_z[i] = d.z();
+          rh.ray.tnear[i] = 0.f;
+          rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+          rh.ray.time[i] = 0.f;
+          rh.ray.mask[i] = 0xFFFFFFFFu;
+          rh.ray.id[i] = i;
+          rh.ray.flags[i] = 0;
+          rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+        }
+        rtcIntersect8(valid, top.get(), &ctx, &rh);
+        // Shadow rays from each in-range hit towards the projector; t in [eps, 1 - eps].
+        bool any = false;
+        for (int i = 0; i < kPacket; ++i) {
+          const float t = rh.ray.tfar[i];  // ray direction has unit z in the camera: t is depth
+          const bool in_range = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID && t >= zmin && t <= zmax;
+          svalid[i] = (in_range && shadow) ? -1 : 0;
+          any = any || svalid[i];
+          const float px = origin.x() + t * rh.ray.dir_x[i];
+          const float py = origin.y() + t * rh.ray.dir_y[i];
+          const float pz = origin.z() + t * rh.ray.dir_z[i];
+          sr.org_x[i] = px; sr.org_y[i] = py; sr.org_z[i] = pz;
+          sr.dir_x[i] = projector.x() - px; sr.dir_y[i] = projector.y() - py; sr.dir_z[i] = projector.z() - pz;
+          sr.tnear[i] = kShadowEpsilon;
+          sr.tfar[i] = 1.f - kShadowEpsilon;
+          sr.time[i] = 0.f;
+          sr.mask[i] = 0xFFFFFFFFu;
+          sr.id[i] = i;
+          sr.flags[i] = 0;
+          valid[i] = in_range ? -1 : 0;  // reuse: "in range"
+        }
+        if (any) rtcOccluded8(svalid, top.get(), &ctx, &sr);
+        for (int i = 0; i < kPacket; ++i) {
+          const int u = u0 + i;
+          if (u >= k.width) break;
+          const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+          const bool shadowed = svalid[i] && sr.tfar[i] < 0.f;  // occluded rays get tfar = -inf
+          const bool returned = valid[i] && !shadowed;
+          returns += returned;
+          if constexpr (kFull) {
+            out->depth_m(u, v) = returned ? rh.ray.tfar[i] : 0.f;
+            out->shadowed(u, v) = shadowed ? 1 : 0;
+            if (!hit) {
+              out->label(u, v) = 0;
+              out->normal_camera(u, v).setZero();
+              continue;
+            }
+            const int o = ObjectOf(rh.hit, i);
+            out->label(u, v) = static_cast<uint16_t>(o + 1);
+            Eigen::Vector3f n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+            n = camera_from_object_rotation[o] * n;
+            const Eigen::Vector3f ray_cam((static_cast<float>(u) - cx) * inv_fx, y, 1.f);
+            if (n.dot(ray_cam) > 0) n = -n;
+            out->normal_camera(u, v) = n.normalized();
+          }
+        }
+      }
+    }
+    return returns;
+  }
+
+  // Rotation taking each object's hit normals into the camera frame.
+  void CameraFromObjectRotations(const SensorSpec& sensor,
+                                 const std::vector<Eigen::Isometry3d>& poses,
+                                 std::vector<Eigen::Matrix3f>* out) const {
+    const Eigen::Matrix3d r_cw = sensor.world_from_depth.linear().transpose();
+    out->resize(poses.size());
+    for (size_t o = 0; o < poses.size(); ++o)
+      (*out)[o] = (mode == MotionMode::kInstances ? Eigen::Matrix3d(r_cw * poses[o].linear()) : r_cw).cast<float>();
+  }
+};
+
+RayScene::RayScene(const Scenario& scenario, MotionMode mode)
+    : impl_(std::make_unique<Impl>(scenario, mode)) {
+  impl_->Build();
+  impl_->SetTime(0.0, &poses_, /*first=*/true);
+}
+
+RayScene::~RayScene() = default;
+
+void RayScene::SetTime(double t) { impl_->SetTime(t, &poses_, /*first=*/false); }
+
+void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
+  const Intrinsics& k = sensor.params.depth;
+  if (out->depth_m.width() != k.width || out->depth_m.height() != k.height) {
+    out->depth_m = Image<float>(k.width, k.height);
+    out->label = Image<uint16_t>(k.width, k.height);
+    out->normal_camera = Image<Eigen::Vector3f>(k.width, k.height, Eigen::Vector3f::Zero());
+    out->shadowed = Image<uint8_t>(k.width, k.height);
+  }
+  std::vector<Eigen::Matrix3f> rotations;
+  impl_->CameraFromObjectRotations(sensor, poses_, &rotations);
+  tbb::parallel_for(tbb::blocked_range<int>(0, k.height, 4), [&](const tbb::blocked_range<int>& r) {
+    impl_->CastRows<true>(sensor, rotations, r.begin(), r.end(), out);
+  });
+}
+
+size_t RayScene::CastBare(const SensorSpec& sensor) const {
+  const std::vector<Eigen::Matrix3f> none;
+  return tbb::parallel_reduce(
+      tbb::blocked_range<int>(0, sensor.params.depth.height, 4), size_t{0},
+      [&](const tbb::blocked_range<int>& r, size_t acc) {
+        return acc + impl_->CastRows<false>(sensor, none, r.begin(), r.end(), nullptr);
+      },
+      [](size_t a, size_t b) { return a + b; });
+}
+
+}  // namespace kinsim::sim

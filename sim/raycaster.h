@@ -1,0 +1,63 @@
+#pragma once
+/// The depth (IR) camera by ray casting with Embree 3: z depth, instance labels, normals and
+/// the projector shadow, in coherent 8-wide packets, rows spread over TBB.
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/image.h"
+#include "sim/scenario.h"
+
+namespace kinsim::sim {
+
+/// The ideal depth render of one sensor, every image in the IR camera's pixel grid.
+struct DepthRender {
+  /// z depth along the optical axis (m), not ray length; 0 = no return: nothing hit, outside
+  /// [depth_min_m, depth_max_m], or (when params.shadow) in the projector's shadow.
+  Image<float> depth_m;
+  /// Instance label of the first surface on the pixel's ray (objects[i] is i + 1), whether or
+  /// not it returned depth; 0 = nothing hit.
+  Image<uint16_t> label;
+  /// Unit surface normal in the IR camera frame, turned towards the camera; zero where
+  /// nothing was hit.
+  Image<Eigen::Vector3f> normal_camera;
+  /// 1 where the surface is hit but the projector cannot see it.
+  Image<uint8_t> shadowed;
+};
+
+/// How moving objects are updated each frame.
+enum class MotionMode {
+  kInstances,        // one Embree scene per object, instanced with a per-frame transform
+  kGeometryUpdates,  // one flat scene; moving objects' vertices rewritten and refitted
+};
+
+class RayScene {
+ public:
+  /// Builds the Embree device and BVHs of every object. Throws RuntimeError on Embree errors.
+  explicit RayScene(const Scenario& scenario, MotionMode mode = MotionMode::kInstances);
+  ~RayScene();
+  RayScene(const RayScene&) = delete;
+  RayScene& operator=(const RayScene&) = delete;
+
+  /// Moves every object to its pose at time t (s) and commits the scene.
+  void SetTime(double t);
+
+  /// Renders the ideal depth of `sensor` at the current time into `out` (resized as needed).
+  void Render(const SensorSpec& sensor, DepthRender* out) const;
+
+  /// Casts the same primary and shadow rays as Render and only counts returns: the cost of
+  /// Embree alone, the reference of the render benchmark.
+  size_t CastBare(const SensorSpec& sensor) const;
+
+  /// world_from_object of every object at the current time.
+  const std::vector<Eigen::Isometry3d>& world_from_object() const { return poses_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<Eigen::Isometry3d> poses_;
+};
+
+}  // namespace kinsim::sim

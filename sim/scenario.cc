@@ -1,0 +1,578 @@
+#include "sim/scenario.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "core/atomic_file.h"
+#include "core/check.h"
+#include "sim/noise.h"
+
+namespace kinsim::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A short, one-line rendering of a YAML value for error messages.
+std::string Show(const YAML::Node& node) {
+  std::string s;
+  if (!node.IsDefined() || node.IsNull()) {
+    s = "null";
+  } else if (node.IsScalar()) {
+    s = "'" + node.Scalar() + "'";
+  } else {
+    YAML::Emitter out;
+    out.SetMapFormat(YAML::Flow);
+    out.SetSeqFormat(YAML::Flow);
+    out << node;
+    s = out.c_str();
+  }
+  for (char& c : s)
+    if (c == '\n' || c == '\r' || static_cast<unsigned char>(c) < 0x20) c = ' ';
+  if (s.size() > 80) s = s.substr(0, 77) + "...";
+  return s;
+}
+
+/// A YAML node with its key path, for errors that say where.
+class Node {
+ public:
+  Node(YAML::Node node, std::string path, const std::string* file)
+      : node_(std::move(node)), path_(std::move(path)), file_(file) {}
+
+  [[noreturn]] void Fail(const std::string& what) const {
+    throw InputError(*file_ + ": " + (path_.empty() ? "(top level)" : path_) + ": " + what +
+                     " (got " + Show(node_) + ")");
+  }
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& yaml() const { return node_; }
+  bool IsMap() const { return node_.IsMap(); }
+  bool IsSequence() const { return node_.IsSequence(); }
+
+  /// Requires a map whose keys are all in `allowed`, each once.
+  void ExpectMap(const std::vector<std::string>& allowed) const {
+    if (!node_.IsMap()) Fail("expected a map");
+    std::set<std::string> seen;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : Show(kv.first);
+      Node child(kv.second, Join(key), file_);
+      bool known = false;
+      for (const auto& a : allowed) known = known || key == a;
+      if (!known) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        child.FailKey("unknown key '" + key + "' (allowed: " + list + ")");
+      }
+      if (!seen.insert(key).second) child.FailKey("duplicate key '" + key + "'");
+    }
+  }
+
+  bool Has(const char* key) const { return node_.IsMap() && node_[key].IsDefined(); }
+
+  Node Get(const char* key) const {
+    if (!Has(key)) Fail(std::string("missing required key '") + key + "'");
+    return Child(key);
+  }
+  std::optional<Node> Find(const char* key) const {
+    if (!Has(key)) return std::nullopt;
+    return Child(key);
+  }
+
+  size_t SequenceSize() const {
+    if (!node_.IsSequence()) Fail("expected a list");
+    return node_.size();
+  }
+  Node At(size_t i) const { return Node(node_[i], path_ + "[" + std::to_string(i) + "]", file_); }
+
+  std::string String() const {
+    if (!node_.IsScalar()) Fail("expected a string");
+    return node_.Scalar();
+  }
+  double Double() const {
+    if (!node_.IsScalar()) Fail("expected a number");
+    double v = 0;
+    if (!YAML::convert<double>::decode(node_, v)) Fail("expected a number");
+    if (!std::isfinite(v)) Fail("expected a finite number");
+    return v;
+  }
+  double Positive() const {
+    const double v = Double();
+    if (!(v > 0)) Fail("expected a positive number");
+    return v;
+  }
+  double InRange(double lo, double hi) const {
+    const double v = Double();
+    if (v < lo || v > hi) Fail("expected a number in [" + Num(lo) + ", " + Num(hi) + "]");
+    return v;
+  }
+  int64_t Integer(int64_t lo, int64_t hi) const {
+    if (!node_.IsScalar()) Fail("expected an integer");
+    long long v = 0;
+    if (!YAML::convert<long long>::decode(node_, v)) Fail("expected an integer");
+    if (v < lo || v > hi) Fail("expected an integer in [" + std::to_string(lo) + ", " +
+                               std::to_string(hi) + "]");
+    return v;
+  }
+  uint64_t Unsigned() const {
+    if (!node_.IsScalar()) Fail("expected a non-negative integer");
+    unsigned long long v = 0;
+    const std::string& s = node_.Scalar();
+    if (s.empty() || s[0] == '-' || !YAML::convert<unsigned long long>::decode(node_, v))
+      Fail("expected a non-negative integer");
+    return v;
+  }
+  bool Bool() const {
+    bool v = false;
+    if (!node_.IsScalar() || !YAML::convert<bool>::decode(node_, v)) Fail("expected true or false");
+    return v;
+  }
+  Eigen::VectorXd Vector(size_t n) const {
+    if (!node_.IsSequence() || node_.size() != n) Fail("expected a list of " + std::to_string(n) + " numbers");
+    Eigen::VectorXd v(n);
+    for (size_t i = 0; i < n; ++i) v[i] = At(i).Double();
+    return v;
+  }
+  Eigen::Vector3d Vec3() const { return Vector(3); }
+
+ private:
+  static std::string Num(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  }
+  std::string Join(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  Node Child(const char* key) const { return Node(node_[key], Join(key), file_); }
+  [[noreturn]] void FailKey(const std::string& what) const {
+    throw InputError(*file_ + ": " + path_ + ": " + what);
+  }
+
+  YAML::Node node_;
+  std::string path_;
+  const std::string* file_;
+};
+
+// Names become directory names and JSON keys: keep them to a safe alphabet.
+void CheckName(const Node& n, const std::string& name) {
+  if (name.empty() || name.size() > 64) n.Fail("a name must have 1 to 64 characters");
+  for (char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+      n.Fail("a name may hold only letters, digits, '_', '-' and '.'");
+  if (name == "." || name == ".." || name[0] == '.') n.Fail("a name may not start with '.'");
+}
+
+Eigen::Quaterniond FromRpyDeg(const Eigen::Vector3d& rpy_deg) {
+  const Eigen::Vector3d r = rpy_deg * M_PI / 180.0;
+  return Eigen::Quaterniond(Eigen::AngleAxisd(r.z(), Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(r.y(), Eigen::Vector3d::UnitY()) *
+                            Eigen::AngleAxisd(r.x(), Eigen::Vector3d::UnitX()));
+}
+
+Eigen::Quaterniond ParseQuaternion(const Node& n) {
+  const Eigen::VectorXd q = n.Vector(4);
+  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+  if (quat.norm() < 1e-9) n.Fail("a quaternion [w, x, y, z] must not be zero");
+  return quat.normalized();
+}
+
+Eigen::Quaterniond ParseRotation(const Node& n) {
+  n.ExpectMap({"rpy_deg", "quaternion"});
+  if (n.Has("rpy_deg") == n.Has("quaternion")) n.Fail("give exactly one of rpy_deg or quaternion");
+  if (auto r = n.Find("rpy_deg")) return FromRpyDeg(r->Vec3());
+  return ParseQuaternion(n.Get("quaternion"));
+}
+
+// OpenCV camera convention: z towards the target, x right, y down, with world z up.
+Eigen::Matrix3d LookAt(const Node& n, const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const Eigen::Vector3d f = to - from;
+  if (f.norm() < 1e-9) n.Fail("look_at must differ from position");
+  const Eigen::Vector3d z = f.normalized();
+  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+  if (x.norm() < 1e-6) n.Fail("look_at straight up or down leaves the roll undefined; use rotation");
+  x.normalize();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return r;
+}
+
+Eigen::Isometry3d ParsePose(const Node& n) {
+  n.ExpectMap({"position", "look_at", "rotation", "quaternion"});
+  const int given = n.Has("look_at") + n.Has("rotation") + n.Has("quaternion");
+  if (given > 1) n.Fail("give at most one of look_at, rotation or quaternion");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  if (auto p = n.Find("position")) pose.translation() = p->Vec3();
+  if (auto l = n.Find("look_at")) pose.linear() = LookAt(*l, pose.translation(), l->Vec3());
+  if (auto r = n.Find("rotation")) pose.linear() = ParseRotation(*r).toRotationMatrix();
+  if (auto q = n.Find("quaternion")) pose.linear() = ParseQuaternion(*q).toRotationMatrix();
+  return pose;
+}
+
+// Sensor parameters: one table, so documentation, defaults and parsing cannot drift apart.
+struct ParamField {
+  const char* key;
+  std::function<void(const Node&, KinectParams*)> parse;
+};
+
+const std::vector<ParamField>& ParamFields() {
+  static const std::vector<ParamField> fields = {
+      {"width", [](const Node& n, KinectParams* p) { p->depth.width = n.Integer(1, 8192); }},
+      {"height", [](const Node& n, KinectParams* p) { p->depth.height = n.Integer(1, 8192); }},
+      {"fx", [](const Node& n, KinectParams* p) { p->depth.fx = n.Positive(); }},
+      {"fy", [](const Node& n, KinectParams* p) { p->depth.fy = n.Positive(); }},
+      {"cx", [](const Node& n, KinectParams* p) { p->depth.cx = n.Double(); }},
+      {"cy", [](const Node& n, KinectParams* p) { p->depth.cy = n.Double(); }},
+      {"rgb_width", [](const Node& n, KinectParams* p) { p->rgb.width = n.Integer(1, 8192); }},
+      {"rgb_height", [](const Node& n, KinectParams* p) { p->rgb.height = n.Integer(1, 8192); }},
+      {"rgb_fx", [](const Node& n, KinectParams* p) { p->rgb.fx = n.Positive(); }},
+      {"rgb_fy", [](const Node& n, KinectParams* p) { p->rgb.fy = n.Positive(); }},
+      {"rgb_cx", [](const Node& n, KinectParams* p) { p->rgb.cx = n.Double(); }},
+      {"rgb_cy", [](const Node& n, KinectParams* p) { p->rgb.cy = n.Double(); }},
+      {"baseline", [](const Node& n, KinectParams* p) { p->baseline_m = n.InRange(1e-3, 1.0); }},
+      {"rgb_offset", [](const Node& n, KinectParams* p) { p->rgb_offset_m = n.InRange(-1.0, 1.0); }},
+      {"depth_min", [](const Node& n, KinectParams* p) { p->depth_min_m = n.InRange(0.05, 60.0); }},
+      {"depth_max", [](const Node& n, KinectParams* p) { p->depth_max_m = n.InRange(0.05, 65.0); }},
+      {"near_mode", [](const Node& n, KinectParams* p) { p->near_mode = n.Bool(); }},
+      {"shadow", [](const Node& n, KinectParams* p) { p->shadow = n.Bool(); }},
+  };
+  return fields;
+}
+
+KinectParams ParseParams(const std::optional<Node>& n) {
+  KinectParams p;
+  if (!n) return p;
+  std::vector<std::string> keys;
+  for (const auto& f : ParamFields()) keys.push_back(f.key);
+  n->ExpectMap(keys);
+  if (auto nm = n->Find("near_mode")) {
+    p.near_mode = nm->Bool();
+    if (p.near_mode) {
+      p.depth_min_m = 0.4;
+      p.depth_max_m = 3.0;
+    }
+  }
+  for (const auto& f : ParamFields())
+    if (auto child = n->Find(f.key)) f.parse(*child, &p);
+  try {
+    p.Check();
+  } catch (const InputError& e) {
+    n->Fail(e.what());
+  }
+  return p;
+}
+
+bool IsInside(const fs::path& file, const fs::path& root) {
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(root, ec);
+  if (ec) return false;
+  auto f = file.begin();
+  for (auto it = r.begin(); it != r.end(); ++it, ++f) {
+    if (it->empty()) continue;  // trailing separator
+    if (f == file.end() || *f != *it) return false;
+  }
+  return true;
+}
+
+class Loader {
+ public:
+  Loader(const fs::path& file, const LoadOptions& options)
+      : file_(file), file_str_(file.string()), options_(options) {}
+
+  Scenario Parse(const std::string& text) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::Exception& e) {
+      throw InputError(file_str_ + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) +
+                       ", column " + std::to_string(e.mark.column + 1) + ": " + e.msg);
+    }
+    Node top(root, "", &file_str_);
+    if (!root.IsMap()) top.Fail("a scenario must be a YAML map");
+    top.ExpectMap({"name", "description", "seed", "frames", "fps", "sensors", "objects", "lights",
+                   "ambient", "version"});
+    Scenario s;
+    s.file = file_;
+    s.yaml = text;
+    if (auto v = top.Find("version")) v->Integer(1, 1);
+    const Node name = top.Get("name");
+    s.name = name.String();
+    CheckName(name, s.name);
+    if (auto d = top.Find("description")) s.description = d->String();
+    if (auto seed = top.Find("seed")) s.seed = seed->Unsigned();
+    if (auto f = top.Find("frames")) s.frames = static_cast<int>(f->Integer(1, 10'000'000));
+    if (auto f = top.Find("fps")) s.fps = f->InRange(0.1, 1000);
+    if (auto a = top.Find("ambient")) s.ambient = a->InRange(0, 1);
+
+    const Node sensors = top.Get("sensors");
+    if (sensors.SequenceSize() == 0) sensors.Fail("a scenario needs at least one sensor");
+    for (size_t i = 0; i < sensors.SequenceSize(); ++i) s.sensors.push_back(ParseSensor(sensors.At(i)));
+
+    if (auto objects = top.Find("objects"))
+      for (size_t i = 0; i < objects->SequenceSize(); ++i)
+        s.objects.push_back(ParseObject(objects->At(i)));
+    if (s.objects.size() > 65535) top.Fail("at most 65535 objects fit 16-bit labels");
+
+    if (auto lights = top.Find("lights"))
+      for (size_t i = 0; i < lights->SequenceSize(); ++i) {
+        const Node l = lights->At(i);
+        l.ExpectMap({"direction", "intensity"});
+        Light light;
+        const Node dir = l.Get("direction");
+        light.direction = dir.Vec3();
+        if (light.direction.norm() < 1e-9) dir.Fail("a light direction must not be zero");
+        light.direction.normalize();
+        if (auto in = l.Find("intensity")) light.intensity = in->InRange(0, 10);
+        s.lights.push_back(light);
+      }
+    if (s.lights.size() > 8) top.Get("lights").Fail("at most 8 lights");
+
+    CheckUnique(top, "sensors", [&](size_t i) { return s.sensors[i].name; }, s.sensors.size());
+    CheckUnique(top, "objects", [&](size_t i) { return s.objects[i].name; }, s.objects.size());
+    return s;
+  }
+
+ private:
+  template <typename NameOf>
+  void CheckUnique(const Node& top, const char* list, NameOf name_of, size_t n) {
+    std::map<std::string, size_t> first;
+    for (size_t i = 0; i < n; ++i) {
+      auto [it, inserted] = first.emplace(name_of(i), i);
+      if (!inserted)
+        top.Get(list).At(i).Get("name").Fail("duplicate name, also used by " + std::string(list) +
+                                             "[" + std::to_string(it->second) + "]");
+    }
+  }
+
+  SensorSpec ParseSensor(const Node& n) {
+    n.ExpectMap({"name", "model", "noise", "pose", "params"});
+    SensorSpec s;
+    const Node name = n.Get("name");
+    s.name = name.String();
+    CheckName(name, s.name);
+    if (auto m = n.Find("model")) {
+      s.model = m->String();
+      if (s.model != "kinect_v1") m->Fail("unknown sensor model (known: kinect_v1)");
+    }
+    if (auto noise = n.Find("noise")) {
+      s.noise = noise->String();
+      const std::vector<std::string> known = NoiseModelNames();
+      if (std::find(known.begin(), known.end(), s.noise) == known.end()) {
+        std::string list;
+        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+        noise->Fail("unknown noise model (known: " + list + ")");
+      }
+    }
+    s.world_from_depth = ParsePose(n.Get("pose"));
+    s.params = ParseParams(n.Find("params"));
+    return s;
+  }
+
+  ObjectSpec ParseObject(const Node& n) {
+    n.ExpectMap({"name", "class", "shape", "pose", "material", "motion", "template"});
+    ObjectSpec o;
+    const Node name = n.Get("name");
+    o.name = name.String();
+    CheckName(name, o.name);
+    const Node cls = n.Get("class");
+    const std::string c = cls.String();
+    if (c == "background") o.object_class = ObjectClass::kBackground;
+    else if (c == "stationary") o.object_class = ObjectClass::kStationary;
+    else if (c == "dynamic") o.object_class = ObjectClass::kDynamic;
+    else if (c == "human") o.object_class = ObjectClass::kHuman;
+    else cls.Fail("unknown class (known: background, stationary, dynamic, human)");
+    ParseShape(n.Get("shape"), &o);
+    if (auto p = n.Find("pose")) o.pose = ParsePose(*p);
+    if (auto m = n.Find("material")) {
+      m->ExpectMap({"color", "ir_reflectance"});
+      if (auto col = m->Find("color")) {
+        const Eigen::Vector3d rgb = col->Vec3();
+        if ((rgb.array() < 0).any() || (rgb.array() > 1).any()) col->Fail("colour components must be in [0, 1]");
+        o.material.color = rgb.cast<float>();
+        o.material.color_given = true;
+      }
+      if (auto ir = m->Find("ir_reflectance")) o.material.ir_reflectance = static_cast<float>(ir->InRange(0, 1));
+    }
+    if (auto t = n.Find("template")) o.is_template = t->Bool();
+    float lowest = 0;
+    if (o.mesh->exact_sphere_radius) {
+      lowest = -*o.mesh->exact_sphere_radius;
+    } else {
+      lowest = std::numeric_limits<float>::max();
+      const Eigen::Matrix3f r = o.pose.linear().cast<float>();
+      for (const auto& part : o.mesh->parts)
+        for (const auto& v : part.positions) lowest = std::min(lowest, (r * v).z());
+    }
+    o.contact_height = -lowest;
+    if (auto m = n.Find("motion")) ParseMotion(*m, &o);
+    return o;
+  }
+
+  void ParseShape(const Node& n, ObjectSpec* o) {
+    n.ExpectMap({"box", "sphere", "cylinder", "plane", "mesh"});
+    if (n.yaml().size() != 1) n.Fail("give exactly one of box, sphere, cylinder, plane or mesh");
+    ShapeSpec& s = o->shape;
+    if (auto b = n.Find("box")) {
+      b->ExpectMap({"size"});
+      s.kind = ShapeSpec::Kind::kBox;
+      const Node size = b->Get("size");
+      s.size = size.Vec3();
+      if ((s.size.array() <= 0).any()) size.Fail("box sizes must be positive");
+      o->mesh = std::make_shared<Mesh>(MakeBox(s.size));
+    } else if (auto sp = n.Find("sphere")) {
+      sp->ExpectMap({"radius"});
+      s.kind = ShapeSpec::Kind::kSphere;
+      s.radius = sp->Get("radius").Positive();
+      o->mesh = std::make_shared<Mesh>(MakeSphere(s.radius));
+    } else if (auto cy = n.Find("cylinder")) {
+      cy->ExpectMap({"radius", "height"});
+      s.kind = ShapeSpec::Kind::kCylinder;
+      s.radius = cy->Get("radius").Positive();
+      s.height = cy->Get("height").Positive();
+      o->mesh = std::make_shared<Mesh>(MakeCylinder(s.radius, s.height));
+    } else if (auto pl = n.Find("plane")) {
+      pl->ExpectMap({"size"});
+      s.kind = ShapeSpec::Kind::kPlane;
+      const Node size = pl->Get("size");
+      const Eigen::Vector2d xy = size.Vector(2);
+      if ((xy.array() <= 0).any()) size.Fail("plane sizes must be positive");
+      s.size = Eigen::Vector3d(xy.x(), xy.y(), 0);
+      o->mesh = std::make_shared<Mesh>(MakePlane(xy));
+    } else {
+      const Node m = n.Get("mesh");
+      m.ExpectMap({"file", "scale"});
+      s.kind = ShapeSpec::Kind::kMesh;
+      if (auto sc = m.Find("scale")) s.scale = sc->Positive();
+      const Node file = m.Get("file");
+      s.mesh_file_as_written = file.String();
+      s.mesh_file = ResolveMeshPath(file, s.mesh_file_as_written);
+      const std::string key = s.mesh_file.string() + "|" + std::to_string(s.scale);
+      auto it = mesh_cache_.find(key);
+      if (it == mesh_cache_.end()) {
+        try {
+          it = mesh_cache_.emplace(key, std::make_shared<Mesh>(LoadMeshFile(s.mesh_file, s.scale))).first;
+        } catch (const InputError& e) {
+          file.Fail(e.what());
+        }
+      }
+      o->mesh = it->second;
+    }
+  }
+
+  fs::path ResolveMeshPath(const Node& n, const std::string& written) {
+    if (written.empty()) n.Fail("a mesh file name must not be empty");
+    if (written.find('\0') != std::string::npos) n.Fail("a mesh file name must not hold NUL");
+    const fs::path raw(written);
+    const fs::path dir = file_.parent_path().empty() ? fs::path(".") : file_.parent_path();
+    std::error_code ec;
+    const fs::path resolved = fs::weakly_canonical(raw.is_absolute() ? raw : dir / raw, ec);
+    if (ec) n.Fail("cannot resolve mesh path: " + ec.message());
+    bool allowed = IsInside(resolved, dir);
+    for (const auto& root : options_.extra_roots) allowed = allowed || IsInside(resolved, root);
+    if (!allowed) n.Fail("mesh path leaves the scenario's directory tree");
+    if (!fs::exists(resolved, ec)) n.Fail("mesh file not found");
+    if (!fs::is_regular_file(resolved, ec)) n.Fail("mesh path is not a regular file");
+    constexpr uintmax_t kMaxBytes = 512ull << 20;
+    if (fs::file_size(resolved, ec) > kMaxBytes) n.Fail("mesh file is larger than 512 MiB");
+    if (fs::file_size(resolved, ec) == 0) n.Fail("mesh file is empty");
+    return resolved;
+  }
+
+  void ParseMotion(const Node& n, ObjectSpec* o) {
+    n.ExpectMap({"keyframes", "ballistic"});
+    if (n.yaml().size() != 1) n.Fail("give exactly one of keyframes or ballistic");
+    Motion& m = o->motion;
+    if (auto k = n.Find("keyframes")) {
+      m.kind = Motion::Kind::kKeyframes;
+      if (k->SequenceSize() == 0) k->Fail("at least one keyframe is needed");
+      for (size_t i = 0; i < k->SequenceSize(); ++i) {
+        const Node f = k->At(i);
+        f.ExpectMap({"t", "position", "rotation", "quaternion"});
+        Keyframe key;
+        const Node t = f.Get("t");
+        key.t = t.Double();
+        if (!m.keyframes.empty() && key.t <= m.keyframes.back().t)
+          t.Fail("keyframe times must increase strictly");
+        key.position = f.Has("position") ? Eigen::Vector3d(f.Get("position").Vec3())
+                                         : Eigen::Vector3d(o->pose.translation());
+        key.rotation = Eigen::Quaterniond(o->pose.linear());
+        if (f.Has("rotation") && f.Has("quaternion")) f.Fail("give at most one of rotation or quaternion");
+        if (auto r = f.Find("rotation")) key.rotation = ParseRotation(*r);
+        if (auto q = f.Find("quaternion")) key.rotation = ParseQuaternion(*q);
+        m.keyframes.push_back(key);
+      }
+    } else {
+      const Node b = n.Get("ballistic");
+      b.ExpectMap({"position", "velocity", "restitution", "gravity", "floor_z"});
+      m.kind = Motion::Kind::kBallistic;
+      Ballistic& bal = m.ballistic;
+      bal.position = b.Has("position") ? Eigen::Vector3d(b.Get("position").Vec3())
+                                       : Eigen::Vector3d(o->pose.translation());
+      if (auto v = b.Find("velocity")) bal.velocity = v->Vec3();
+      if (auto e = b.Find("restitution")) bal.restitution = e->InRange(0, 1);
+      if (auto g = b.Find("gravity")) bal.gravity = g->InRange(1e-3, 1000);
+      if (auto f = b.Find("floor_z")) bal.floor_z = f->Double();
+      if (bal.position.z() - o->contact_height < bal.floor_z - 1e-6)
+        b.Fail("the body starts below the floor (its lowest point is " +
+               std::to_string(bal.position.z() - o->contact_height) + " m)");
+    }
+  }
+
+  fs::path file_;
+  std::string file_str_;
+  const LoadOptions& options_;
+  std::map<std::string, std::shared_ptr<const Mesh>> mesh_cache_;
+};
+
+}  // namespace
+
+const char* ToString(ObjectClass c) {
+  switch (c) {
+    case ObjectClass::kBackground: return "background";
+    case ObjectClass::kStationary: return "stationary";
+    case ObjectClass::kDynamic: return "dynamic";
+    case ObjectClass::kHuman: return "human";
+  }
+  return "?";
+}
+
+const char* ToString(ShapeSpec::Kind k) {
+  switch (k) {
+    case ShapeSpec::Kind::kBox: return "box";
+    case ShapeSpec::Kind::kSphere: return "sphere";
+    case ShapeSpec::Kind::kCylinder: return "cylinder";
+    case ShapeSpec::Kind::kPlane: return "plane";
+    case ShapeSpec::Kind::kMesh: return "mesh";
+  }
+  return "?";
+}
+
+uint16_t Scenario::LabelOf(const std::string& object_name) const {
+  for (size_t i = 0; i < objects.size(); ++i)
+    if (objects[i].name == object_name) return static_cast<uint16_t>(i + 1);
+  return 0;
+}
+
+Scenario ParseScenario(const std::string& yaml, const fs::path& file, const LoadOptions& options) {
+  return Loader(file, options).Parse(yaml);
+}
+
+Scenario LoadScenario(const fs::path& file, const LoadOptions& options) {
+  std::error_code ec;
+  KINSIM_THROW_UNLESS(fs::exists(file, ec), file.string(), ": scenario file not found");
+  KINSIM_THROW_UNLESS(fs::is_regular_file(file, ec), file.string(), ": not a regular file");
+  KINSIM_THROW_UNLESS(fs::file_size(file, ec) <= (16u << 20), file.string(),
+                      ": scenario file is larger than 16 MiB");
+  const std::string text = ReadFile(file);
+  KINSIM_THROW_UNLESS(text.find('\0') == std::string::npos, file.string(),
+                      ": not a text file (holds NUL bytes)");
+  Scenario s = ParseScenario(text, file, options);
+  KINSIM_THROW_UNLESS(s.name == file.stem().string(), file.string(), ": name: must match the file name '",
+                      file.stem().string(), "' (got '", s.name, "')");
+  return s;
+}
+
+}  // namespace kinsim::sim

@@ -1,0 +1,120 @@
+#pragma once
+/// Scenarios: DESIGN.md's YAML format (version 1), loaded and validated whole, meshes included.
+/// A loaded Scenario is complete: rendering it cannot fail on bad input.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sim/kinect.h"
+#include "sim/mesh.h"
+
+namespace kinsim::sim {
+
+enum class ObjectClass { kBackground, kStationary, kDynamic, kHuman };
+const char* ToString(ObjectClass c);
+
+struct Material {
+  Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  // diffuse RGB in [0, 1]
+  bool color_given = false;                 // set when the scenario names a colour
+  float ir_reflectance = 0.8f;              // IR albedo in [0, 1]
+};
+
+struct ShapeSpec {
+  enum class Kind { kBox, kSphere, kCylinder, kPlane, kMesh };
+  Kind kind = Kind::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full extents (m); plane: x, y
+  double radius = 0;                              // sphere, cylinder (m)
+  double height = 0;                              // cylinder (m)
+  std::filesystem::path mesh_file;                // mesh: resolved path
+  std::string mesh_file_as_written;               // mesh: as in the YAML
+  double scale = 1.0;                             // mesh: uniform scale
+};
+const char* ToString(ShapeSpec::Kind k);
+
+struct Keyframe {
+  double t = 0;  // s
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+};
+
+/// Free flight under gravity along -z with bounces on the floor plane z = floor_z.
+struct Ballistic {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // at t = 0, m
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // at t = 0, m/s
+  double restitution = 0.7;                            // bounce speed ratio in [0, 1]
+  double gravity = 9.81;                               // m/s^2, > 0
+  double floor_z = 0.0;                                // height of the floor plane, m
+};
+
+struct Motion {
+  enum class Kind { kStatic, kKeyframes, kBallistic };
+  Kind kind = Kind::kStatic;
+  std::vector<Keyframe> keyframes;  // strictly increasing t
+  Ballistic ballistic;
+};
+
+struct ObjectSpec {
+  std::string name;
+  ObjectClass object_class = ObjectClass::kBackground;
+  ShapeSpec shape;
+  std::shared_ptr<const Mesh> mesh;  // object frame
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_object when static
+  Material material;
+  Motion motion;
+  bool is_template = false;
+  /// Height of the object's origin above its lowest point under `pose`'s rotation (m);
+  /// ballistic bounces happen when the lowest point reaches the floor.
+  double contact_height = 0;
+};
+
+struct SensorSpec {
+  std::string name;
+  std::string model = "kinect_v1";
+  std::string noise = "ideal";
+  Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();  // IR camera pose
+  KinectParams params;
+};
+
+struct Light {
+  Eigen::Vector3d direction{0, 0, -1};  // direction the light travels, world frame, unit
+  double intensity = 0.8;               // >= 0
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  uint64_t seed = 0;
+  int frames = 1;
+  double fps = 30.0;
+  std::vector<SensorSpec> sensors;
+  std::vector<ObjectSpec> objects;  // label of objects[i] is i + 1
+  std::vector<Light> lights;        // empty: a head light along each camera's axis
+  double ambient = 0.3;             // ambient light in [0, 1]
+  std::filesystem::path file;       // where it was read from
+  std::string yaml;                 // the file's text
+
+  /// The instance label of an object name, or 0 when there is none.
+  uint16_t LabelOf(const std::string& object_name) const;
+};
+
+struct LoadOptions {
+  /// Directories mesh paths may resolve into besides the scenario file's own directory.
+  std::vector<std::filesystem::path> extra_roots;
+};
+
+/// Reads and validates a scenario file and its meshes. Throws InputError with one line naming
+/// the file, the key path (objects[2].shape.mesh.file) and the offending value.
+Scenario LoadScenario(const std::filesystem::path& file, const LoadOptions& options = {});
+
+/// As LoadScenario, from text; `file` names it in errors and anchors relative mesh paths.
+Scenario ParseScenario(const std::string& yaml,
+                       const std::filesystem::path& file,
+                       const LoadOptions& options = {});
+
+}  // namespace kinsim::sim

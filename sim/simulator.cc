@@ -1,0 +1,51 @@
+#include "sim/simulator.h"
+
+#include "core/rng.h"
+
+namespace kinsim::sim {
+namespace {
+
+void CountLabels(const Image<uint16_t>& label, const Image<float>* depth, std::vector<int>* counts) {
+  const uint16_t* l = label.data();
+  const float* d = depth ? depth->data() : nullptr;
+  for (size_t i = 0; i < label.size(); ++i)
+    if (l[i] != 0 && (d == nullptr || d[i] > 0.f)) ++(*counts)[l[i] - 1];
+}
+
+}  // namespace
+
+Simulator::Simulator(const Scenario& scenario, const SimOptions& options)
+    : scenario_(scenario), options_(options) {
+  rays_ = std::make_unique<RayScene>(scenario, options.motion);
+  if (options.render_rgb) rgb_ = std::make_unique<RgbRenderer>(scenario);
+  for (const SensorSpec& s : scenario.sensors) noise_.push_back(MakeNoiseModel(s.noise));
+}
+
+Simulator::~Simulator() = default;
+
+void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<SensorFrame>* frames) {
+  const double t = index / scenario_.fps;
+  rays_->SetTime(t);
+  truth->index = index;
+  truth->time_s = t;
+  truth->world_from_object = rays_->world_from_object();
+  frames->resize(scenario_.sensors.size());
+  const size_t n_objects = scenario_.objects.size();
+  for (size_t s = 0; s < scenario_.sensors.size(); ++s) {
+    const SensorSpec& sensor = scenario_.sensors[s];
+    SensorFrame& f = (*frames)[s];
+    rays_->Render(sensor, &f.ideal);
+    Rng rng(SubSeed(seed, sensor.name, static_cast<uint64_t>(index)));
+    noise_[s]->Apply(f.ideal, sensor.params, rng, &f.depth_m);
+    f.visible_pixels.assign(n_objects, 0);
+    CountLabels(f.ideal.label, &f.ideal.depth_m, &f.visible_pixels);
+    f.visible_pixels_rgb.assign(n_objects, 0);
+    if (rgb_) {
+      rgb_->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
+                   truth->world_from_object, &f.rgb);
+      CountLabels(f.rgb.label, nullptr, &f.visible_pixels_rgb);
+    }
+  }
+}
+
+}  // namespace kinsim::sim
