@@ -5,6 +5,7 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -28,6 +29,57 @@ void AddQuad(MeshPart* part,
   }
   part->triangles.push_back(Tri(base, base + 1, base + 2));
   part->triangles.push_back(Tri(base, base + 2, base + 3));
+}
+
+// Per-corner normals: the area-weighted mean of the normals of the faces around the corner's
+// vertex that lie within 45 degrees of the corner's own face, so that smooth surfaces stay
+// smooth and creases (box edges) stay sharp. Corners whose normals differ get their own vertex.
+void GenerateNormals(MeshPart* part) {
+  const size_t nv = part->positions.size(), nf = part->triangles.size();
+  std::vector<Eigen::Vector3f> face_normal(nf);  // length = twice the area
+  std::vector<uint32_t> start(nv + 1, 0), faces(3 * nf);
+  for (size_t f = 0; f < nf; ++f) {
+    const Tri& t = part->triangles[f];
+    face_normal[f] = (part->positions[t[1]] - part->positions[t[0]]).cross(part->positions[t[2]] - part->positions[t[0]]);
+    for (int c = 0; c < 3; ++c) ++start[t[c] + 1];
+  }
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (size_t f = 0; f < nf; ++f)
+    for (int c = 0; c < 3; ++c) faces[fill[part->triangles[f][c]]++] = static_cast<uint32_t>(f);
+
+  const float cos_crease = std::cos(45.0f * static_cast<float>(M_PI) / 180.0f);
+  MeshPart out;
+  out.texture = part->texture;
+  out.file_color = part->file_color;
+  std::vector<std::vector<std::pair<Eigen::Vector3f, uint32_t>>> made(nv);  // per source vertex
+  for (size_t f = 0; f < nf; ++f) {
+    Tri corner;
+    const Eigen::Vector3f own = face_normal[f].normalized();
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t v = part->triangles[f][c];
+      Eigen::Vector3f n = Eigen::Vector3f::Zero();
+      for (uint32_t i = start[v]; i < start[v + 1]; ++i) {
+        const Eigen::Vector3f& g = face_normal[faces[i]];
+        if (g.normalized().dot(own) >= cos_crease) n += g;
+      }
+      n = n.norm() > 0 ? n.normalized() : (own.allFinite() ? own : Eigen::Vector3f(0, 0, 1));
+      uint32_t index = std::numeric_limits<uint32_t>::max();
+      for (const auto& [normal, id] : made[v])
+        if (normal.dot(n) > 0.9999f) index = id;
+      if (index == std::numeric_limits<uint32_t>::max()) {
+        index = static_cast<uint32_t>(out.positions.size());
+        made[v].emplace_back(n, index);
+        out.positions.push_back(part->positions[v]);
+        out.normals.push_back(n);
+        if (!part->colors.empty()) out.colors.push_back(part->colors[v]);
+        if (!part->uvs.empty()) out.uvs.push_back(part->uvs[v]);
+      }
+      corner[c] = index;
+    }
+    out.triangles.push_back(corner);
+  }
+  *part = std::move(out);
 }
 
 }  // namespace
@@ -165,8 +217,9 @@ Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
   Assimp::Importer importer;
   // Points and lines are dropped; everything else becomes triangles in one flat frame.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const unsigned flags = aiProcess_Triangulate | aiProcess_GenSmoothNormals |
-                         aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
+  // Normals missing from the file are made here (GenerateNormals), not by assimp, whose
+  // smoothing across shared corners darkens boxes.
+  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
                          aiProcess_SortByPType | aiProcess_FindInvalidData |
                          aiProcess_FindDegenerates | aiProcess_ValidateDataStructure;
   const aiScene* scene = importer.ReadFile(file.string(), flags);
@@ -207,6 +260,8 @@ Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
       part.triangles.push_back(Tri(face.mIndices[0], face.mIndices[1], face.mIndices[2]));
     }
     if (part.triangles.empty()) continue;
+    for (const Tri& t : part.triangles)
+      KINSIM_THROW_UNLESS(t.maxCoeff() < part.positions.size(), "face index out of range");
     if (in->mMaterialIndex < scene->mNumMaterials) {
       const aiMaterial* mat = scene->mMaterials[in->mMaterialIndex];
       aiColor4D diffuse;
@@ -242,6 +297,7 @@ Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
           part.uvs.push_back(Eigen::Vector2f(in->mTextureCoords[0][v].x, in->mTextureCoords[0][v].y));
       }
     }
+    if (!in->HasNormals()) GenerateNormals(&part);
     mesh.parts.push_back(std::move(part));
   }
   KINSIM_THROW_UNLESS(!mesh.parts.empty(), "mesh holds no triangles");

@@ -110,11 +110,9 @@ class Node {
     return v;
   }
   int64_t Integer(int64_t lo, int64_t hi) const {
-    if (!node_.IsScalar()) Fail("expected an integer");
+    const std::string what = "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
     long long v = 0;
-    if (!YAML::convert<long long>::decode(node_, v)) Fail("expected an integer");
-    if (v < lo || v > hi) Fail("expected an integer in [" + std::to_string(lo) + ", " +
-                               std::to_string(hi) + "]");
+    if (!node_.IsScalar() || !YAML::convert<long long>::decode(node_, v) || v < lo || v > hi) Fail(what);
     return v;
   }
   uint64_t Unsigned() const {

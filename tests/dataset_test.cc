@@ -1,0 +1,122 @@
+// `kinsim render` end to end: the native files read back to the analytic values, the same seed
+// gives the same bytes with one and two threads, and bad input leaves nothing behind.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/atomic_file.h"
+#include "sim/dataset.h"
+#include "tests/test_util.h"
+
+namespace kinsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Command {
+  int exit_code;
+  std::string out, err;
+};
+
+Command RunKinsim(const std::string& args, const testing::TempDir& dir) {
+  const std::string cmd = std::string(KINSIM_BINARY) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                          (dir / "stderr").string();
+  const int status = std::system(cmd.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ReadFile(dir / "stdout"), ReadFile(dir / "stderr")};
+}
+
+std::vector<fs::path> FilesUnder(const fs::path& root) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), root));
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(NativeDataset, WallReads2000MillimetresWithGroundTruth) {
+  testing::TempDir dir;
+  const auto s = sim::LoadScenario(testing::SourceDir() / "scenarios" / "wall.yaml");
+  sim::RenderOptions options;
+  options.out = dir / "out";
+  options.frames = 2;
+  const auto summary = sim::RenderDataset(s, options);
+  EXPECT_EQ(summary.frames, 2);
+  const cv::Mat depth = cv::imread((dir / "out/k0/depth/000001.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(depth.type(), CV_16UC1);
+  ASSERT_EQ(depth.cols, 640);
+  for (int v = 0; v < depth.rows; ++v)
+    for (int u = 0; u < depth.cols; ++u) ASSERT_EQ(depth.at<uint16_t>(v, u), 2000);
+  const cv::Mat labels = cv::imread((dir / "out/k0/labels/000000.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(labels.type(), CV_16UC1);
+  EXPECT_EQ(labels.at<uint16_t>(240, 320), 1);
+  const cv::Mat rgb = cv::imread((dir / "out/k0/rgb/000000.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(rgb.type(), CV_8UC3);
+
+  const auto gt = nlohmann::json::parse(ReadFile(dir / "out/k0/gt/000001.json"));
+  EXPECT_NEAR(gt["time_s"].get<double>(), 1.0 / 30, 1e-12);
+  EXPECT_EQ(gt["objects"][0]["visible_pixels"].get<int>(), 640 * 480);
+  const auto t = gt["world_from_projector"]["t"];
+  EXPECT_NEAR(t[0].get<double>(), 0.075, 1e-12);  // +x of the IR camera = world +x here
+  EXPECT_NEAR(gt["world_from_rgb"]["t"][0].get<double>(), -0.025, 1e-12);
+  const auto sensors = nlohmann::json::parse(ReadFile(dir / "out/sensors.json"));
+  EXPECT_EQ(sensors[0]["depth_intrinsics"]["fx"].get<double>(), 580.0);
+  const auto objects = nlohmann::json::parse(ReadFile(dir / "out/objects.json"));
+  EXPECT_EQ(objects[0]["class"], "background");
+  // No temporary file is left behind.
+  for (const auto& f : FilesUnder(dir / "out")) EXPECT_EQ(f.string().find(".tmp."), std::string::npos) << f;
+}
+
+TEST(NativeDataset, SameSeedGivesIdenticalBytesWithOneAndTwoThreads) {
+  testing::TempDir dir;
+  const std::string scenario = (testing::SourceDir() / "scenarios" / "room_ball.yaml").string();
+  ASSERT_EQ(RunKinsim("--threads 1 render " + scenario + " --frames 4 --out " + (dir / "a").string(), dir).exit_code, 0);
+  ASSERT_EQ(RunKinsim("--threads 2 render " + scenario + " --frames 4 --out " + (dir / "b").string(), dir).exit_code, 0);
+  const auto files = FilesUnder(dir / "a");
+  ASSERT_EQ(files, FilesUnder(dir / "b"));
+  EXPECT_EQ(files.size(), 3u + 4 * 6);
+  for (const auto& f : files) EXPECT_EQ(ReadFile(dir / "a" / f), ReadFile(dir / "b" / f)) << f;
+  // The ball moves: frames differ.
+  EXPECT_NE(ReadFile(dir / "a/k0/depth/000000.png"), ReadFile(dir / "a/k0/depth/000003.png"));
+}
+
+TEST(Cli, BadScenarioExitsTwoWithOneLineAndWritesNothing) {
+  testing::TempDir dir;
+  testing::WriteText(dir / "bad.yaml", testing::OneSensorScenario(
+                                           "  - {name: a, class: background, shape: {box: {size: [1, 0, 1]}}}\n"));
+  // The scenario name must match its file: write it as t.yaml.
+  fs::rename(dir / "bad.yaml", dir / "t.yaml");
+  const Command c = RunKinsim("render " + (dir / "t.yaml").string() + " --out " + (dir / "out").string(), dir);
+  EXPECT_EQ(c.exit_code, 2);
+  EXPECT_EQ(c.err, "kinsim: error: " + (dir / "t.yaml").string() +
+                       ": objects[0].shape.box.size: box sizes must be positive (got [1, 0, 1])\n");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Cli, BadArgumentsExitTwo) {
+  testing::TempDir dir;
+  for (const std::string& args : {std::string("render"), std::string("render wall"), std::string("frobnicate"),
+                                   std::string("render wall --out x --frames 0"), std::string("render nosuch --out x"),
+                                   std::string("--threads -1 list"), std::string("list everything")}) {
+    SCOPED_TRACE(args);
+    const Command c = RunKinsim(args, dir);
+    EXPECT_EQ(c.exit_code, 2);
+    EXPECT_EQ(std::count(c.err.begin(), c.err.end(), '\n'), 1) << c.err;
+    EXPECT_EQ(c.err.rfind("kinsim: error: ", 0), 0u) << c.err;
+  }
+  EXPECT_FALSE(fs::exists("x"));
+}
+
+TEST(Cli, ListsBundledScenarios) {
+  testing::TempDir dir;
+  const Command c = RunKinsim("list scenarios", dir);
+  EXPECT_EQ(c.exit_code, 0);
+  for (const char* name : {"wall", "shadow", "room_ball", "room_10k"}) EXPECT_NE(c.out.find(name), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinsim

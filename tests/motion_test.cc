@@ -1,0 +1,69 @@
+// Motion in closed form: keyframes interpolate linearly with slerp; a dropped ball's bounce
+// apexes follow h_k = e^(2k) h_0 and its impacts the free-fall times.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/motion.h"
+#include "tests/test_util.h"
+
+namespace kinsim {
+namespace {
+
+TEST(Keyframes, InterpolatePositionLinearlyAndRotationBySlerp) {
+  const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
+      "  - name: a\n    class: dynamic\n    shape: {box: {size: [0.1, 0.1, 0.1]}}\n"
+      "    motion: {keyframes: [{t: 0, position: [0, 1, 1], rotation: {rpy_deg: [0, 0, 0]}},\n"
+      "                         {t: 2, position: [2, 1, 3], rotation: {rpy_deg: [0, 0, 90]}}]}\n"));
+  const auto& o = s.objects[0];
+  const Eigen::Isometry3d mid = sim::WorldFromObject(o, 0.5);
+  EXPECT_TRUE(mid.translation().isApprox(Eigen::Vector3d(0.5, 1, 1.5), 1e-12));
+  const Eigen::AngleAxisd aa(mid.linear());
+  EXPECT_NEAR(aa.angle(), M_PI / 8, 1e-12);  // a quarter of the way through 90 degrees
+  EXPECT_TRUE(aa.axis().isApprox(Eigen::Vector3d::UnitZ(), 1e-9));
+  // Clamped before the first and after the last keyframe.
+  EXPECT_TRUE(sim::WorldFromObject(o, -1).translation().isApprox(Eigen::Vector3d(0, 1, 1)));
+  EXPECT_TRUE(sim::WorldFromObject(o, 5).translation().isApprox(Eigen::Vector3d(2, 1, 3)));
+}
+
+TEST(Ballistic, BounceApexesAndImpactTimesMatchClosedForm) {
+  sim::Ballistic b;
+  b.position = Eigen::Vector3d(0, 0, 1.11);  // centre 1.11 m: lowest point 1.0 m above the floor
+  b.velocity = Eigen::Vector3d(0.3, 0, 0);
+  b.restitution = 0.7;
+  b.gravity = 9.81;
+  const double radius = 0.11, h0 = 1.0, g = 9.81, e = 0.7;
+  Eigen::Vector3d p, v;
+  // First impact at sqrt(2 h0 / g), on the floor.
+  const double t1 = std::sqrt(2 * h0 / g);
+  sim::BallisticState(b, radius, t1, &p, &v);
+  EXPECT_NEAR(p.z(), radius, 1e-9);
+  EXPECT_NEAR(p.x(), 0.3 * t1, 1e-12);
+  // Apex k at t1 + (2k - 1) u_k / g with u_k = e^k sqrt(2 g h0): height e^(2k) h0.
+  double t = t1, u = e * std::sqrt(2 * g * h0);
+  for (int k = 1; k <= 4; ++k) {
+    sim::BallisticState(b, radius, t + u / g, &p, &v);
+    EXPECT_NEAR(p.z() - radius, std::pow(e, 2 * k) * h0, 1e-9) << "bounce " << k;
+    EXPECT_NEAR(v.z(), 0, 1e-9);
+    t += 2 * u / g;
+    u *= e;
+  }
+  // Never below the floor, at rest eventually.
+  for (double s = 0; s < 10; s += 0.01) {
+    sim::BallisticState(b, radius, s, &p, &v);
+    EXPECT_GE(p.z(), radius - 1e-12);
+  }
+  sim::BallisticState(b, radius, 100, &p, &v);
+  EXPECT_NEAR(p.z(), radius, 1e-12);
+}
+
+TEST(Ballistic, ObjectsUseTheirLowestPointForContact) {
+  const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
+      "  - {name: a, class: dynamic, shape: {box: {size: [0.2, 0.2, 0.4]}}, motion: {ballistic: {position: [0, 2, 1]}}}\n"));
+  EXPECT_NEAR(s.objects[0].contact_height, 0.2, 1e-6);
+  EXPECT_NEAR(sim::WorldFromObject(s.objects[0], 50).translation().z(), 0.2, 1e-6);
+}
+
+}  // namespace
+}  // namespace kinsim
