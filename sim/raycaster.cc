@@ -79,7 +79,38 @@ class Owned {
 using SceneHandle = Owned<RTCScene, rtcReleaseScene>;
 using GeometryHandle = Owned<RTCGeometry, rtcReleaseGeometry>;
 
-constexpr int kPacket = 8;
+// Packet width and coherence are compile-time choices, measured on the render benchmark:
+// 8-wide coherent packets of 4 x 2 pixels are the fastest here. 16-wide coherent packets
+// never return from rtcOccluded16 over instanced scenes in Embree 3.13.5 (a library bug), and
+// incoherent 16-wide packets are slower than 8-wide coherent ones.
+#ifndef KINSIM_COHERENT
+#define KINSIM_COHERENT 1
+#endif
+#ifndef KINSIM_PACKET_WIDTH
+#define KINSIM_PACKET_WIDTH 8
+#endif
+template <int N>
+struct PacketTraits;
+template <>
+struct PacketTraits<8> {
+  using RayHit = RTCRayHit8;
+  using Ray = RTCRay8;
+  using Hit = RTCHit8;
+  static void Intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* rh) { rtcIntersect8(valid, s, c, rh); }
+  static void Occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded8(valid, s, c, r); }
+};
+template <>
+struct PacketTraits<16> {
+  using RayHit = RTCRayHit16;
+  using Ray = RTCRay16;
+  using Hit = RTCHit16;
+  static void Intersect(const int* valid, RTCScene s, RTCIntersectContext* c, RayHit* rh) { rtcIntersect16(valid, s, c, rh); }
+  static void Occluded(const int* valid, RTCScene s, RTCIntersectContext* c, Ray* r) { rtcOccluded16(valid, s, c, r); }
+};
+using Packet = PacketTraits<KINSIM_PACKET_WIDTH>;
+constexpr int kLanes = KINSIM_PACKET_WIDTH;
+constexpr int kBlockW = 4;
+constexpr int kBlockH = kLanes / kBlockW;
 constexpr float kShadowEpsilon = 1e-4f;  // fraction of the surface-to-projector distance
 
 }  // namespace
@@ -219,23 +250,23 @@ struct RayScene::Impl {
     device.ThrowIfError("rtcCommitScene");
   }
 
-  int ObjectOf(const RTCHit8& hit, int k) const {
+  int ObjectOf(const Packet::Hit& hit, int k) const {
     return mode == MotionMode::kInstances ? static_cast<int>(hit.instID[0][k])
                                           : object_of_geom[hit.geomID[k]];
   }
 
-  /// Casts the rows [v0, v1) of `sensor`; with kFull writes every output, else only counts.
+  /// Casts the block rows [b0, b1) of `sensor` (each kBlockH pixel rows high), one packet per
+  /// kBlockW x kBlockH pixel block; with kFull writes every output, else only counts returns.
   template <bool kFull>
-  size_t CastRows(const SensorSpec& sensor,
-                  const std::vector<Eigen::Matrix3f>& camera_from_object_rotation,
-                  int v0,
-                  int v1,
-                  DepthRender* out) const {
+  size_t CastBlockRows(const SensorSpec& sensor,
+                       const std::vector<Eigen::Matrix3f>& camera_from_object_rotation,
+                       int b0,
+                       int b1,
+                       DepthRender* out) const {
     const KinectParams& kp = sensor.params;
     const Intrinsics& k = kp.depth;
     const Eigen::Isometry3f world_from_cam = sensor.world_from_depth.cast<float>();
     const Eigen::Matrix3f r_wc = world_from_cam.linear();
-    const Eigen::Matrix3f r_cw = r_wc.transpose();
     const Eigen::Vector3f origin = world_from_cam.translation();
     const Eigen::Vector3f projector = kp.WorldFromProjector(sensor.world_from_depth).translation().cast<float>();
     const float zmin = static_cast<float>(kp.depth_min_m), zmax = static_cast<float>(kp.depth_max_m);
@@ -245,19 +276,22 @@ struct RayScene::Impl {
 
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(32) RTCRayHit8 rh;
-    alignas(32) RTCRay8 sr;
-    alignas(32) int valid[kPacket];
-    alignas(32) int svalid[kPacket];
+    ctx.flags = KINSIM_COHERENT ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    alignas(64) Packet::RayHit rh;
+    alignas(64) Packet::Ray sr;
+    alignas(64) int valid[kLanes];
+    alignas(64) int svalid[kLanes];
+    int lane_u[kLanes], lane_v[kLanes];
     size_t returns = 0;
-    for (int v = v0; v < v1; ++v) {
-      const float y = (static_cast<float>(v) - cy) * inv_fy;
-      for (int u0 = 0; u0 < k.width; u0 += kPacket) {
-        for (int i = 0; i < kPacket; ++i) {
-          const int u = u0 + i;
-          valid[i] = u < k.width ? -1 : 0;
-          const Eigen::Vector3f d = r_wc * Eigen::Vector3f((static_cast<float>(u) - cx) * inv_fx, y, 1.f);
+    for (int b = b0; b < b1; ++b) {
+      for (int u0 = 0; u0 < k.width; u0 += kBlockW) {
+        for (int i = 0; i < kLanes; ++i) {
+          const int u = u0 + i % kBlockW, v = b * kBlockH + i / kBlockW;
+          lane_u[i] = u;
+          lane_v[i] = v;
+          valid[i] = (u < k.width && v < k.height) ? -1 : 0;
+          const Eigen::Vector3f d = r_wc * Eigen::Vector3f((static_cast<float>(u) - cx) * inv_fx,
+                                                           (static_cast<float>(v) - cy) * inv_fy, 1.f);
           rh.ray.org_x[i] = origin.x(); rh.ray.org_y[i] = origin.y(); rh.ray.org_z[i] = origin.z();
           rh.ray.dir_x[i] = d.x(); rh.ray.dir_y[i] = d.y(); rh.ray.dir_z[i] = d.z();
           rh.ray.tnear[i] = 0.f;
@@ -269,17 +303,18 @@ struct RayScene::Impl {
           rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
           rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
         }
-        rtcIntersect8(valid, top.get(), &ctx, &rh);
+        Packet::Intersect(valid, top.get(), &ctx, &rh);
         // Shadow rays from each in-range hit towards the projector; t in [eps, 1 - eps].
         bool any = false;
-        for (int i = 0; i < kPacket; ++i) {
-          const float t = rh.ray.tfar[i];  // ray direction has unit z in the camera: t is depth
+        for (int i = 0; i < kLanes; ++i) {
+          const float t = rh.ray.tfar[i];  // the ray direction has unit camera z: t is depth
           const bool in_range = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID && t >= zmin && t <= zmax;
           svalid[i] = (in_range && shadow) ? -1 : 0;
           any = any || svalid[i];
-          const float px = origin.x() + t * rh.ray.dir_x[i];
-          const float py = origin.y() + t * rh.ray.dir_y[i];
-          const float pz = origin.z() + t * rh.ray.dir_z[i];
+          const float ts = in_range ? t : 0.f;  // keep inactive lanes finite: Embree reads them
+          const float px = origin.x() + ts * rh.ray.dir_x[i];
+          const float py = origin.y() + ts * rh.ray.dir_y[i];
+          const float pz = origin.z() + ts * rh.ray.dir_z[i];
           sr.org_x[i] = px; sr.org_y[i] = py; sr.org_z[i] = pz;
           sr.dir_x[i] = projector.x() - px; sr.dir_y[i] = projector.y() - py; sr.dir_z[i] = projector.z() - pz;
           sr.tnear[i] = kShadowEpsilon;
@@ -288,29 +323,27 @@ struct RayScene::Impl {
           sr.mask[i] = 0xFFFFFFFFu;
           sr.id[i] = i;
           sr.flags[i] = 0;
-          valid[i] = in_range ? -1 : 0;  // reuse: "in range"
+          valid[i] = in_range ? -1 : 0;  // from here on: "in range"
         }
-        if (any) rtcOccluded8(svalid, top.get(), &ctx, &sr);
-        for (int i = 0; i < kPacket; ++i) {
-          const int u = u0 + i;
-          if (u >= k.width) break;
-          const bool hit = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        if (any) Packet::Occluded(svalid, top.get(), &ctx, &sr);
+        for (int i = 0; i < kLanes; ++i) {
+          const int u = lane_u[i], v = lane_v[i];
+          if (u >= k.width || v >= k.height) continue;
           const bool shadowed = svalid[i] && sr.tfar[i] < 0.f;  // occluded rays get tfar = -inf
           const bool returned = valid[i] && !shadowed;
           returns += returned;
           if constexpr (kFull) {
             out->depth_m(u, v) = returned ? rh.ray.tfar[i] : 0.f;
             out->shadowed(u, v) = shadowed ? 1 : 0;
-            if (!hit) {
+            if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
               out->label(u, v) = 0;
               out->normal_camera(u, v).setZero();
               continue;
             }
             const int o = ObjectOf(rh.hit, i);
             out->label(u, v) = static_cast<uint16_t>(o + 1);
-            Eigen::Vector3f n(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
-            n = camera_from_object_rotation[o] * n;
-            const Eigen::Vector3f ray_cam((static_cast<float>(u) - cx) * inv_fx, y, 1.f);
+            Eigen::Vector3f n = camera_from_object_rotation[o] * Eigen::Vector3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+            const Eigen::Vector3f ray_cam((static_cast<float>(u) - cx) * inv_fx, (static_cast<float>(v) - cy) * inv_fy, 1.f);
             if (n.dot(ray_cam) > 0) n = -n;
             out->normal_camera(u, v) = n.normalized();
           }
@@ -351,17 +384,18 @@ void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
   }
   std::vector<Eigen::Matrix3f> rotations;
   impl_->CameraFromObjectRotations(sensor, poses_, &rotations);
-  tbb::parallel_for(tbb::blocked_range<int>(0, k.height, 4), [&](const tbb::blocked_range<int>& r) {
-    impl_->CastRows<true>(sensor, rotations, r.begin(), r.end(), out);
+  const int block_rows = (k.height + kBlockH - 1) / kBlockH;
+  tbb::parallel_for(tbb::blocked_range<int>(0, block_rows, 2), [&](const tbb::blocked_range<int>& r) {
+    impl_->CastBlockRows<true>(sensor, rotations, r.begin(), r.end(), out);
   });
 }
 
 size_t RayScene::CastBare(const SensorSpec& sensor) const {
   const std::vector<Eigen::Matrix3f> none;
   return tbb::parallel_reduce(
-      tbb::blocked_range<int>(0, sensor.params.depth.height, 4), size_t{0},
+      tbb::blocked_range<int>(0, (sensor.params.depth.height + kBlockH - 1) / kBlockH, 2), size_t{0},
       [&](const tbb::blocked_range<int>& r, size_t acc) {
-        return acc + impl_->CastRows<false>(sensor, none, r.begin(), r.end(), nullptr);
+        return acc + impl_->CastBlockRows<false>(sensor, none, r.begin(), r.end(), nullptr);
       },
       [](size_t a, size_t b) { return a + b; });
 }
