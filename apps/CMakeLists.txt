@@ -8,3 +8,5 @@ target_compile_definitions(kinsim_harness PRIVATE
 add_executable(kinsim main.cc)
 target_link_libraries(kinsim PRIVATE kinsim_harness CLI11::CLI11 TBB::tbb)
 target_compile_definitions(kinsim PRIVATE KINSIM_VERSION="${PROJECT_VERSION}")
+# The binary sits at the top of the build tree: build/kinsim.
+set_target_properties(kinsim PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")

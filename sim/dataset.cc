@@ -5,8 +5,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <utility>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include <tbb/parallel_for.h>
 
 #include "core/atomic_file.h"
 #include "core/check.h"
@@ -176,16 +180,18 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
   std::vector<SensorFrame> sensor_frames;
   for (int f = 0; f < frames; ++f) {
     sim.Render(f, seed, &truth, &sensor_frames);
+    // Each file of the frame is encoded and written on its own task: PNG encoding dominates.
+    std::vector<std::pair<fs::path, std::function<std::string()>>> jobs;
     for (size_t s = 0; s < scenario.sensors.size(); ++s) {
       const SensorSpec& sensor = scenario.sensors[s];
       const SensorFrame& sf = sensor_frames[s];
       const fs::path dir = options.out / sensor.name;
-      Write(dir / "depth" / FrameName(f, "png"), EncodeDepthPng(sf.depth_m), &summary.files);
-      Write(dir / "depth_ideal" / FrameName(f, "png"), EncodeDepthPng(sf.ideal.depth_m), &summary.files);
-      Write(dir / "labels" / FrameName(f, "png"), EncodeLabelPng(sf.ideal.label), &summary.files);
+      jobs.emplace_back(dir / "depth" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.depth_m); });
+      jobs.emplace_back(dir / "depth_ideal" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.ideal.depth_m); });
+      jobs.emplace_back(dir / "labels" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.ideal.label); });
       if (options.sim.render_rgb) {
-        Write(dir / "rgb" / FrameName(f, "png"), EncodeRgbPng(sf.rgb.rgb), &summary.files);
-        Write(dir / "rgb_labels" / FrameName(f, "png"), EncodeLabelPng(sf.rgb.label), &summary.files);
+        jobs.emplace_back(dir / "rgb" / FrameName(f, "png"), [&sf] { return EncodeRgbPng(sf.rgb.rgb); });
+        jobs.emplace_back(dir / "rgb_labels" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.rgb.label); });
       }
       json objects = json::array();
       for (size_t o = 0; o < scenario.objects.size(); ++o)
@@ -201,8 +207,11 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
                        {"world_from_rgb", Pose(sensor.params.WorldFromRgb(sensor.world_from_depth))},
                        {"world_from_projector", Pose(sensor.params.WorldFromProjector(sensor.world_from_depth))},
                        {"objects", objects}};
-      Write(dir / "gt" / FrameName(f, "json"), gt.dump() + "\n", &summary.files);
+      std::string text = gt.dump() + "\n";
+      jobs.emplace_back(dir / "gt" / FrameName(f, "json"), [text] { return text; });
     }
+    tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) { WriteFileAtomic(jobs[j].first, jobs[j].second()); });
+    summary.files += jobs.size();
     ++summary.frames;
     if (options.progress) options.progress(f + 1, frames);
   }
