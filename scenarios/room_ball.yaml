@@ -5,7 +5,7 @@ frames: 60
 fps: 30
 sensors:
   - name: k0
-    noise: ideal
+    noise: statistical
     pose: {position: [0, -0.5, 1.0], look_at: [0, 3, 0.8]}
 objects:
   - name: floor

@@ -112,6 +112,9 @@ json ObjectsJson(const Scenario& s) {
 
 void RenderOptions::Check() const {
   KINSIM_THROW_UNLESS(!out.empty(), "--out: an output directory is required");
+  std::error_code ec;
+  KINSIM_THROW_UNLESS(!fs::exists(out, ec) || fs::is_directory(out, ec), "--out: '", out.string(),
+                      "' exists and is not a directory");
   KINSIM_THROW_UNLESS(!frames || (*frames >= 1 && *frames <= 10'000'000),
                       "--frames: expected an integer in [1, 10000000] (got ", frames.value_or(0), ")");
 }
@@ -131,6 +134,13 @@ std::string EncodeDepthPng(const Image<float>& depth_m) {
 
 std::string EncodeLabelPng(const Image<uint16_t>& label) {
   const cv::Mat m(label.height(), label.width(), CV_16UC1, const_cast<uint16_t*>(label.data()));
+  return Encode(m);
+}
+
+std::string EncodeMaskPng(const Image<uint8_t>& mask) {
+  cv::Mat m(mask.height(), mask.width(), CV_8UC1);
+  for (int v = 0; v < mask.height(); ++v)
+    for (int u = 0; u < mask.width(); ++u) m.at<uint8_t>(v, u) = mask(u, v) ? 255 : 0;
   return Encode(m);
 }
 
@@ -158,10 +168,13 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
   std::error_code ec;
   fs::create_directories(options.out, ec);
   if (ec) throw RuntimeError(options.out.string() + ": cannot create directory: " + ec.message());
-  static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "gt"};
+  static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "gt", "interference", "ir"};
   for (const SensorSpec& s : scenario.sensors)
     for (const char* d : kDirs) {
-      if (!options.sim.render_rgb && (std::string(d) == "rgb" || std::string(d) == "rgb_labels")) continue;
+      const std::string name = d;
+      if (!options.sim.render_rgb && (name == "rgb" || name == "rgb_labels")) continue;
+      if (name == "interference" && (s.noise != "statistical" || scenario.sensors.size() < 2)) continue;
+      if (name == "ir" && s.noise != "speckle") continue;
       fs::create_directories(options.out / s.name / d, ec);
       if (ec) throw RuntimeError((options.out / s.name / d).string() + ": cannot create directory: " + ec.message());
     }
@@ -186,7 +199,12 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
       const SensorSpec& sensor = scenario.sensors[s];
       const SensorFrame& sf = sensor_frames[s];
       const fs::path dir = options.out / sensor.name;
-      jobs.emplace_back(dir / "depth" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.depth_m); });
+      jobs.emplace_back(dir / "depth" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.noisy.depth_m); });
+      if (!sf.noisy.interference_dropout.empty() && scenario.sensors.size() > 1)
+        jobs.emplace_back(dir / "interference" / FrameName(f, "png"),
+                          [&sf] { return EncodeMaskPng(sf.noisy.interference_dropout); });
+      if (!sf.noisy.ir.empty())
+        jobs.emplace_back(dir / "ir" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.noisy.ir); });
       jobs.emplace_back(dir / "depth_ideal" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.ideal.depth_m); });
       jobs.emplace_back(dir / "labels" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.ideal.label); });
       if (options.sim.render_rgb) {

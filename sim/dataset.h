@@ -10,6 +10,9 @@
 ///   DIR/<sensor>/labels/NNNNNN.png        uint16 instance id per depth pixel, 0 = none
 ///   DIR/<sensor>/rgb_labels/NNNNNN.png    uint16 instance id per RGB pixel, 0 = none
 ///   DIR/<sensor>/gt/NNNNNN.json           time, camera poses, per object pose and visibility
+///   DIR/<sensor>/interference/NNNNNN.png  (statistical, several sensors) 255 where other
+///                                         projectors made the pixel drop out
+///   DIR/<sensor>/ir/NNNNNN.png            (speckle) 16-bit IR image
 ///
 /// Every file is written to a temporary name and renamed into place.
 
@@ -50,5 +53,6 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
 std::string EncodeDepthPng(const Image<float>& depth_m);
 std::string EncodeLabelPng(const Image<uint16_t>& label);
 std::string EncodeRgbPng(const Image<Rgb8>& rgb);
+std::string EncodeMaskPng(const Image<uint8_t>& mask);  // 0 / 255
 
 }  // namespace kinsim::sim

@@ -34,6 +34,10 @@ void KinectParams::Check() const {
                       "depth_max_m must be in (depth_min_m, 65], got ", depth_max_m);
   KINSIM_THROW_UNLESS(disparity_subpixel >= 1 && disparity_subpixel <= 64,
                       "disparity_subpixel must be in 1..64, got ", disparity_subpixel);
+  KINSIM_THROW_UNLESS(window_px >= 1 && window_px % 2 == 1 && window_px <= 31,
+                      "window_px must be odd in 1..31, got ", window_px);
+  KINSIM_THROW_UNLESS(speckle_search_px >= 4 && speckle_search_px <= 256,
+                      "speckle_search_px must be in 4..256, got ", speckle_search_px);
 }
 
 Eigen::Isometry3d KinectParams::WorldFromProjector(const Eigen::Isometry3d& world_from_depth) const {

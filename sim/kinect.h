@@ -7,6 +7,7 @@
 /// to the IR camera; the projector sits at +baseline_m along its x axis, the RGB camera at
 /// rgb_offset_m along it, both with the IR camera's orientation.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,36 @@ struct KinectParams {
   bool near_mode = false;        // switches the range defaults to 0.4-3.0 m
   bool shadow = true;            // projector shadow: points the projector cannot see return 0
   int disparity_subpixel = 8;    // disparity is reported in 1/8-px steps
+
+  // `noise: statistical` (KINECT.md steps 1-8). window_valid_fraction defaults to 0.5, not
+  // KINECT.md's 0.6: at 0.6 every hole, the projector shadow included, grows by one pixel on
+  // each side, which breaks KINECT.md's own +-1 px shadow-width check; at 0.5 straight hole
+  // edges stay put and scattered dropouts still take their neighbours with them.
+  double ir_min = 0.015;             // IR return threshold on rho cos(theta_p) / r_p^2 (1/m^2)
+  double theta_max_deg = 80.0;       // incidence cut-off, deg in (0, 90)
+  double lateral_sigma_px = 0.8;     // sigma_L = lateral_sigma_px + lateral_theta_px * theta/(pi/2 - theta)
+  double lateral_theta_px = 0.035;   // (Nguyen et al. 2012)
+  double axial_sigma0_m = 0.0012;    // sigma_z = axial_sigma0_m + axial_sigma2_m * (z - 0.4)^2
+  double axial_sigma2_m = 0.0019;    //   (Nguyen et al. 2012), m and 1/m
+  double axial_theta_m = 0.0001;     //   + axial_theta_m / sqrt(z) * theta^2 / (pi/2 - theta)^2 past 60 deg
+  double noise_correlation_px = 2.0; // Gaussian correlation length of the axial noise, px, >= 0
+  int window_px = 9;                 // correlation window, px, odd
+  double window_valid_fraction = 0.5;  // fewer lit pixels in the window: no return (see KinectParams doc)
+  int edge_fatten_px = 2;            // foreground edges grow into the background by this, px
+  bool bias = true;                  // `bias: none` turns the per-device depth bias off
+  double bias_scale = 0.01;          // RMS of beta(u, v, 4 m) / 4 m over the image
+  uint64_t device_seed = 0;          // seeds the bias field; 0 = derived from the sensor name
+  double interference_alpha = 0.5;   // dropout probability 1 - exp(-alpha * I_other / I_own)
+  double interference_noise_px = 0.05;  // extra disparity sigma per unit I_other / I_own, px
+  double rgb_noise_sigma = 2.0 / 255.0;  // Gaussian RGB sensor noise, in [0, 1] units
+
+  // `noise: speckle` (KINECT.md, after Landau et al. 2016).
+  int speckle_supersample = 2;       // IR rays per pixel along each axis
+  double speckle_reference_m = 1.5;  // distance of the reference plane the pattern was recorded at
+  int speckle_search_px = 64;        // disparity search range, px
+  double speckle_min_zncc = 0.6;     // weaker correlation peaks are rejected
+  double speckle_min_margin = 0.02;  // the best peak must beat the runner-up outside +-1 px by this
+  uint64_t pattern_seed = 1;         // the dot pattern, the same for every device by default
 
   /// Throws InputError naming the field and value when a value is out of range.
   void Check() const;

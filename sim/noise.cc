@@ -1,32 +1,421 @@
 #include "sim/noise.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <utility>
 
 #include "core/check.h"
 
 namespace kinsim::sim {
+
+namespace internal {
+float Normal(uint64_t key, uint64_t stream, uint64_t index) {
+  const float u1 = Uniform(key, stream, 2 * index), u2 = Uniform(key, stream, 2 * index + 1);
+  return std::sqrt(-2.0f * std::log(u1)) * std::cos(6.2831853f * u2);
+}
+}  // namespace internal
+
 namespace {
+
+using internal::Normal;
+using internal::Uniform;
+
+// Streams of the counter-based generator, one per kind of draw.
+enum Stream : uint64_t { kLateralU = 1, kLateralV, kAxial, kInterference, kInterferenceNoise, kRgb };
+
+/// Sizes `image` to w x h and zeroes it, reusing its memory from the last frame.
+template <typename T>
+void Reset(Image<T>* image, int w, int h) {
+  if (image->width() != w || image->height() != h) *image = Image<T>(w, h);
+  else image->Fill(T());
+}
+
+template <typename F>
+void ForRows(int height, F&& f) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, height, 8), [&](const tbb::blocked_range<int>& r) {
+    for (int v = r.begin(); v < r.end(); ++v) f(v);
+  });
+}
 
 /// `noise: ideal`: the exact ray-cast depth with range limits and projector shadow, as rendered.
 class IdealNoise final : public NoiseModel {
  public:
   const char* name() const override { return "ideal"; }
-  void Apply(const DepthRender& ideal, const KinectParams&, Rng&, Image<float>* depth_m) const override {
-    *depth_m = ideal.depth_m;
+  void Apply(const DepthRender& ideal, Rng&, NoisyDepth* out) const override {
+    out->depth_m = ideal.depth_m;
+    out->interference_dropout = Image<uint8_t>();
   }
 };
 
-using Factory = std::function<std::unique_ptr<NoiseModel>()>;
+/// A smooth random field over the image: a sum of low-frequency plane waves with random
+/// directions, phases and amplitudes, normalized to unit RMS.
+Image<float> SmoothField(int width, int height, Rng& rng) {
+  constexpr int kWaves = 8;
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  double kx[kWaves], ky[kWaves], phase[kWaves], amp[kWaves];
+  const double scale = 2 * M_PI / std::max(width, height);
+  for (int i = 0; i < kWaves; ++i) {
+    const double cycles = 0.3 + 1.7 * uniform(rng), angle = 2 * M_PI * uniform(rng);
+    kx[i] = scale * cycles * std::cos(angle);
+    ky[i] = scale * cycles * std::sin(angle);
+    phase[i] = 2 * M_PI * uniform(rng);
+    amp[i] = normal(rng);
+  }
+  Image<float> f(width, height);
+  double sum2 = 0;
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u) {
+      double x = 0;
+      for (int i = 0; i < kWaves; ++i) x += amp[i] * std::cos(kx[i] * u + ky[i] * v + phase[i]);
+      f(u, v) = static_cast<float>(x);
+      sum2 += x * x;
+    }
+  const float inv_rms = static_cast<float>(1.0 / std::sqrt(std::max(sum2 / f.size(), 1e-30)));
+  for (size_t i = 0; i < f.size(); ++i) f.data()[i] *= inv_rms;
+  return f;
+}
+
+/// Separable Gaussian blur of `in` (sigma px), borders mirrored, over TBB rows.
+void GaussianBlur(const Image<float>& in, double sigma, Image<float>* tmp_image, Image<float>* out) {
+  const int w = in.width(), h = in.height(), r = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<float> k(2 * r + 1);
+  double sum = 0;
+  for (int i = -r; i <= r; ++i) sum += k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+  for (float& x : k) x = static_cast<float>(x / sum);
+  auto mirror = [](int i, int n) { return i < 0 ? std::min(-i, n - 1) : (i >= n ? std::max(2 * n - 2 - i, 0) : i); };
+  Image<float>& tmp = *tmp_image;
+  ForRows(h, [&](int v) {
+    const float* src = in.row(v);
+    float* dst = tmp.row(v);
+    for (int u = 0; u < w; ++u) {
+      float acc = 0;
+      if (u >= r && u + r < w) {
+        for (int i = -r; i <= r; ++i) acc += k[i + r] * src[u + i];
+      } else {
+        for (int i = -r; i <= r; ++i) acc += k[i + r] * src[mirror(u + i, w)];
+      }
+      dst[u] = acc;
+    }
+  });
+  ForRows(h, [&](int v) {
+    float* dst = out->row(v);
+    for (int u = 0; u < w; ++u) dst[u] = 0;
+    for (int i = -r; i <= r; ++i) {
+      const float* src = tmp.row(mirror(v + i, h));
+      const float kk = k[i + r];
+      for (int u = 0; u < w; ++u) dst[u] += kk * src[u];
+    }
+  });
+}
+
+/// `noise: statistical`: KINECT.md's model, steps 1-8 (see there; parameters in KinectParams).
+/// One deviation of order: the per-device bias is added to the true depth before the
+/// disparity noise and quantization (the device's error lives in its disparity-to-depth
+/// mapping), so that measured depths stay on the 1/8-px disparity grid.
+class StatisticalNoise final : public NoiseModel {
+ public:
+  explicit StatisticalNoise(const NoiseContext& c) : c_(c) {
+    if (c_.params.bias) bias_ = DepthBias::Make(c_.params, c_.device_seed);
+  }
+  const char* name() const override { return "statistical"; }
+  bool NeedsOtherProjectors() const override { return true; }
+
+  void Apply(const DepthRender& ideal, Rng& rng, NoisyDepth* out) const override {
+    const KinectParams& p = c_.params;
+    const Intrinsics& k = p.depth;
+    const int w = k.width, h = k.height;
+    const uint64_t key = rng();
+    const float fb = static_cast<float>(p.FocalBaseline());
+    const float b = static_cast<float>(p.baseline_m);
+    const float cos_max = static_cast<float>(std::cos(p.theta_max_deg * M_PI / 180));
+    const float ir_min = static_cast<float>(p.ir_min);
+    const float fx = static_cast<float>(k.fx), fy = static_cast<float>(k.fy);
+    const float cx = static_cast<float>(k.cx), cy = static_cast<float>(k.cy);
+    auto ray = [&](int u, int v) { return Eigen::Vector3f((u - cx) / fx, (v - cy) / fy, 1.f); };
+    Scratch& t = scratch_;
+    t.Resize(w, h);
+
+    // Steps 1-3: shadow (already in the ideal depth), IR return, incidence.
+    ForRows(h, [&](int v) {
+      for (int u = 0; u < w; ++u) {
+        const float z = ideal.depth_m(u, v);
+        t.lit(u, v) = 0;
+        if (z <= 0.f) continue;
+        const Eigen::Vector3f r = ray(u, v);
+        const Eigen::Vector3f& n = ideal.normal_camera(u, v);
+        const float cos_view = -n.dot(r) / r.norm();
+        const Eigen::Vector3f to_proj = Eigen::Vector3f(b, 0, 0) - z * r;
+        const float rp2 = to_proj.squaredNorm();
+        const float cos_proj = n.dot(to_proj) / std::sqrt(rp2);
+        const float intensity = c_.ir_reflectance[ideal.label(u, v)] * std::max(cos_proj, 0.f) / rp2;
+        t.cos_view(u, v) = cos_view;
+        t.i_own(u, v) = intensity;
+        t.lit(u, v) = intensity >= ir_min && cos_view >= cos_max;
+      }
+    });
+
+    // Step 6, window validity: a pixel needs enough lit pixels in its correlation window
+    // (near the image border, the part of the window inside it).
+    const int half = p.window_px / 2;
+    const int need = static_cast<int>(std::ceil(p.window_valid_fraction * p.window_px * p.window_px));
+    // Separable box sums: lit pixels per row segment, then over the window's rows.
+    ForRows(h, [&](int v) {
+      const uint8_t* lit = t.lit.row(v);
+      int* row = t.row_count.data() + static_cast<size_t>(v) * w;
+      int run = 0;
+      for (int u = 0; u < std::min(half, w); ++u) run += lit[u];
+      for (int u = 0; u < w; ++u) {
+        if (u + half < w) run += lit[u + half];
+        if (u - half - 1 >= 0) run -= lit[u - half - 1];
+        row[u] = run;
+      }
+    });
+    ForRows(h, [&](int v) {
+      const int v0 = std::max(0, v - half), v1 = std::min(h, v + half + 1);
+      int* count = t.window_count.data() + static_cast<size_t>(v) * w;
+      std::fill(count, count + w, 0);
+      for (int vv = v0; vv < v1; ++vv) {
+        const int* row = t.row_count.data() + static_cast<size_t>(vv) * w;
+        for (int u = 0; u < w; ++u) count[u] += row[u];
+      }
+      const uint8_t* lit = t.lit.row(v);
+      uint8_t* valid = t.valid.row(v);
+      const int full = p.window_px * p.window_px;
+      for (int u = 0; u < w; ++u) {
+        const int area = (std::min(w, u + half + 1) - std::max(0, u - half)) * (v1 - v0);
+        valid[u] = lit[u] && count[u] * full >= need * area;
+      }
+    });
+
+    // Edges: pixels within reach of a depth or validity discontinuity. Only there do the
+    // lateral jitter and the window's edge fattening change anything.
+    const int reach = std::max(3, p.edge_fatten_px);
+    ForRows(h, [&](int v) {
+      for (int u = 0; u < w; ++u) {
+        const float z = t.valid(u, v) ? ideal.depth_m(u, v) : 0.f;
+        auto differs = [&](int uu, int vv) {
+          const float zz = t.valid(uu, vv) ? ideal.depth_m(uu, vv) : 0.f;
+          return (z > 0.f) != (zz > 0.f) || std::abs(z - zz) > 0.03f * std::max(z, zz);
+        };
+        t.edge(u, v) = (u + 1 < w && differs(u + 1, v)) || (v + 1 < h && differs(u, v + 1));
+      }
+    });
+    Dilate(t.edge, reach, &t.edge_tmp, &t.near_edge);
+    CorrelatedField(w, h, key, &t);
+
+    // Steps 4 (lateral), 6 (edge fattening), 7 (bias), 5 (axial noise in disparity,
+    // quantized) and 8 (interference), per pixel.
+    const bool interference = !ideal.ir_other.empty();
+    Reset(&out->depth_m, w, h);
+    Reset(&out->interference_dropout, w, h);
+    const float sub = static_cast<float>(p.disparity_subpixel);
+    const float q_var = 1.f / (12.f * sub * sub);
+    const float alpha = static_cast<float>(p.interference_alpha);
+    const float cos60 = 0.5f;
+    const float s0 = static_cast<float>(p.axial_sigma0_m), s2 = static_cast<float>(p.axial_sigma2_m);
+    ForRows(h, [&](int v) {
+      for (int u = 0; u < w; ++u) {
+        if (!t.valid(u, v)) continue;
+        const uint64_t index = static_cast<uint64_t>(v) * w + u;
+        float z = ideal.depth_m(u, v);
+        if (t.near_edge(u, v)) {
+          z = EdgeDepth(ideal, t, u, v, key, index, reach, ray);
+          if (z <= 0.f) continue;  // the jitter fell into a hole: its edge moved here
+        }
+        float extra_sigma = 0.f;
+        if (interference) {
+          const float ratio = ideal.ir_other(u, v) / std::max(t.i_own(u, v), 1e-12f);
+          if (ratio > 0.f) {
+            if (Uniform(key, kInterference, index) < 1.f - std::exp(-alpha * ratio)) {
+              out->interference_dropout(u, v) = 1;
+              continue;
+            }
+            extra_sigma = static_cast<float>(p.interference_noise_px) * std::min(ratio, 4.f);
+          }
+        }
+        const float zb = bias_.a.empty() ? z : z + bias_.At(u, v, z);
+        const float cv = t.cos_view(u, v);
+        const float sigma_z = cv >= cos60 ? s0 + s2 * (z - 0.4f) * (z - 0.4f)
+                                          : static_cast<float>(AxialSigma(p, z, std::acos(std::max(cv, 0.f))));
+        const float sigma_d = sigma_z * fb / (z * z);
+        const float sigma_n = std::sqrt(std::max(0.f, sigma_d * sigma_d - q_var));
+        float d = fb / zb + sigma_n * t.field(u, v);
+        if (extra_sigma > 0.f) d += extra_sigma * Normal(key, kInterferenceNoise, index);
+        const float dq = std::nearbyint(d * sub) / sub;
+        // Range limits apply to the true depth (the ideal render), not to the noisy one.
+        if (dq > 0.f) out->depth_m(u, v) = fb / dq;
+      }
+    });
+  }
+
+  void ApplyRgb(Rng& rng, Image<Rgb8>* rgb) const override {
+    const uint64_t key = rng();
+    const float sigma = static_cast<float>(c_.params.rgb_noise_sigma * 255.0);
+    if (sigma <= 0.f) return;
+    const int w = rgb->width();
+    ForRows(rgb->height(), [&](int v) {
+      Rgb8* row = rgb->row(v);
+      for (int u = 0; u < w; ++u) {
+        const uint64_t index = 3 * (static_cast<uint64_t>(v) * w + u);
+        uint8_t* ch[3] = {&row[u].r, &row[u].g, &row[u].b};
+        for (int c = 0; c < 3; ++c) {
+          const float x = *ch[c] + sigma * Normal(key, kRgb, index + c);
+          *ch[c] = static_cast<uint8_t>(std::clamp(std::nearbyint(x), 0.f, 255.f));
+        }
+      }
+    });
+  }
+
+ private:
+  // Scratch images reused from frame to frame (one model serves one sensor, one frame at a time).
+  struct Scratch {
+    Image<uint8_t> lit, valid, edge, edge_tmp, near_edge;
+    Image<float> cos_view, i_own, white, blur_tmp, field;
+    std::vector<int> row_count, window_count;
+    void Resize(int w, int h) {
+      if (lit.width() == w && lit.height() == h) return;
+      for (auto* m : {&lit, &valid, &edge, &edge_tmp, &near_edge}) *m = Image<uint8_t>(w, h);
+      for (auto* m : {&cos_view, &i_own, &white, &blur_tmp, &field}) *m = Image<float>(w, h);
+      row_count.assign(static_cast<size_t>(w) * h, 0);
+      window_count.assign(static_cast<size_t>(w) * h, 0);
+    }
+  };
+
+  // The depth an edge pixel's correlation window locks onto: a nearer surface within
+  // edge_fatten_px wins the match (fattening), sampled at a position jittered by sigma_L
+  // (lateral noise) and extended along its tangent plane to this pixel's ray; 0 = no return.
+  template <typename Ray>
+  float EdgeDepth(const DepthRender& ideal, const Scratch& t, int u, int v, uint64_t key, uint64_t index,
+                  int reach, const Ray& ray) const {
+    const KinectParams& p = c_.params;
+    const int w = t.valid.width(), h = t.valid.height();
+    int best_u = u, best_v = v;
+    for (int dv = -p.edge_fatten_px; dv <= p.edge_fatten_px; ++dv)
+      for (int du = -p.edge_fatten_px; du <= p.edge_fatten_px; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h || !t.valid(uu, vv)) continue;
+        if (ideal.depth_m(uu, vv) < 0.97f * ideal.depth_m(best_u, best_v)) best_u = uu, best_v = vv;
+      }
+    const float th = std::acos(std::clamp(t.cos_view(u, v), 0.f, 1.f));
+    const float sigma_l = static_cast<float>(p.lateral_sigma_px + p.lateral_theta_px * th / (M_PI / 2 - std::min(th, 1.55f)));
+    const float lim = static_cast<float>(reach);
+    // One Box-Muller pair gives both (independent) offsets.
+    const float radius = sigma_l * std::sqrt(-2.0f * std::log(Uniform(key, kLateralU, index)));
+    const float angle = 6.2831853f * Uniform(key, kLateralV, index);
+    const int ju = best_u + static_cast<int>(std::lround(std::clamp(radius * std::cos(angle), -lim, lim)));
+    const int jv = best_v + static_cast<int>(std::lround(std::clamp(radius * std::sin(angle), -lim, lim)));
+    if (ju < 0 || jv < 0 || ju >= w || jv >= h || !t.valid(ju, jv)) return 0.f;
+    const Eigen::Vector3f& n = ideal.normal_camera(ju, jv);
+    const float zj = ideal.depth_m(ju, jv);
+    const float denom = n.dot(ray(u, v));
+    const float z = std::abs(denom) > 1e-3f ? n.dot(zj * ray(ju, jv)) / denom : zj;
+    return (z > 0.5f * zj && z < 2.f * zj) ? z : zj;  // grazing: keep the sampled depth
+  }
+
+  // Pixels within Chebyshev distance r of a set pixel of `in`.
+  static void Dilate(const Image<uint8_t>& in, int r, Image<uint8_t>* tmp, Image<uint8_t>* out) {
+    const int w = in.width(), h = in.height();
+    ForRows(h, [&](int v) {
+      const uint8_t* src = in.row(v);
+      uint8_t* dst = tmp->row(v);
+      for (int u = 0, last = -1000000; u < w; ++u) {
+        if (src[u]) last = u;
+        dst[u] = u - last <= r;
+      }
+      for (int u = w - 1, next = 1000000; u >= 0; --u) {
+        if (src[u]) next = u;
+        dst[u] |= next - u <= r;
+      }
+    });
+    ForRows(h, [&](int v) {
+      uint8_t* dst = out->row(v);
+      std::fill(dst, dst + w, 0);
+      for (int vv = std::max(0, v - r); vv <= std::min(h - 1, v + r); ++vv) {
+        const uint8_t* src = tmp->row(vv);
+        for (int u = 0; u < w; ++u) dst[u] |= src[u];
+      }
+    });
+  }
+
+  // Unit-variance noise with a Gaussian correlation of noise_correlation_px. Blurring uniform
+  // white noise is Gaussian by the central limit (the kernel spans dozens of pixels) and much
+  // cheaper than a normal draw per pixel; without correlation the draws are Box-Muller normals.
+  void CorrelatedField(int w, int h, uint64_t key, Scratch* t) const {
+    const double sigma = c_.params.noise_correlation_px;
+    if (sigma < 0.3) {
+      ForRows(h, [&](int v) {
+        for (int u = 0; u < w; ++u) t->field(u, v) = Normal(key, kAxial, static_cast<uint64_t>(v) * w + u);
+      });
+      return;
+    }
+    ForRows(h, [&](int v) {
+      for (int u = 0; u < w; ++u)
+        t->white(u, v) = 3.4641016f * (Uniform(key, kAxial, static_cast<uint64_t>(v) * w + u) - 0.5f);
+    });
+    GaussianBlur(t->white, sigma, &t->blur_tmp, &t->field);
+    // Blurring with a normalized 1-D kernel g in both directions scales the variance by
+    // (sum g^2)^2: divide by sum g^2 for unit variance.
+    const int r = static_cast<int>(std::ceil(3 * sigma));
+    double k2 = 0, ksum = 0;
+    for (int i = -r; i <= r; ++i) ksum += std::exp(-0.5 * i * i / (sigma * sigma));
+    for (int i = -r; i <= r; ++i) k2 += std::pow(std::exp(-0.5 * i * i / (sigma * sigma)) / ksum, 2);
+    const float gain = static_cast<float>(1.0 / k2);
+    for (size_t i = 0; i < t->field.size(); ++i) t->field.data()[i] *= gain;
+  }
+
+  mutable Scratch scratch_;
+  NoiseContext c_;
+  DepthBias bias_;
+};
+
+using Factory = std::function<std::unique_ptr<NoiseModel>(const NoiseContext&)>;
 
 const std::vector<std::pair<std::string, Factory>>& Registry() {
   static const std::vector<std::pair<std::string, Factory>> registry = {
-      {"ideal", [] { return std::make_unique<IdealNoise>(); }},
+      {"ideal", [](const NoiseContext&) { return std::make_unique<IdealNoise>(); }},
+      {"statistical", [](const NoiseContext& c) { return std::make_unique<StatisticalNoise>(c); }},
   };
   return registry;
 }
 
 }  // namespace
+
+double AxialSigma(const KinectParams& p, double z, double theta) {
+  double s = p.axial_sigma0_m + p.axial_sigma2_m * (z - 0.4) * (z - 0.4);
+  if (theta > M_PI / 3) {
+    const double t = std::min(theta, M_PI / 2 - 1e-3);
+    s += p.axial_theta_m / std::sqrt(z) * t * t / ((M_PI / 2 - t) * (M_PI / 2 - t));
+  }
+  return s;
+}
+
+DepthBias DepthBias::Make(const KinectParams& p, uint64_t device_seed) {
+  Rng rng(SubSeed(device_seed, "depth_bias"));
+  const int w = p.depth.width, h = p.depth.height;
+  DepthBias bias{SmoothField(w, h, rng), SmoothField(w, h, rng), SmoothField(w, h, rng)};
+  // Relative weights of the quadratic, linear and constant terms, then one scale so that the
+  // RMS of beta(u, v, 4 m) / 4 m is exactly bias_scale.
+  double sum2 = 0;
+  for (size_t i = 0; i < bias.a.size(); ++i) {
+    bias.a.data()[i] *= 0.2f;
+    bias.b.data()[i] *= 0.3f;
+    bias.c.data()[i] *= 0.4f;
+    const double rel = (bias.a.data()[i] * 16.0 + bias.b.data()[i] * 4.0 + bias.c.data()[i]) / 4.0;
+    sum2 += rel * rel;
+  }
+  const float s = static_cast<float>(p.bias_scale / std::sqrt(std::max(sum2 / bias.a.size(), 1e-30)));
+  for (size_t i = 0; i < bias.a.size(); ++i) {
+    bias.a.data()[i] *= s;
+    bias.b.data()[i] *= s;
+    bias.c.data()[i] *= s;
+  }
+  return bias;
+}
 
 std::vector<std::string> NoiseModelNames() {
   std::vector<std::string> names;
@@ -34,9 +423,9 @@ std::vector<std::string> NoiseModelNames() {
   return names;
 }
 
-std::unique_ptr<NoiseModel> MakeNoiseModel(const std::string& name) {
+std::unique_ptr<NoiseModel> MakeNoiseModel(const std::string& name, const NoiseContext& context) {
   for (const auto& entry : Registry())
-    if (entry.first == name) return entry.second();
+    if (entry.first == name) return entry.second(context);
   throw InputError("unknown noise model '" + name + "'");
 }
 

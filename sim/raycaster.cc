@@ -390,6 +390,72 @@ void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
   });
 }
 
+void RayScene::OtherProjectors(const std::vector<SensorSpec>& sensors, size_t self, DepthRender* out) const {
+  const SensorSpec& me = sensors[self];
+  const Intrinsics& k = me.params.depth;
+  out->ir_other = Image<float>(k.width, k.height, 0.f);
+  const Eigen::Isometry3f world_from_cam = me.world_from_depth.cast<float>();
+  const std::vector<sim::ObjectSpec>& objects = impl_->scenario.objects;
+  for (size_t o = 0; o < sensors.size(); ++o) {
+    if (o == self) continue;
+    const SensorSpec& other = sensors[o];
+    const Eigen::Isometry3d world_from_proj = other.params.WorldFromProjector(other.world_from_depth);
+    const Eigen::Isometry3f proj_from_world = world_from_proj.inverse().cast<float>();
+    const Eigen::Vector3f proj = world_from_proj.translation().cast<float>();
+    const Intrinsics& pk = other.params.depth;  // the projector covers the IR camera's field
+    tbb::parallel_for(tbb::blocked_range<int>(0, k.height, 8), [&](const tbb::blocked_range<int>& rows) {
+      RTCIntersectContext ctx;
+      rtcInitIntersectContext(&ctx);
+      alignas(64) Packet::Ray ray = {};
+      alignas(64) int valid[kLanes];
+      float weight[kLanes];
+      int where[kLanes];
+      int lanes = 0;
+      auto flush = [&] {
+        if (lanes == 0) return;
+        for (int i = lanes; i < kLanes; ++i) valid[i] = 0;
+        Packet::Occluded(valid, impl_->top.get(), &ctx, &ray);
+        for (int i = 0; i < lanes; ++i)
+          if (ray.tfar[i] >= 0.f) out->ir_other.data()[where[i]] += weight[i];
+        lanes = 0;
+      };
+      for (int v = rows.begin(); v < rows.end(); ++v)
+        for (int u = 0; u < k.width; ++u) {
+          const float z = out->depth_m(u, v);
+          if (z <= 0.f) continue;
+          const Eigen::Vector3f p = world_from_cam * Eigen::Vector3f(
+              (static_cast<float>(u) - static_cast<float>(k.cx)) / static_cast<float>(k.fx) * z,
+              (static_cast<float>(v) - static_cast<float>(k.cy)) / static_cast<float>(k.fy) * z, z);
+          const Eigen::Vector3f q = proj_from_world * p;
+          if (q.z() <= 0.f) continue;
+          const float pu = static_cast<float>(pk.fx) * q.x() / q.z() + static_cast<float>(pk.cx);
+          const float pv = static_cast<float>(pk.fy) * q.y() / q.z() + static_cast<float>(pk.cy);
+          if (pu < -0.5f || pv < -0.5f || pu > pk.width - 0.5f || pv > pk.height - 0.5f) continue;
+          const Eigen::Vector3f to_proj = proj - p;
+          const float r = to_proj.norm();
+          const Eigen::Vector3f n = world_from_cam.linear() * out->normal_camera(u, v);
+          const float cos_o = n.dot(to_proj) / r;
+          if (cos_o <= 0.f) continue;
+          const uint16_t label = out->label(u, v);
+          const int i = lanes++;
+          valid[i] = -1;
+          weight[i] = objects[label - 1].material.ir_reflectance * cos_o / (r * r);
+          where[i] = v * k.width + u;
+          ray.org_x[i] = p.x(); ray.org_y[i] = p.y(); ray.org_z[i] = p.z();
+          ray.dir_x[i] = to_proj.x(); ray.dir_y[i] = to_proj.y(); ray.dir_z[i] = to_proj.z();
+          ray.tnear[i] = kShadowEpsilon;
+          ray.tfar[i] = 1.f - kShadowEpsilon;
+          ray.time[i] = 0.f;
+          ray.mask[i] = 0xFFFFFFFFu;
+          ray.id[i] = i;
+          ray.flags[i] = 0;
+          if (lanes == kLanes) flush();
+        }
+      flush();
+    });
+  }
+}
+
 size_t RayScene::CastBare(const SensorSpec& sensor) const {
   const std::vector<Eigen::Matrix3f> none;
   return tbb::parallel_reduce(

@@ -25,6 +25,9 @@ struct DepthRender {
   Image<Eigen::Vector3f> normal_camera;
   /// 1 where the surface is hit but the projector cannot see it.
   Image<uint8_t> shadowed;
+  /// IR irradiance from the other sensors' projectors at each returned point, in the units of
+  /// the own return (rho cos(theta) / r^2, 1/m^2); empty unless OtherProjectors filled it.
+  Image<float> ir_other;
 };
 
 /// How moving objects are updated each frame.
@@ -46,6 +49,11 @@ class RayScene {
 
   /// Renders the ideal depth of `sensor` at the current time into `out` (resized as needed).
   void Render(const SensorSpec& sensor, DepthRender* out) const;
+
+  /// Fills out->ir_other for the sensor `sensors[self]` of a rendered `out`: for every
+  /// returned pixel, the IR the other sensors' projectors shine on its surface point (inside
+  /// their frusta and not shadowed), rho cos(theta_o) / r_o^2 summed over them.
+  void OtherProjectors(const std::vector<SensorSpec>& sensors, size_t self, DepthRender* out) const;
 
   /// Casts the same primary and shadow rays as Render and only counts returns: the cost of
   /// Embree alone, the reference of the render benchmark.

@@ -10,6 +10,7 @@
 
 #include "core/atomic_file.h"
 #include "core/check.h"
+#include "core/rng.h"
 #include "sim/noise.h"
 
 namespace kinsim::sim {
@@ -236,6 +237,33 @@ const std::vector<ParamField>& ParamFields() {
       {"depth_max", [](const Node& n, KinectParams* p) { p->depth_max_m = n.InRange(0.05, 65.0); }},
       {"near_mode", [](const Node& n, KinectParams* p) { p->near_mode = n.Bool(); }},
       {"shadow", [](const Node& n, KinectParams* p) { p->shadow = n.Bool(); }},
+      {"ir_min", [](const Node& n, KinectParams* p) { p->ir_min = n.InRange(0, 100); }},
+      {"theta_max_deg", [](const Node& n, KinectParams* p) { p->theta_max_deg = n.InRange(1, 90); }},
+      {"lateral_sigma_px", [](const Node& n, KinectParams* p) { p->lateral_sigma_px = n.InRange(0, 10); }},
+      {"lateral_theta_px", [](const Node& n, KinectParams* p) { p->lateral_theta_px = n.InRange(0, 10); }},
+      {"axial_sigma0", [](const Node& n, KinectParams* p) { p->axial_sigma0_m = n.InRange(0, 1); }},
+      {"axial_sigma2", [](const Node& n, KinectParams* p) { p->axial_sigma2_m = n.InRange(0, 1); }},
+      {"axial_theta", [](const Node& n, KinectParams* p) { p->axial_theta_m = n.InRange(0, 1); }},
+      {"noise_correlation_px", [](const Node& n, KinectParams* p) { p->noise_correlation_px = n.InRange(0, 20); }},
+      {"window_px", [](const Node& n, KinectParams* p) { p->window_px = static_cast<int>(n.Integer(1, 31)); }},
+      {"window_valid_fraction", [](const Node& n, KinectParams* p) { p->window_valid_fraction = n.InRange(0, 1); }},
+      {"edge_fatten_px", [](const Node& n, KinectParams* p) { p->edge_fatten_px = static_cast<int>(n.Integer(0, 8)); }},
+      {"bias", [](const Node& n, KinectParams* p) {
+         const std::string v = n.String();
+         if (v != "none" && v != "smooth") n.Fail("expected none or smooth");
+         p->bias = v == "smooth";
+       }},
+      {"bias_scale", [](const Node& n, KinectParams* p) { p->bias_scale = n.InRange(0, 0.2); }},
+      {"device_seed", [](const Node& n, KinectParams* p) { p->device_seed = n.Unsigned(); }},
+      {"interference_alpha", [](const Node& n, KinectParams* p) { p->interference_alpha = n.InRange(0, 100); }},
+      {"interference_noise_px", [](const Node& n, KinectParams* p) { p->interference_noise_px = n.InRange(0, 10); }},
+      {"rgb_noise_sigma", [](const Node& n, KinectParams* p) { p->rgb_noise_sigma = n.InRange(0, 1); }},
+      {"speckle_supersample", [](const Node& n, KinectParams* p) { p->speckle_supersample = static_cast<int>(n.Integer(1, 4)); }},
+      {"speckle_reference", [](const Node& n, KinectParams* p) { p->speckle_reference_m = n.InRange(0.3, 10); }},
+      {"speckle_search_px", [](const Node& n, KinectParams* p) { p->speckle_search_px = static_cast<int>(n.Integer(4, 256)); }},
+      {"speckle_min_zncc", [](const Node& n, KinectParams* p) { p->speckle_min_zncc = n.InRange(0, 1); }},
+      {"speckle_min_margin", [](const Node& n, KinectParams* p) { p->speckle_min_margin = n.InRange(0, 1); }},
+      {"pattern_seed", [](const Node& n, KinectParams* p) { p->pattern_seed = n.Unsigned(); }},
   };
   return fields;
 }
@@ -366,6 +394,7 @@ class Loader {
     }
     s.world_from_depth = ParsePose(n.Get("pose"));
     s.params = ParseParams(n.Find("params"));
+    if (s.params.device_seed == 0) s.params.device_seed = Mix64(HashKey(s.name)) | 1;
     return s;
   }
 

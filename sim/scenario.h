@@ -76,7 +76,7 @@ struct ObjectSpec {
 struct SensorSpec {
   std::string name;
   std::string model = "kinect_v1";
-  std::string noise = "ideal";
+  std::string noise = "statistical";  // ideal | statistical | speckle
   Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();  // IR camera pose
   KinectParams params;
 };

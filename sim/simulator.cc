@@ -18,7 +18,16 @@ Simulator::Simulator(const Scenario& scenario, const SimOptions& options)
     : scenario_(scenario), options_(options) {
   rays_ = std::make_unique<RayScene>(scenario, options.motion);
   if (options.render_rgb) rgb_ = std::make_unique<RgbRenderer>(scenario);
-  for (const SensorSpec& s : scenario.sensors) noise_.push_back(MakeNoiseModel(s.noise));
+  for (const SensorSpec& s : scenario.sensors) {
+    NoiseContext context;
+    context.params = s.params;
+    context.device_seed = s.params.device_seed;
+    context.ir_reflectance.push_back(0.f);
+    for (const ObjectSpec& o : scenario.objects) context.ir_reflectance.push_back(o.material.ir_reflectance);
+    context.scene = rays_.get();
+    context.sensor = &s;
+    noise_.push_back(MakeNoiseModel(s.noise, context));
+  }
 }
 
 Simulator::~Simulator() = default;
@@ -35,8 +44,12 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
     const SensorSpec& sensor = scenario_.sensors[s];
     SensorFrame& f = (*frames)[s];
     rays_->Render(sensor, &f.ideal);
+    if (noise_[s]->NeedsOtherProjectors() && scenario_.sensors.size() > 1)
+      rays_->OtherProjectors(scenario_.sensors, s, &f.ideal);
+    else
+      f.ideal.ir_other = Image<float>();
     Rng rng(SubSeed(seed, sensor.name, static_cast<uint64_t>(index)));
-    noise_[s]->Apply(f.ideal, sensor.params, rng, &f.depth_m);
+    noise_[s]->Apply(f.ideal, rng, &f.noisy);
     f.visible_pixels.assign(n_objects, 0);
     CountLabels(f.ideal.label, &f.ideal.depth_m, &f.visible_pixels);
     f.visible_pixels_rgb.assign(n_objects, 0);
@@ -44,6 +57,7 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
       rgb_->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
                    truth->world_from_object, &f.rgb);
       CountLabels(f.rgb.label, nullptr, &f.visible_pixels_rgb);
+      noise_[s]->ApplyRgb(rng, &f.rgb.rgb);
     }
   }
 }

@@ -22,7 +22,7 @@ struct SimOptions {
 /// What one sensor gives in one frame, plus its ideal render.
 struct SensorFrame {
   DepthRender ideal;      // noise-free depth, labels, normals (IR camera)
-  Image<float> depth_m;   // the noise model's depth (m, 0 = no return), IR camera
+  NoisyDepth noisy;       // the noise model's depth (m, 0 = no return), IR camera, and its masks
   RgbRender rgb;          // colour, labels and z-buffer depth, RGB camera (when rendered)
   std::vector<int> visible_pixels;      // per object: valid ideal-depth pixels with its label
   std::vector<int> visible_pixels_rgb;  // per object: RGB pixels with its label

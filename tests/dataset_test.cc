@@ -101,7 +101,8 @@ TEST(Cli, BadArgumentsExitTwo) {
   testing::TempDir dir;
   for (const std::string& args : {std::string("render"), std::string("render wall"), std::string("frobnicate"),
                                    std::string("render wall --out x --frames 0"), std::string("render nosuch --out x"),
-                                   std::string("--threads -1 list"), std::string("list everything")}) {
+                                   std::string("--threads -1 list"), std::string("list everything"),
+                                   std::string("render wall --out /etc/passwd")}) {
     SCOPED_TRACE(args);
     const Command c = RunKinsim(args, dir);
     EXPECT_EQ(c.exit_code, 2);

@@ -1,0 +1,232 @@
+// The statistical Kinect model against KINECT.md's checks, over several seeds: axial sigma
+// within 15 % of Nguyen's, depth steps of z^2 / (8 f b), the shadow band, the depth-bias field,
+// parameter overrides, multi-sensor interference, and thread-count determinism.
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "sim/noise.h"
+#include "sim/simulator.h"
+#include "tests/test_util.h"
+
+namespace kinsim {
+namespace {
+
+using testing::Parse;
+using testing::WallAt;
+
+std::string Statistical(const std::string& objects, const std::string& params = "", const std::string& extra_sensors = "") {
+  return "name: t\nsensors:\n  - name: k0\n    noise: statistical\n    params: {" + params +
+         "}\n    pose: {position: [0, 0, 1], look_at: [0, 3, 1]}\n" + extra_sensors + "objects:\n" + objects;
+}
+
+struct Stats {
+  double mean = 0, sd = 0, valid_fraction = 0, median_step = 0;
+  double centre_valid_fraction = 0;  // over the 21 x 21 pixels around the principal point
+};
+
+// Depth error statistics of frame `frame` against a wall at z, and the median spacing of the
+// distinct depth values.
+Stats WallStats(const sim::Scenario& s, double z, uint64_t seed, int frame = 0) {
+  sim::Simulator sim(s, sim::SimOptions{/*render_rgb=*/false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  sim.Render(frame, seed, &truth, &frames);
+  const Image<float>& d = frames[0].noisy.depth_m;
+  double sum = 0, sum2 = 0;
+  size_t n = 0;
+  std::set<float> values;
+  for (size_t i = 0; i < d.size(); ++i) {
+    if (d.data()[i] <= 0.f) continue;
+    const double e = d.data()[i] - z;
+    sum += e;
+    sum2 += e * e;
+    ++n;
+    values.insert(d.data()[i]);
+  }
+  Stats st;
+  int centre = 0;
+  for (int v = 230; v <= 250; ++v)
+    for (int u = 310; u <= 330; ++u) centre += d(u, v) > 0.f;
+  st.centre_valid_fraction = centre / 441.0;
+  st.valid_fraction = static_cast<double>(n) / d.size();
+  st.mean = sum / n;
+  st.sd = std::sqrt(sum2 / n - st.mean * st.mean);
+  std::vector<float> v(values.begin(), values.end()), steps;
+  for (size_t i = 1; i < v.size(); ++i) steps.push_back(v[i] - v[i - 1]);
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  st.median_step = steps.empty() ? 0 : steps[steps.size() / 2];
+  return st;
+}
+
+TEST(StatisticalNoise, AxialSigmaMatchesNguyenWithin15Percent) {
+  int failures = 0, trials = 0;
+  for (double z : {0.8, 1.2, 1.8, 2.5, 3.0, 3.5}) {
+    const auto s = Parse(Statistical(WallAt(z), "bias: none"));
+    const double nguyen = sim::AxialSigma(s.sensors[0].params, z, 0.0);
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      const Stats st = WallStats(s, z, seed);
+      ++trials;
+      failures += std::abs(st.sd / nguyen - 1) > 0.15;
+      EXPECT_GT(st.valid_fraction, 0.99) << z;
+      EXPECT_LT(std::abs(st.mean), 0.2 * nguyen) << z;  // unbiased without the device bias
+    }
+  }
+  EXPECT_LE(failures, trials / 12) << failures << " of " << trials;
+}
+
+TEST(StatisticalNoise, DistinctDepthsAreOneEighthPixelDisparityStepsApart) {
+  for (double z : {0.8, 1.5, 2.5, 3.5}) {
+    const auto s = Parse(Statistical(WallAt(z), "bias: none"));
+    const double expected = z * z / (8 * 580.0 * 0.075);
+    for (uint64_t seed = 1; seed <= 3; ++seed)
+      EXPECT_NEAR(WallStats(s, z, seed).median_step / expected, 1.0, 0.05) << z;
+  }
+}
+
+// Median over the centre rows of the zero band left of the box.
+double MedianShadowBand(const Image<float>& depth, const Image<uint16_t>& label) {
+  std::vector<int> bands;
+  for (int v = 200; v < 280; ++v) {
+    int edge = 0;
+    while (edge < label.width() && label(edge, v) != 2) ++edge;
+    while (edge < label.width() && depth(edge, v) == 0.f) ++edge;  // the box's own first invalid columns
+    int band = 0;
+    int u = edge - 1;
+    while (u >= 0 && label(u, v) == 2) --u;
+    for (; u >= 0 && depth(u, v) == 0.f; --u) ++band;
+    bands.push_back(band);
+  }
+  std::nth_element(bands.begin(), bands.begin() + bands.size() / 2, bands.end());
+  return bands[bands.size() / 2];
+}
+
+TEST(StatisticalNoise, ShadowBandKeepsItsDisparityWidth) {
+  for (auto [z1, z2] : {std::pair{1.5, 2.5}, std::pair{1.0, 3.0}}) {
+    const auto s = Parse(Statistical(
+        WallAt(z2) + "  - {name: box, class: stationary, shape: {box: {size: [0.3, 0.3, 0.3]}}, pose: {position: [0, " +
+        std::to_string(z1 + 0.15) + ", 1]}}\n"));
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      sim::Simulator sim(s, sim::SimOptions{false});
+      sim::FrameTruth truth;
+      std::vector<sim::SensorFrame> f;
+      sim.Render(0, seed, &truth, &f);
+      EXPECT_NEAR(MedianShadowBand(f[0].noisy.depth_m, f[0].ideal.label), 580.0 * 0.075 * (1 / z1 - 1 / z2), 1.0);
+    }
+  }
+}
+
+TEST(DepthBias, FieldIsSmoothDeterministicAndOfTheConfiguredSize) {
+  sim::KinectParams p;
+  const sim::DepthBias a = sim::DepthBias::Make(p, 42), b = sim::DepthBias::Make(p, 42), c = sim::DepthBias::Make(p, 43);
+  double rms = 0, max_step = 0, differ = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const double beta = a.At(u, v, 4.f);
+      rms += beta * beta;
+      EXPECT_EQ(beta, b.At(u, v, 4.f));
+      differ += std::abs(beta - c.At(u, v, 4.f));
+      if (u > 0) max_step = std::max(max_step, std::abs(beta - a.At(u - 1, v, 4.f)));
+    }
+  rms = std::sqrt(rms / (640 * 480));
+  EXPECT_NEAR(rms / 4.0, p.bias_scale, 1e-3 * p.bias_scale);  // 1 % of z at 4 m
+  EXPECT_LT(max_step, 0.02 * rms);                             // smooth: tiny change per pixel
+  EXPECT_GT(differ / (640 * 480), 0.1 * rms);                  // another device, another field
+  p.bias_scale = 0.02;
+  EXPECT_NEAR(sim::DepthBias::Make(p, 42).At(100, 100, 4.f), 2 * a.At(100, 100, 4.f), 1e-6);
+}
+
+TEST(StatisticalNoise, BiasShowsInTheMeanErrorAndCanBeSwitchedOff) {
+  const double z = 3.0;
+  const auto with = Parse(Statistical(WallAt(z), "device_seed: 5, bias_scale: 0.02"));
+  const auto without = Parse(Statistical(WallAt(z), "device_seed: 5, bias: none"));
+  const sim::DepthBias field = sim::DepthBias::Make(with.sensors[0].params, 5);
+  double expected = 0;
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) expected += field.At(u, v, static_cast<float>(z));
+  expected /= 640 * 480;
+  EXPECT_NEAR(WallStats(with, z, 1).mean, expected, 0.002);
+  EXPECT_NEAR(WallStats(without, z, 1).mean, 0.0, 0.002);
+}
+
+TEST(StatisticalNoise, OverridesTakeEffect) {
+  const double z = 2.0;
+  const double base = WallStats(Parse(Statistical(WallAt(z), "bias: none")), z, 1).sd;
+  EXPECT_NEAR(WallStats(Parse(Statistical(WallAt(z), "bias: none, axial_sigma2: 0.0038")), z, 1).sd / base, 1.9, 0.2);
+  EXPECT_EQ(WallStats(Parse(Statistical(WallAt(z), "bias: none, ir_min: 1.0")), z, 1).valid_fraction, 0.0);
+  // A plane tilted 70 degrees away drops out under theta_max_deg 60, not under the default 80.
+  const std::string tilted = "  - {name: p, class: background, shape: {box: {size: [6, 0.05, 6]}}, pose: {position: [0, 2, 1], rotation: {rpy_deg: [0, 0, 70]}}}\n";
+  EXPECT_GT(WallStats(Parse(Statistical(tilted, "bias: none")), z, 1).centre_valid_fraction, 0.99);
+  EXPECT_EQ(WallStats(Parse(Statistical(tilted, "bias: none, theta_max_deg: 60")), z, 1).centre_valid_fraction, 0.0);
+}
+
+TEST(StatisticalNoise, FarDarkAndGrazingFloorDropsOut) {
+  // A camera 1 m above a floor sees it at grazing angles far away: the IR return fades.
+  const auto s = Parse("name: t\nsensors:\n  - {name: k0, pose: {position: [0, 0, 1], look_at: [0, 3, 0.5]}}\n"
+                       "objects:\n  - {name: floor, class: background, shape: {plane: {size: [10, 20]}}, material: {ir_reflectance: 0.6}}\n");
+  sim::Simulator sim(s, sim::SimOptions{false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> f;
+  sim.Render(0, 1, &truth, &f);
+  size_t near_ideal = 0, near_valid = 0, far_ideal = 0, far_valid = 0;
+  for (size_t i = 0; i < f[0].ideal.depth_m.size(); ++i) {
+    const float z = f[0].ideal.depth_m.data()[i];
+    if (z <= 0) continue;
+    const bool valid = f[0].noisy.depth_m.data()[i] > 0;
+    if (z < 2.0) near_ideal++, near_valid += valid;
+    if (z > 3.2) far_ideal++, far_valid += valid;
+  }
+  EXPECT_GT(static_cast<double>(near_valid) / near_ideal, 0.95);
+  EXPECT_LT(static_cast<double>(far_valid) / far_ideal, 0.3);
+}
+
+TEST(Interference, RaisesDropoutOnlyWhereTwoProjectorsOverlap) {
+  const std::string second = "  - name: k1\n    noise: statistical\n    pose: {position: [1.5, 0, 1], look_at: [1.5, 3, 1]}\n";
+  const auto alone = Parse(Statistical(WallAt(3.0), "bias: none"));
+  const auto pair = Parse(Statistical(WallAt(3.0), "bias: none", second));
+  auto dropout = [](const sim::Scenario& s, int u0, int u1) {
+    sim::Simulator sim(s, sim::SimOptions{false});
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> f;
+    sim.Render(0, 3, &truth, &f);
+    size_t dropped = 0, n = 0;
+    for (int v = 0; v < 480; ++v)
+      for (int u = u0; u < u1; ++u) {
+        ++n;
+        dropped += f[0].noisy.depth_m(u, v) == 0.f;
+        if (!f[0].noisy.interference_dropout.empty())
+          EXPECT_EQ(f[0].noisy.interference_dropout(u, v) != 0, f[0].noisy.depth_m(u, v) == 0.f &&
+                                                                   f[0].ideal.depth_m(u, v) > 0.f && f[0].ideal.ir_other(u, v) > 0.f)
+              << u << "," << v;
+      }
+    return static_cast<double>(dropped) / n;
+  };
+  // k1 lights x > 1.5 - 1.65 = -0.15 m on the wall: k0's columns u > 319.5 - 0.15 * 580 / 3.
+  EXPECT_LT(dropout(alone, 0, 640), 0.001);
+  EXPECT_GT(dropout(pair, 360, 640), 0.2);
+  EXPECT_LT(dropout(pair, 0, 270), 0.001);
+}
+
+TEST(StatisticalNoise, SameBytesWithOneAndTwoThreads) {
+  const auto s = sim::LoadScenario(testing::SourceDir() / "scenarios" / "room_ball.yaml");
+  auto render = [&](int threads) {
+    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+    sim::Simulator sim(s, sim::SimOptions{true});
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> f;
+    sim.Render(5, 11, &truth, &f);
+    return f;
+  };
+  const auto one = render(1), two = render(2);
+  EXPECT_EQ(0, std::memcmp(one[0].noisy.depth_m.data(), two[0].noisy.depth_m.data(), one[0].noisy.depth_m.size() * 4));
+  EXPECT_EQ(0, std::memcmp(one[0].rgb.rgb.data(), two[0].rgb.rgb.data(), one[0].rgb.rgb.size() * 3));
+  // And the noise really is there: not the ideal depth.
+  EXPECT_NE(0, std::memcmp(one[0].noisy.depth_m.data(), one[0].ideal.depth_m.data(), one[0].noisy.depth_m.size() * 4));
+}
+
+}  // namespace
+}  // namespace kinsim
