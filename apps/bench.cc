@@ -13,6 +13,7 @@
 #include "apps/paths.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
+#include "sim/noise.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_renderer.h"
 
@@ -123,6 +124,26 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
     instanced.SetTime(f / fps);
     instanced.Render(sensor, &depth);
   });
+  // The noise models on the same ideal frame: ray casting plus the model, as the simulator runs it.
+  sim::NoiseContext noise_context;
+  noise_context.params = sensor.params;
+  noise_context.device_seed = sensor.params.device_seed;
+  noise_context.ir_reflectance.push_back(0.f);
+  for (const auto& o : room.objects) noise_context.ir_reflectance.push_back(o.material.ir_reflectance);
+  const auto ideal_noise = sim::MakeNoiseModel("ideal", noise_context);
+  const auto statistical = sim::MakeNoiseModel("statistical", noise_context);
+  sim::NoisyDepth noisy;
+  kinsim::Rng rng(1);
+  timer.Add("render.ideal_frame", [&](int f) {
+    instanced.SetTime(f / fps);
+    instanced.Render(sensor, &depth);
+    ideal_noise->Apply(depth, rng, &noisy);
+  });
+  timer.Add("render.statistical", [&](int f) {
+    instanced.SetTime(f / fps);
+    instanced.Render(sensor, &depth);
+    statistical->Apply(depth, rng, &noisy);
+  });
   timer.Add("render.ideal_geometry_updates", [&](int f) {
     flat.SetTime(f / fps);
     flat.Render(sensor, &depth);
@@ -146,6 +167,8 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
       Result(timer, "render.ideal", "render.embree_bare",
              room_note + ": depth + labels + normals + projector shadow, instanced motion"),
       Result(timer, "render.embree_bare", "", room_note + ": the same primary and shadow rays, nothing stored"),
+      Result(timer, "render.statistical", "render.ideal_frame",
+             room_note + ": ideal depth + noise: statistical (KINECT.md steps 1-8), against ideal + noise: ideal"),
       Result(timer, "render.ideal_geometry_updates", "render.ideal",
              room_note + ": moving objects by vertex rewrite + refit instead of instances"),
       Result(timer, "render.rgb_osmesa", "render.ideal", room_note + ": colour + labels + z-buffer readback"),

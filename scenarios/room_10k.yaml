@@ -4,34 +4,34 @@ seed: 10
 frames: 30
 sensors:
   - name: k0
-    noise: ideal
+    noise: statistical
     pose: {position: [-1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
   - name: k1
-    noise: ideal
+    noise: statistical
     pose: {position: [1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
   - name: k2
-    noise: ideal
+    noise: statistical
     pose: {position: [1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
   - name: k3
-    noise: ideal
+    noise: statistical
     pose: {position: [-1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
   - name: k4
-    noise: ideal
+    noise: statistical
     pose: {position: [0.00, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
   - name: k5
-    noise: ideal
+    noise: statistical
     pose: {position: [0.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
   - name: k6
-    noise: ideal
+    noise: statistical
     pose: {position: [-1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
   - name: k7
-    noise: ideal
+    noise: statistical
     pose: {position: [1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
   - name: k8
-    noise: ideal
+    noise: statistical
     pose: {position: [-1.00, -2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
   - name: k9
-    noise: ideal
+    noise: statistical
     pose: {position: [1.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
 objects:
   - {name: floor, class: background, shape: {plane: {size: [4, 5]}}, pose: {position: [0, 0, 0]}, material: {color: [0.5, 0.45, 0.4], ir_reflectance: 0.6}}

@@ -246,7 +246,7 @@ class StatisticalNoise final : public NoiseModel {
         const float sigma_n = std::sqrt(std::max(0.f, sigma_d * sigma_d - q_var));
         float d = fb / zb + sigma_n * t.field(u, v);
         if (extra_sigma > 0.f) d += extra_sigma * Normal(key, kInterferenceNoise, index);
-        const float dq = std::nearbyint(d * sub) / sub;
+        const float dq = std::floor(d * sub + 0.5f) / sub;  // round half up; d > 0
         // Range limits apply to the true depth (the ideal render), not to the noisy one.
         if (dq > 0.f) out->depth_m(u, v) = fb / dq;
       }
@@ -307,8 +307,8 @@ class StatisticalNoise final : public NoiseModel {
     // One Box-Muller pair gives both (independent) offsets.
     const float radius = sigma_l * std::sqrt(-2.0f * std::log(Uniform(key, kLateralU, index)));
     const float angle = 6.2831853f * Uniform(key, kLateralV, index);
-    const int ju = best_u + static_cast<int>(std::lround(std::clamp(radius * std::cos(angle), -lim, lim)));
-    const int jv = best_v + static_cast<int>(std::lround(std::clamp(radius * std::sin(angle), -lim, lim)));
+    const int ju = best_u + static_cast<int>(std::floor(std::clamp(radius * std::cos(angle), -lim, lim) + 0.5f));
+    const int jv = best_v + static_cast<int>(std::floor(std::clamp(radius * std::sin(angle), -lim, lim) + 0.5f));
     if (ju < 0 || jv < 0 || ju >= w || jv >= h || !t.valid(ju, jv)) return 0.f;
     const Eigen::Vector3f& n = ideal.normal_camera(ju, jv);
     const float zj = ideal.depth_m(ju, jv);
