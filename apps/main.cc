@@ -15,6 +15,7 @@
 #include "apps/bench.h"
 #include "apps/paths.h"
 #include "apps/progress.h"
+#include "apps/report_noise.h"
 #include "core/check.h"
 #include "sim/dataset.h"
 #include "sim/noise.h"
@@ -89,6 +90,15 @@ int Main(int argc, char** argv) {
   bench->add_option("--json", bench_json, "write DESIGN.md's bench JSON here");
   bench->add_option("--seconds", bench_options.seconds_per_case, "measuring time per benchmark (s)");
 
+  // report
+  auto* report = app.add_subcommand("report", "measured datasheets (noise: the Kinect noise model)");
+  std::string report_what = "noise";
+  harness::NoiseReportOptions report_options;
+  std::string report_out = "reports/noise";
+  report->add_option("what", report_what, "noise")->check(CLI::IsMember({"noise"}));
+  report->add_option("--out", report_out, "output directory");
+  report->add_option("--seeds", report_options.seeds, "frames (seeds) per measurement");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -154,6 +164,12 @@ int Main(int argc, char** argv) {
         std::printf("%-12s  (invalid: %s)\n", file.stem().c_str(), e.what());
       }
     }
+    return 0;
+  }
+  if (*report) {
+    report_options.out = report_out;
+    report_options.Check();
+    std::printf("%s", harness::WriteNoiseReport(report_options).c_str());
     return 0;
   }
   if (*bench) {

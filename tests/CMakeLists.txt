@@ -7,8 +7,14 @@ set(KINSIM_TEST_DEFS KINSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KINSIM_BINARY="$<
 
 kinsim_add_test(sim_test
   SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc dataset_test.cc
-       noise_test.cc
   LINK_LIBS kinsim_sim kinsim_harness opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json TBB::tbb
   LABELS quick)
 target_compile_definitions(sim_test PRIVATE ${KINSIM_TEST_DEFS})
 add_dependencies(sim_test kinsim)
+
+# KINECT.md's checks of the noise models: seconds, so they run in the quick set too.
+kinsim_add_test(noise_test
+  SRCS noise_test.cc
+  LINK_LIBS kinsim_sim kinsim_harness TBB::tbb
+  LABELS "quick;accuracy")
+target_compile_definitions(noise_test PRIVATE ${KINSIM_TEST_DEFS})

@@ -8,7 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <sstream>
 
+#include "apps/report_noise.h"
+#include "core/atomic_file.h"
 #include "sim/noise.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
@@ -226,6 +229,24 @@ TEST(StatisticalNoise, SameBytesWithOneAndTwoThreads) {
   EXPECT_EQ(0, std::memcmp(one[0].rgb.rgb.data(), two[0].rgb.rgb.data(), one[0].rgb.rgb.size() * 3));
   // And the noise really is there: not the ideal depth.
   EXPECT_NE(0, std::memcmp(one[0].noisy.depth_m.data(), one[0].ideal.depth_m.data(), one[0].noisy.depth_m.size() * 4));
+}
+
+TEST(NoiseDatasheet, WritesTablesDataAndPlots) {
+  testing::TempDir dir;
+  harness::NoiseReportOptions options;
+  options.out = dir / "report";
+  options.seeds = 1;
+  const std::string md = harness::WriteNoiseReport(options);
+  EXPECT_EQ(md, ReadFile(dir / "report/noise_datasheet.md"));
+  EXPECT_NE(md.find("| 2.000 |"), std::string::npos);
+  for (const char* f : {"sigma_steps.dat", "incidence.dat", "floor.dat", "sigma.png", "steps.png", "incidence.png", "floor.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / "report" / f)) << f;
+  // 17 walls from 0.8 to 4.0 m, each sigma within 15 % of Nguyen's.
+  std::istringstream dat(ReadFile(dir / "report/sigma_steps.dat"));
+  int rows = 0;
+  for (double z, sd, nguyen, step, expected, valid; dat >> z >> sd >> nguyen >> step >> expected >> valid; ++rows)
+    EXPECT_NEAR(sd / nguyen, 1.0, 0.15) << z;
+  EXPECT_EQ(rows, 17);
 }
 
 }  // namespace
