@@ -7,7 +7,7 @@ function(kinsim_add_library NAME)
   target_link_libraries(${NAME} PUBLIC ${ARG_PUBLIC_LINK_LIBS} PRIVATE ${ARG_PRIVATE_LINK_LIBS})
 endfunction()
 
-# kinsim_add_test(NAME SRCS ... [LINK_LIBS ...] [LABELS ...] [TIMEOUT seconds])
+# kinsim_add_test(NAME SRCS ... [LINK_LIBS ...] [LABELS label] [TIMEOUT seconds])
 # A GoogleTest binary registered with CTest test by test, labelled (quick, accuracy, slow).
 function(kinsim_add_test NAME)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SRCS;LINK_LIBS;LABELS" ${ARGN})
@@ -16,6 +16,7 @@ function(kinsim_add_test NAME)
   endif()
   add_executable(${NAME} ${ARG_SRCS})
   target_link_libraries(${NAME} PRIVATE ${ARG_LINK_LIBS} kinsim_test_main)
+  # One label per binary: gtest_discover_tests cannot pass a list-valued property through.
   gtest_discover_tests(${NAME}
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
     DISCOVERY_TIMEOUT 60)

@@ -12,9 +12,9 @@ kinsim_add_test(sim_test
 target_compile_definitions(sim_test PRIVATE ${KINSIM_TEST_DEFS})
 add_dependencies(sim_test kinsim)
 
-# KINECT.md's checks of the noise models: seconds, so they run in the quick set too.
+# KINECT.md's checks of the noise models (statistics over seeds): the accuracy label.
 kinsim_add_test(noise_test
   SRCS noise_test.cc
   LINK_LIBS kinsim_sim kinsim_harness TBB::tbb
-  LABELS "quick;accuracy")
+  LABELS accuracy)
 target_compile_definitions(noise_test PRIVATE ${KINSIM_TEST_DEFS})
