@@ -167,6 +167,7 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
       Result(timer, "render.ideal", "render.embree_bare",
              room_note + ": depth + labels + normals + projector shadow, instanced motion"),
       Result(timer, "render.embree_bare", "", room_note + ": the same primary and shadow rays, nothing stored"),
+      Result(timer, "render.ideal_frame", "render.ideal", room_note + ": render.ideal + noise: ideal (the frame the simulator hands on)"),
       Result(timer, "render.statistical", "render.ideal_frame",
              room_note + ": ideal depth + noise: statistical (KINECT.md steps 1-8), against ideal + noise: ideal"),
       Result(timer, "render.ideal_geometry_updates", "render.ideal",
