@@ -379,6 +379,8 @@ class Loader {
     const Node name = n.Get("name");
     s.name = name.String();
     CheckName(name, s.name);
+    // A sensor's name is a directory beside scenario.yaml and sensors.json in a dataset.
+    if (s.name.find('.') != std::string::npos) name.Fail("a sensor name may not hold '.'");
     if (auto m = n.Find("model")) {
       s.model = m->String();
       if (s.model != "kinect_v1") m->Fail("unknown sensor model (known: kinect_v1)");

@@ -196,6 +196,9 @@ TEST(ScenarioValidation, FrameCountAndNames) {
   EXPECT_NE(ErrorOf("name: t\nframes: 0\nsensors: []\n").find("frames: expected an integer in [1, 10000000] (got '0')"),
             std::string::npos);
   EXPECT_NE(ErrorOf("name: ../evil\nsensors: []\n").find("name: a name may hold only letters"), std::string::npos);
+  EXPECT_NE(ErrorOf("name: t\nsensors:\n  - {name: sensors.json, pose: {position: [0, 0, 0]}}\n")
+                .find("sensors[0].name: a sensor name may not hold '.' (got 'sensors.json')"),
+            std::string::npos);
 }
 
 TEST(ScenarioValidation, UnknownNoiseClassAndModel) {
