@@ -90,23 +90,26 @@ void GaussianBlur(const Image<float>& in, double sigma, Image<float>* tmp_image,
   auto mirror = [](int i, int n) { return i < 0 ? std::min(-i, n - 1) : (i >= n ? std::max(2 * n - 2 - i, 0) : i); };
   Image<float>& tmp = *tmp_image;
   ForRows(h, [&](int v) {
-    const float* src = in.row(v);
-    float* dst = tmp.row(v);
+    const float* __restrict src = in.row(v);
+    float* __restrict dst = tmp.row(v);
+    // Interior: taps outermost, so that the inner loop runs along the row (vectorized).
+    for (int u = r; u < w - r; ++u) dst[u] = 0.f;
+    for (int i = -r; i <= r; ++i) {
+      const float kk = k[i + r];
+      for (int u = r; u < w - r; ++u) dst[u] += kk * src[u + i];
+    }
     for (int u = 0; u < w; ++u) {
+      if (u == r && w - r > r) u = w - r;  // skip the interior
       float acc = 0;
-      if (u >= r && u + r < w) {
-        for (int i = -r; i <= r; ++i) acc += k[i + r] * src[u + i];
-      } else {
-        for (int i = -r; i <= r; ++i) acc += k[i + r] * src[mirror(u + i, w)];
-      }
+      for (int i = -r; i <= r; ++i) acc += k[i + r] * src[mirror(u + i, w)];
       dst[u] = acc;
     }
   });
   ForRows(h, [&](int v) {
-    float* dst = out->row(v);
+    float* __restrict dst = out->row(v);
     for (int u = 0; u < w; ++u) dst[u] = 0;
     for (int i = -r; i <= r; ++i) {
-      const float* src = tmp.row(mirror(v + i, h));
+      const float* __restrict src = tmp.row(mirror(v + i, h));
       const float kk = k[i + r];
       for (int u = 0; u < w; ++u) dst[u] += kk * src[u];
     }
@@ -177,10 +180,10 @@ class StatisticalNoise final : public NoiseModel {
     });
     ForRows(h, [&](int v) {
       const int v0 = std::max(0, v - half), v1 = std::min(h, v + half + 1);
-      int* count = t.window_count.data() + static_cast<size_t>(v) * w;
+      int* __restrict count = t.window_count.data() + static_cast<size_t>(v) * w;
       std::fill(count, count + w, 0);
       for (int vv = v0; vv < v1; ++vv) {
-        const int* row = t.row_count.data() + static_cast<size_t>(vv) * w;
+        const int* __restrict row = t.row_count.data() + static_cast<size_t>(vv) * w;
         for (int u = 0; u < w; ++u) count[u] += row[u];
       }
       const uint8_t* lit = t.lit.row(v);
@@ -194,7 +197,7 @@ class StatisticalNoise final : public NoiseModel {
 
     // Edges: pixels within reach of a depth or validity discontinuity. Only there do the
     // lateral jitter and the window's edge fattening change anything.
-    const int reach = std::max(3, p.edge_fatten_px);
+    const int reach = std::max(2, p.edge_fatten_px);  // also the lateral jitter clamp (2.5 sigma_L)
     ForRows(h, [&](int v) {
       for (int u = 0; u < w; ++u) {
         const float z = t.valid(u, v) ? ideal.depth_m(u, v) : 0.f;
@@ -333,10 +336,10 @@ class StatisticalNoise final : public NoiseModel {
       }
     });
     ForRows(h, [&](int v) {
-      uint8_t* dst = out->row(v);
+      uint8_t* __restrict dst = out->row(v);
       std::fill(dst, dst + w, 0);
       for (int vv = std::max(0, v - r); vv <= std::min(h - 1, v + r); ++vv) {
-        const uint8_t* src = tmp->row(vv);
+        const uint8_t* __restrict src = tmp->row(vv);
         for (int u = 0; u < w; ++u) dst[u] |= src[u];
       }
     });
