@@ -132,6 +132,9 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
   for (const auto& o : room.objects) noise_context.ir_reflectance.push_back(o.material.ir_reflectance);
   const auto ideal_noise = sim::MakeNoiseModel("ideal", noise_context);
   const auto statistical = sim::MakeNoiseModel("statistical", noise_context);
+  noise_context.scene = &instanced;
+  noise_context.sensor = &sensor;
+  const auto speckle = sim::MakeNoiseModel("speckle", noise_context);
   sim::NoisyDepth noisy;
   kinsim::Rng rng(1);
   timer.Add("render.ideal_frame", [&](int f) {
@@ -143,6 +146,11 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
     instanced.SetTime(f / fps);
     instanced.Render(sensor, &depth);
     statistical->Apply(depth, rng, &noisy);
+  });
+  timer.Add("render.speckle", [&](int f) {
+    instanced.SetTime(f / fps);
+    instanced.Render(sensor, &depth);
+    speckle->Apply(depth, rng, &noisy);
   });
   timer.Add("render.ideal_geometry_updates", [&](int f) {
     flat.SetTime(f / fps);
@@ -170,6 +178,8 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
       Result(timer, "render.ideal_frame", "render.ideal", room_note + ": render.ideal + noise: ideal (the frame the simulator hands on)"),
       Result(timer, "render.statistical", "render.ideal_frame",
              room_note + ": ideal depth + noise: statistical (KINECT.md steps 1-8), against ideal + noise: ideal"),
+      Result(timer, "render.speckle", "render.ideal_frame",
+             room_note + ": ideal depth + noise: speckle (2x2-supersampled IR image, 9x9 ZNCC matching)"),
       Result(timer, "render.ideal_geometry_updates", "render.ideal",
              room_note + ": moving objects by vertex rewrite + refit instead of instances"),
       Result(timer, "render.rgb_osmesa", "render.ideal", room_note + ": colour + labels + z-buffer readback"),

@@ -18,8 +18,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Sensor(const std::string& name, const std::string& pose, const std::string& params) {
-  return "  - {name: " + name + ", noise: statistical, params: {" + params + "}, pose: " + pose + "}\n";
+std::string Sensor(const std::string& name, const std::string& pose, const std::string& params,
+                   const std::string& noise = "statistical") {
+  return "  - {name: " + name + ", noise: " + noise + ", params: {" + params + "}, pose: " + pose + "}\n";
 }
 
 std::string Wall(double y) {
@@ -116,8 +117,28 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
     for (size_t i = 1; i < v.size(); ++i) steps.push_back(v[i] - v[i - 1]);
     std::sort(steps.begin(), steps.end());
     const double step = steps.empty() ? 0 : steps[steps.size() / 2];
-    walls.push_back({{z, 1000 * sd, 1000 * sim::AxialSigma(defaults, z, 0), 1000 * step, 1000 * z * z / (8 * fb),
-                      static_cast<double>(n) / std::max<size_t>(total, 1)}});
+    // The speckle model on the same wall: sigma after dropping gross mismatches (beyond five
+    // times Nguyen's sigma or a step), which are counted apart.
+    const double nguyen = sim::AxialSigma(defaults, z, 0);
+    double ssum = 0, ssum2 = 0;
+    size_t sn = 0, svalid = 0, stotal = 0;
+    ForFrames(Make(Sensor("k0", front, "", "speckle"), Wall(z)), options.seeds, [&](const sim::SensorFrame& f) {
+      for (size_t i = 0; i < f.noisy.depth_m.size(); ++i) {
+        ++stotal;
+        const float d = f.noisy.depth_m.data()[i];
+        if (d <= 0) continue;
+        ++svalid;
+        if (std::abs(d - z) > 5 * std::max(nguyen, z * z / (8 * fb))) continue;
+        ssum += d - z;
+        ssum2 += (d - z) * (d - z);
+        ++sn;
+      }
+    });
+    const double smean = sn ? ssum / sn : 0, ssd = sn ? std::sqrt(std::max(0.0, ssum2 / sn - smean * smean)) : 0;
+    walls.push_back({{z, 1000 * sd, 1000 * nguyen, 1000 * step, 1000 * z * z / (8 * fb),
+                      static_cast<double>(n) / std::max<size_t>(total, 1), 1000 * ssd,
+                      static_cast<double>(svalid) / std::max<size_t>(stotal, 1),
+                      svalid ? 1.0 - static_cast<double>(sn) / svalid : 0.0}});
   }
 
   // Dropout against incidence: a plane 2 m away turned by theta, measured at the image centre.
@@ -190,8 +211,9 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
   WriteDat(options.out / "floor.dat", floor);
   std::ostringstream md;
   md << "# kinsim noise datasheet (`noise: statistical`, " << options.seeds << " seeds per point)\n\n"
-     << "## Axial noise and depth steps on fronto-parallel walls (bias off)\n\n"
-     << Table({"z (m)", "sigma_z measured (mm)", "Nguyen sigma_z (mm)", "median step (mm)", "z^2/(8fb) (mm)", "valid fraction"}, walls, 3)
+     << "## Axial noise and depth steps on fronto-parallel walls (statistical: bias off)\n\n"
+     << Table({"z (m)", "sigma_z statistical (mm)", "Nguyen sigma_z (mm)", "median step (mm)", "z^2/(8fb) (mm)",
+               "valid fraction", "sigma_z speckle (mm)", "speckle valid", "speckle mismatches"}, walls, 3)
      << "\n## Incidence: plane at 2 m turned by theta, image centre\n\n"
      << Table({"theta (deg)", "dropout fraction", "sigma measured (mm)", "Nguyen sigma_z(2 m, theta) (mm)"}, tilt, 3)
      << "\n## Floor seen from 1 m up: dropout against distance\n\n"
@@ -203,7 +225,8 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
   const std::string script =
       "set terminal pngcairo size 800,520 font 'sans,10'\nset grid\nset key top left\n"
       "set output 'sigma.png'\nset title 'Axial noise vs distance'\nset xlabel 'z (m)'\nset ylabel 'sigma_z (mm)'\n"
-      "plot 'sigma_steps.dat' u 1:2 w lp t 'statistical (measured)', '' u 1:3 w l t 'Nguyen et al. 2012'\n"
+      "plot 'sigma_steps.dat' u 1:2 w lp t 'statistical (measured)', '' u 1:7 w lp t 'speckle (measured)', "
+      "'' u 1:3 w l t 'Nguyen et al. 2012'\n"
       "set output 'steps.png'\nset title 'Distinct depth steps vs distance'\nset ylabel 'step (mm)'\n"
       "plot 'sigma_steps.dat' u 1:4 w lp t 'statistical (measured)', '' u 1:5 w l t 'z^2/(8fb)'\n"
       "set output 'incidence.png'\nset title 'Dropout vs incidence (plane at 2 m)'\nset xlabel 'theta (deg)'\n"

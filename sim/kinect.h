@@ -72,7 +72,7 @@ struct KinectParams {
   double speckle_reference_m = 1.5;  // distance of the reference plane the pattern was recorded at
   int speckle_search_px = 64;        // disparity search range, px
   double speckle_min_zncc = 0.6;     // weaker correlation peaks are rejected
-  double speckle_min_margin = 0.02;  // the best peak must beat the runner-up outside +-1 px by this
+  double speckle_min_margin = 0.1;   // the best peak must beat the runner-up outside +-1 px by this
   uint64_t pattern_seed = 1;         // the dot pattern, the same for every device by default
 
   /// Throws InputError naming the field and value when a value is out of range.

@@ -12,6 +12,8 @@
 
 namespace kinsim::sim {
 
+std::unique_ptr<NoiseModel> MakeSpeckleNoise(const NoiseContext& context);  // noise_speckle.cc
+
 namespace internal {
 float Normal(uint64_t key, uint64_t stream, uint64_t index) {
   const float u1 = Uniform(key, stream, 2 * index), u2 = Uniform(key, stream, 2 * index + 1);
@@ -382,6 +384,7 @@ const std::vector<std::pair<std::string, Factory>>& Registry() {
   static const std::vector<std::pair<std::string, Factory>> registry = {
       {"ideal", [](const NoiseContext&) { return std::make_unique<IdealNoise>(); }},
       {"statistical", [](const NoiseContext& c) { return std::make_unique<StatisticalNoise>(c); }},
+      {"speckle", [](const NoiseContext& c) { return MakeSpeckleNoise(c); }},
   };
   return registry;
 }

@@ -205,7 +205,7 @@ TEST(ScenarioValidation, UnknownNoiseClassAndModel) {
   EXPECT_NE(ErrorOf(OneSensorScenario("  []\n", "    model: kinect_v2\n")).find("sensors[0].model: unknown sensor model"),
             std::string::npos);
   EXPECT_NE(ErrorOf("name: t\nsensors:\n  - {name: k, noise: perlin, pose: {position: [0, 0, 0]}}\n")
-                .find("sensors[0].noise: unknown noise model (known: ideal, statistical) (got 'perlin')"),
+                .find("sensors[0].noise: unknown noise model (known: ideal, statistical, speckle) (got 'perlin')"),
             std::string::npos);
   EXPECT_NE(ErrorOf(OneSensorScenario("  - {name: a, class: furniture, shape: {sphere: {radius: 1}}}\n"))
                 .find("objects[0].class: unknown class (known: background, stationary, dynamic, human) (got 'furniture')"),
