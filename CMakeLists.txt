@@ -37,6 +37,27 @@ set(KINSIM_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
+# The per-pixel noise loops gain about 20 % from AVX2/FMA. Used when this machine runs them;
+# -DKINSIM_MARCH= (empty) builds for any x86-64.
+set(KINSIM_MARCH "auto" CACHE STRING "-march for kinsim's own code: auto, empty, or a value such as x86-64-v3")
+if(KINSIM_MARCH STREQUAL "auto")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs("#include <immintrin.h>
+    int main() { __m256 a = _mm256_set1_ps(1.f); a = _mm256_fmadd_ps(a, a, a); return _mm256_cvtss_f32(a) == 2.f ? 0 : 1; }"
+    KINSIM_HAS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  set(KINSIM_MARCH_FLAG "")
+  if(KINSIM_HAS_X86_64_V3)
+    set(KINSIM_MARCH_FLAG "x86-64-v3")
+  endif()
+else()
+  set(KINSIM_MARCH_FLAG "${KINSIM_MARCH}")
+endif()
+if(KINSIM_MARCH_FLAG)
+  add_compile_options(-march=${KINSIM_MARCH_FLAG})
+endif()
+
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(apps)

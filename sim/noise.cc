@@ -29,6 +29,15 @@ using internal::Uniform;
 // Streams of the counter-based generator, one per kind of draw.
 enum Stream : uint64_t { kLateralU = 1, kLateralV, kAxial, kInterference, kInterferenceNoise, kRgb };
 
+// dst[i] += src[i] and dst[i] |= src[i] over n elements, as free functions so that the loop
+// sees only its own locals and vectorizes.
+void AddInto(int* __restrict dst, const int* __restrict src, int n) {
+  for (int i = 0; i < n; ++i) dst[i] += src[i];
+}
+void OrInto(uint8_t* __restrict dst, const uint8_t* __restrict src, int n) {
+  for (int i = 0; i < n; ++i) dst[i] |= src[i];
+}
+
 /// Sizes `image` to w x h and zeroes it, reusing its memory from the last frame.
 template <typename T>
 void Reset(Image<T>* image, int w, int h) {
@@ -145,32 +154,37 @@ class StatisticalNoise final : public NoiseModel {
     Scratch& t = scratch_;
     t.Resize(w, h);
 
-    // Steps 1-3: shadow (already in the ideal depth), IR return, incidence.
-    ForRows(h, [&](int v) {
-      for (int u = 0; u < w; ++u) {
-        const float z = ideal.depth_m(u, v);
-        t.lit(u, v) = 0;
-        if (z <= 0.f) continue;
-        const Eigen::Vector3f r = ray(u, v);
-        const Eigen::Vector3f& n = ideal.normal_camera(u, v);
-        const float cos_view = -n.dot(r) / r.norm();
-        const Eigen::Vector3f to_proj = Eigen::Vector3f(b, 0, 0) - z * r;
-        const float rp2 = to_proj.squaredNorm();
-        const float cos_proj = n.dot(to_proj) / std::sqrt(rp2);
-        const float intensity = c_.ir_reflectance[ideal.label(u, v)] * std::max(cos_proj, 0.f) / rp2;
-        t.cos_view(u, v) = cos_view;
-        t.i_own(u, v) = intensity;
-        t.lit(u, v) = intensity >= ir_min && cos_view >= cos_max;
-      }
-    });
+    // Loops below work on row pointers with scalars copied into locals: a store through a
+    // uint8_t* or int* may alias anything reached by reference, which would otherwise force
+    // reloads on every pixel and stop vectorization.
 
-    // Step 6, window validity: a pixel needs enough lit pixels in its correlation window
-    // (near the image border, the part of the window inside it).
+    // Steps 1-3: shadow (already in the ideal depth), IR return, incidence; and the row sums
+    // of lit pixels over the correlation window's width.
     const int half = p.window_px / 2;
-    const int need = static_cast<int>(std::ceil(p.window_valid_fraction * p.window_px * p.window_px));
-    // Separable box sums: lit pixels per row segment, then over the window's rows.
-    ForRows(h, [&](int v) {
-      const uint8_t* lit = t.lit.row(v);
+    const float* reflectance = c_.ir_reflectance.data();
+    ForRows(h, [&, w, b, fx, fy, cx, cy, ir_min, cos_max, half](int v) {
+      const float* depth = ideal.depth_m.row(v);
+      const Eigen::Vector3f* normal = ideal.normal_camera.row(v);
+      const uint16_t* label = ideal.label.row(v);
+      uint8_t* lit = t.lit.row(v);
+      float* cos_view = t.cos_view.row(v);
+      float* i_own = t.i_own.row(v);
+      const float y = (v - cy) / fy;
+      for (int u = 0; u < w; ++u) {
+        const float z = depth[u];
+        lit[u] = 0;
+        if (z <= 0.f) continue;
+        const float x = (u - cx) / fx;
+        const float nx = normal[u].x(), ny = normal[u].y(), nz = normal[u].z();
+        const float cv = -(nx * x + ny * y + nz) / std::sqrt(x * x + y * y + 1.f);
+        const float px = b - z * x, py = -z * y, pz = -z;  // surface point to projector
+        const float rp2 = px * px + py * py + pz * pz;
+        const float cp = nx * px + ny * py + nz * pz;
+        const float intensity = reflectance[label[u]] * std::max(cp, 0.f) / (rp2 * std::sqrt(rp2));
+        cos_view[u] = cv;
+        i_own[u] = intensity;
+        lit[u] = intensity >= ir_min && cv >= cos_max;
+      }
       int* row = t.row_count.data() + static_cast<size_t>(v) * w;
       int run = 0;
       for (int u = 0; u < std::min(half, w); ++u) run += lit[u];
@@ -180,37 +194,58 @@ class StatisticalNoise final : public NoiseModel {
         row[u] = run;
       }
     });
-    ForRows(h, [&](int v) {
+
+    // Step 6, window validity: a pixel needs enough lit pixels in its correlation window
+    // (near the image border, the part of the window inside it).
+    const int need = static_cast<int>(std::ceil(p.window_valid_fraction * p.window_px * p.window_px));
+    const int full = p.window_px * p.window_px;
+    ForRows(h, [&, w, h, half, need, full](int v) {
       const int v0 = std::max(0, v - half), v1 = std::min(h, v + half + 1);
       int* __restrict count = t.window_count.data() + static_cast<size_t>(v) * w;
       std::fill(count, count + w, 0);
       for (int vv = v0; vv < v1; ++vv) {
         const int* __restrict row = t.row_count.data() + static_cast<size_t>(vv) * w;
-        for (int u = 0; u < w; ++u) count[u] += row[u];
+        AddInto(count, row, w);
       }
-      const uint8_t* lit = t.lit.row(v);
-      uint8_t* valid = t.valid.row(v);
-      const int full = p.window_px * p.window_px;
+      const uint8_t* __restrict lit = t.lit.row(v);
+      uint8_t* __restrict valid = t.valid.row(v);
+      const int rows = v1 - v0;
       for (int u = 0; u < w; ++u) {
-        const int area = (std::min(w, u + half + 1) - std::max(0, u - half)) * (v1 - v0);
+        const int area = (std::min(w, u + half + 1) - std::max(0, u - half)) * rows;
         valid[u] = lit[u] && count[u] * full >= need * area;
       }
     });
 
     // Edges: pixels within reach of a depth or validity discontinuity. Only there do the
-    // lateral jitter and the window's edge fattening change anything.
+    // lateral jitter and the window's edge fattening change anything. Marked, then dilated
+    // along the row here and across rows in the last pass.
     const int reach = std::max(2, p.edge_fatten_px);  // also the lateral jitter clamp (2.5 sigma_L)
-    ForRows(h, [&](int v) {
+    ForRows(h, [&, w, h, reach](int v) {
+      const float* depth = ideal.depth_m.row(v);
+      const float* depth_below = ideal.depth_m.row(std::min(v + 1, h - 1));
+      const uint8_t* valid = t.valid.row(v);
+      const uint8_t* valid_below = t.valid.row(std::min(v + 1, h - 1));
+      uint8_t* __restrict edge = t.edge.row(v);
+      auto differs = [](float z, float zz) {
+        return (z > 0.f) != (zz > 0.f) || std::abs(z - zz) > 0.03f * std::max(z, zz);
+      };
       for (int u = 0; u < w; ++u) {
-        const float z = t.valid(u, v) ? ideal.depth_m(u, v) : 0.f;
-        auto differs = [&](int uu, int vv) {
-          const float zz = t.valid(uu, vv) ? ideal.depth_m(uu, vv) : 0.f;
-          return (z > 0.f) != (zz > 0.f) || std::abs(z - zz) > 0.03f * std::max(z, zz);
-        };
-        t.edge(u, v) = (u + 1 < w && differs(u + 1, v)) || (v + 1 < h && differs(u, v + 1));
+        const float z = valid[u] ? depth[u] : 0.f;
+        // Past the image border there is no neighbour: compare with itself (no edge).
+        const float right = u + 1 < w ? (valid[u + 1] ? depth[u + 1] : 0.f) : z;
+        const float below = v + 1 < h ? (valid_below[u] ? depth_below[u] : 0.f) : z;
+        edge[u] = differs(z, right) || differs(z, below);
+      }
+      uint8_t* __restrict dilated = t.edge_tmp.row(v);
+      for (int u = 0, last = -1000000; u < w; ++u) {
+        if (edge[u]) last = u;
+        dilated[u] = u - last <= reach;
+      }
+      for (int u = w - 1, next = 1000000; u >= 0; --u) {
+        if (edge[u]) next = u;
+        dilated[u] |= next - u <= reach;
       }
     });
-    Dilate(t.edge, reach, &t.edge_tmp, &t.near_edge);
     CorrelatedField(w, h, key, &t);
 
     // Steps 4 (lateral), 6 (edge fattening), 7 (bias), 5 (axial noise in disparity,
@@ -221,14 +256,28 @@ class StatisticalNoise final : public NoiseModel {
     const float sub = static_cast<float>(p.disparity_subpixel);
     const float q_var = 1.f / (12.f * sub * sub);
     const float alpha = static_cast<float>(p.interference_alpha);
-    const float cos60 = 0.5f;
     const float s0 = static_cast<float>(p.axial_sigma0_m), s2 = static_cast<float>(p.axial_sigma2_m);
-    ForRows(h, [&](int v) {
+    const float noise_px = static_cast<float>(p.interference_noise_px);
+    const bool has_bias = !bias_.a.empty();
+    ForRows(h, [&, w, h, reach, sub, q_var, alpha, s0, s2, fb, noise_px, interference, has_bias, key](int v) {
+      uint8_t* __restrict near_edge = t.near_edge.row(v);
+      std::fill(near_edge, near_edge + w, 0);
+      for (int vv = std::max(0, v - reach); vv <= std::min(h - 1, v + reach); ++vv) {
+        OrInto(near_edge, t.edge_tmp.row(vv), w);
+      }
+      const uint8_t* valid = t.valid.row(v);
+      const float* depth = ideal.depth_m.row(v);
+      const float* cos_view = t.cos_view.row(v);
+      const float* field = t.field.row(v);
+      const float* ba = has_bias ? bias_.a.row(v) : nullptr;
+      const float* bb = has_bias ? bias_.b.row(v) : nullptr;
+      const float* bc = has_bias ? bias_.c.row(v) : nullptr;
+      float* out_depth = out->depth_m.row(v);
       for (int u = 0; u < w; ++u) {
-        if (!t.valid(u, v)) continue;
+        if (!valid[u]) continue;
         const uint64_t index = static_cast<uint64_t>(v) * w + u;
-        float z = ideal.depth_m(u, v);
-        if (t.near_edge(u, v)) {
+        float z = depth[u];
+        if (near_edge[u]) {
           z = EdgeDepth(ideal, t, u, v, key, index, reach, ray);
           if (z <= 0.f) continue;  // the jitter fell into a hole: its edge moved here
         }
@@ -240,20 +289,20 @@ class StatisticalNoise final : public NoiseModel {
               out->interference_dropout(u, v) = 1;
               continue;
             }
-            extra_sigma = static_cast<float>(p.interference_noise_px) * std::min(ratio, 4.f);
+            extra_sigma = noise_px * std::min(ratio, 4.f);
           }
         }
-        const float zb = bias_.a.empty() ? z : z + bias_.At(u, v, z);
-        const float cv = t.cos_view(u, v);
-        const float sigma_z = cv >= cos60 ? s0 + s2 * (z - 0.4f) * (z - 0.4f)
-                                          : static_cast<float>(AxialSigma(p, z, std::acos(std::max(cv, 0.f))));
+        const float zb = has_bias ? z + (ba[u] * z + bb[u]) * z + bc[u] : z;
+        const float cv = cos_view[u];
+        const float sigma_z = cv >= 0.5f ? s0 + s2 * (z - 0.4f) * (z - 0.4f)  // theta <= 60 deg
+                                         : static_cast<float>(AxialSigma(c_.params, z, std::acos(std::max(cv, 0.f))));
         const float sigma_d = sigma_z * fb / (z * z);
         const float sigma_n = std::sqrt(std::max(0.f, sigma_d * sigma_d - q_var));
-        float d = fb / zb + sigma_n * t.field(u, v);
+        float d = fb / zb + sigma_n * field[u];
         if (extra_sigma > 0.f) d += extra_sigma * Normal(key, kInterferenceNoise, index);
         const float dq = std::floor(d * sub + 0.5f) / sub;  // round half up; d > 0
         // Range limits apply to the true depth (the ideal render), not to the noisy one.
-        if (dq > 0.f) out->depth_m(u, v) = fb / dq;
+        if (dq > 0.f) out_depth[u] = fb / dq;
       }
     });
   }
@@ -320,31 +369,6 @@ class StatisticalNoise final : public NoiseModel {
     const float denom = n.dot(ray(u, v));
     const float z = std::abs(denom) > 1e-3f ? n.dot(zj * ray(ju, jv)) / denom : zj;
     return (z > 0.5f * zj && z < 2.f * zj) ? z : zj;  // grazing: keep the sampled depth
-  }
-
-  // Pixels within Chebyshev distance r of a set pixel of `in`.
-  static void Dilate(const Image<uint8_t>& in, int r, Image<uint8_t>* tmp, Image<uint8_t>* out) {
-    const int w = in.width(), h = in.height();
-    ForRows(h, [&](int v) {
-      const uint8_t* src = in.row(v);
-      uint8_t* dst = tmp->row(v);
-      for (int u = 0, last = -1000000; u < w; ++u) {
-        if (src[u]) last = u;
-        dst[u] = u - last <= r;
-      }
-      for (int u = w - 1, next = 1000000; u >= 0; --u) {
-        if (src[u]) next = u;
-        dst[u] |= next - u <= r;
-      }
-    });
-    ForRows(h, [&](int v) {
-      uint8_t* __restrict dst = out->row(v);
-      std::fill(dst, dst + w, 0);
-      for (int vv = std::max(0, v - r); vv <= std::min(h - 1, v + r); ++vv) {
-        const uint8_t* __restrict src = tmp->row(vv);
-        for (int u = 0; u < w; ++u) dst[u] |= src[u];
-      }
-    });
   }
 
   // Unit-variance noise with a Gaussian correlation of noise_correlation_px. Blurring uniform

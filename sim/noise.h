@@ -68,7 +68,8 @@ namespace internal {
 /// Counter-based random numbers: the same (key, stream, index) always gives the same draw,
 /// whichever thread asks, so per-pixel noise is independent of the thread count.
 inline float Uniform(uint64_t key, uint64_t stream, uint64_t index) {
-  const uint64_t h = Mix64(key ^ Mix64(stream * 0x9e3779b97f4a7c15ULL + index));
+  // SplitMix64: one finalizer over a Weyl sequence, offset per stream.
+  const uint64_t h = Mix64((key ^ (stream * 0xd1b54a32d192ed03ULL)) + index * 0x9e3779b97f4a7c15ULL);
   return (static_cast<float>(h >> 40) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
 }
 /// A standard normal draw by Box-Muller from two counter-based uniforms.

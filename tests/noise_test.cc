@@ -201,10 +201,11 @@ TEST(Interference, RaisesDropoutOnlyWhereTwoProjectorsOverlap) {
       for (int u = u0; u < u1; ++u) {
         ++n;
         dropped += f[0].noisy.depth_m(u, v) == 0.f;
-        if (!f[0].noisy.interference_dropout.empty())
+        if (!f[0].noisy.interference_dropout.empty()) {
           EXPECT_EQ(f[0].noisy.interference_dropout(u, v) != 0, f[0].noisy.depth_m(u, v) == 0.f &&
                                                                    f[0].ideal.depth_m(u, v) > 0.f && f[0].ideal.ir_other(u, v) > 0.f)
               << u << "," << v;
+        }
       }
     return static_cast<double>(dropped) / n;
   };
