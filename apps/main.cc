@@ -33,9 +33,11 @@ struct Common {
 sim::RenderSummary RenderOne(const sim::Scenario& scenario,
                              const fs::path& out,
                              std::optional<int> frames,
-                             std::optional<uint64_t> seed) {
+                             std::optional<uint64_t> seed,
+                             sim::ExistingOutput existing) {
   sim::RenderOptions options;
   options.out = out;
+  options.existing = existing;
   options.frames = frames;
   options.seed = seed;
   options.Check();  // before anything is written
@@ -65,6 +67,9 @@ int Main(int argc, char** argv) {
   render->add_option("--mesh-dir", common.mesh_dirs, "extra directory mesh paths may point into");
   std::string format = "native";
   render->add_option("--format", format, "output format")->check(CLI::IsMember({"native"}));
+  bool resume = false, overwrite = false;
+  auto* resume_flag = render->add_flag("--resume", resume, "continue an interrupted render in --out");
+  render->add_flag("--overwrite", overwrite, "replace a dataset already in --out")->excludes(resume_flag);
 
   // run
   auto* run = app.add_subcommand("run", "render (and, once algorithms land, score) a suite or scenarios");
@@ -118,8 +123,15 @@ int Main(int argc, char** argv) {
 
   if (*render) {
     const sim::Scenario scenario = harness::LoadNamedScenario(scenario_arg, ToPaths(common.mesh_dirs));
-    const auto summary = RenderOne(scenario, out_dir, frames, seed);
-    std::printf("rendered %s: %d frames, %zu files in %s (%.1f ms/frame)\n", scenario.name.c_str(), summary.frames,
+    const auto existing = resume ? sim::ExistingOutput::kResume
+                                 : (overwrite ? sim::ExistingOutput::kOverwrite : sim::ExistingOutput::kRefuse);
+    const auto summary = RenderOne(scenario, out_dir, frames, seed, existing);
+    if (summary.already_complete) {
+      std::printf("%s: already complete (complete.json present)\n", out_dir.c_str());
+      return 0;
+    }
+    std::printf("rendered %s: %d frames%s, %zu files in %s (%.1f ms/frame)\n", scenario.name.c_str(), summary.frames,
+                summary.resumed_from > 0 ? (" (resumed at frame " + std::to_string(summary.resumed_from) + ")").c_str() : "",
                 summary.files, out_dir.c_str(), 1000.0 * summary.seconds / std::max(1, summary.frames));
     return 0;
   }
@@ -142,7 +154,7 @@ int Main(int argc, char** argv) {
     std::vector<sim::Scenario> scenarios;
     for (const auto& f : files) scenarios.push_back(harness::LoadNamedScenario(f.string()));
     for (const auto& s : scenarios) {
-      const auto summary = RenderOne(s, fs::path(run_out) / s.name, frames, std::nullopt);
+      const auto summary = RenderOne(s, fs::path(run_out) / s.name, frames, std::nullopt, sim::ExistingOutput::kOverwrite);
       std::printf("%-12s %5d frames  %6zu files  %7.1f ms/frame  -> %s\n", s.name.c_str(), summary.frames,
                   summary.files, 1000.0 * summary.seconds / std::max(1, summary.frames),
                   (fs::path(run_out) / s.name).c_str());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string_view>
 #include <utility>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -108,6 +109,46 @@ json ObjectsJson(const Scenario& s) {
   return objects;
 }
 
+uint64_t Fnv1a64(std::string_view bytes) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : bytes) h = (h ^ c) * 0x100000001b3ULL;
+  return h;
+}
+
+bool WritesInterference(const Scenario& s, const SensorSpec& sensor) {
+  return sensor.noise == "statistical" && s.sensors.size() > 1;
+}
+
+// Every file a finished dataset holds, relative to DIR, frames in order.
+std::vector<std::string> ExpectedFiles(const Scenario& s, int frames, bool rgb) {
+  std::vector<std::string> files = {"scenario.yaml", "sensors.json", "objects.json"};
+  for (int f = 0; f < frames; ++f)
+    for (const SensorSpec& sensor : s.sensors) {
+      const std::string dir = sensor.name + "/";
+      files.push_back(dir + "depth/" + FrameName(f, "png"));
+      if (WritesInterference(s, sensor)) files.push_back(dir + "interference/" + FrameName(f, "png"));
+      if (sensor.noise == "speckle") files.push_back(dir + "ir/" + FrameName(f, "png"));
+      files.push_back(dir + "depth_ideal/" + FrameName(f, "png"));
+      files.push_back(dir + "labels/" + FrameName(f, "png"));
+      if (rgb) {
+        files.push_back(dir + "rgb/" + FrameName(f, "png"));
+        files.push_back(dir + "rgb_labels/" + FrameName(f, "png"));
+      }
+      files.push_back(dir + "gt/" + FrameName(f, "json"));
+    }
+  return files;
+}
+
+// The first frame some file of which is missing (files are atomic: present means whole).
+int FirstIncompleteFrame(const fs::path& out, const std::vector<std::string>& expected, const Scenario& s, int frames) {
+  const size_t per_frame = (expected.size() - 3) / std::max(frames, 1);
+  std::error_code ec;
+  for (int f = 0; f < frames; ++f)
+    for (size_t i = 0; i < per_frame; ++i)
+      if (!fs::exists(out / expected[3 + f * per_frame + i], ec)) return f;
+  return frames;
+}
+
 }  // namespace
 
 void RenderOptions::Check() const {
@@ -164,8 +205,45 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
   const int frames = options.frames.value_or(scenario.frames);
   const uint64_t seed = options.seed.value_or(scenario.seed);
   RenderSummary summary;
+  YAML::Node resolved = YAML::Load(scenario.yaml);
+  resolved["seed"] = seed;
+  resolved["frames"] = frames;
+  YAML::Emitter emitter;
+  emitter << resolved;
+  const std::string resolved_yaml = std::string(emitter.c_str()) + "\n";
+  const std::vector<std::string> expected = ExpectedFiles(scenario, frames, options.sim.render_rgb);
 
   std::error_code ec;
+  const bool occupied = fs::is_directory(options.out, ec) && !fs::is_empty(options.out, ec);
+  int first = 0;
+  if (occupied) {
+    switch (options.existing) {
+      case ExistingOutput::kRefuse:
+        throw InputError("--out: '" + options.out.string() +
+                         "' is not empty (--resume continues an interrupted render, --overwrite starts afresh)");
+      case ExistingOutput::kResume: {
+        const fs::path old_yaml = options.out / "scenario.yaml";
+        if (!fs::exists(old_yaml, ec) || ReadFile(old_yaml) != resolved_yaml)
+          throw InputError("--resume: '" + options.out.string() +
+                           "' holds another dataset (its scenario.yaml is missing or differs from this scenario, seed "
+                           "and frame count)");
+        if (fs::exists(options.out / "complete.json", ec)) {
+          summary.already_complete = true;
+          summary.resumed_from = frames;
+          return summary;
+        }
+        first = FirstIncompleteFrame(options.out, expected, scenario, frames);
+        break;
+      }
+      case ExistingOutput::kOverwrite:
+        for (const char* f : {"complete.json", "scenario.yaml", "sensors.json", "objects.json"})
+          fs::remove(options.out / f, ec);
+        for (const SensorSpec& s : scenario.sensors) fs::remove_all(options.out / s.name, ec);
+        break;
+    }
+  }
+  summary.resumed_from = first;
+
   fs::create_directories(options.out, ec);
   if (ec) throw RuntimeError(options.out.string() + ": cannot create directory: " + ec.message());
   static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "gt", "interference", "ir"};
@@ -173,25 +251,20 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
     for (const char* d : kDirs) {
       const std::string name = d;
       if (!options.sim.render_rgb && (name == "rgb" || name == "rgb_labels")) continue;
-      if (name == "interference" && (s.noise != "statistical" || scenario.sensors.size() < 2)) continue;
+      if (name == "interference" && !WritesInterference(scenario, s)) continue;
       if (name == "ir" && s.noise != "speckle") continue;
       fs::create_directories(options.out / s.name / d, ec);
       if (ec) throw RuntimeError((options.out / s.name / d).string() + ": cannot create directory: " + ec.message());
     }
 
-  YAML::Node resolved = YAML::Load(scenario.yaml);
-  resolved["seed"] = seed;
-  resolved["frames"] = frames;
-  YAML::Emitter emitter;
-  emitter << resolved;
-  Write(options.out / "scenario.yaml", std::string(emitter.c_str()) + "\n", &summary.files);
+  Write(options.out / "scenario.yaml", resolved_yaml, &summary.files);
   Write(options.out / "sensors.json", SensorsJson(scenario).dump(2) + "\n", &summary.files);
   Write(options.out / "objects.json", ObjectsJson(scenario).dump(2) + "\n", &summary.files);
 
   Simulator sim(scenario, options.sim);
   FrameTruth truth;
   std::vector<SensorFrame> sensor_frames;
-  for (int f = 0; f < frames; ++f) {
+  for (int f = first; f < frames; ++f) {
     sim.Render(f, seed, &truth, &sensor_frames);
     // Each file of the frame is encoded and written on its own task: PNG encoding dominates.
     std::vector<std::pair<fs::path, std::function<std::string()>>> jobs;
@@ -200,7 +273,7 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
       const SensorFrame& sf = sensor_frames[s];
       const fs::path dir = options.out / sensor.name;
       jobs.emplace_back(dir / "depth" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.noisy.depth_m); });
-      if (!sf.noisy.interference_dropout.empty() && scenario.sensors.size() > 1)
+      if (WritesInterference(scenario, sensor))
         jobs.emplace_back(dir / "interference" / FrameName(f, "png"),
                           [&sf] { return EncodeMaskPng(sf.noisy.interference_dropout); });
       if (!sf.noisy.ir.empty())
@@ -233,6 +306,17 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
     ++summary.frames;
     if (options.progress) options.progress(f + 1, frames);
   }
+  // The completion marker, last: every file with its size and checksum.
+  json files = json::object();
+  for (const std::string& rel : expected) {
+    const std::string bytes = ReadFile(options.out / rel);
+    char hex[17];
+    std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(Fnv1a64(bytes)));
+    files[rel] = {{"bytes", bytes.size()}, {"fnv1a64", hex}};
+  }
+  const json marker = {{"scenario", scenario.name}, {"seed", seed}, {"frames", frames},
+                       {"file_count", expected.size()}, {"files", files}};
+  WriteFileAtomic(options.out / "complete.json", marker.dump(1) + "\n");
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;
 }

@@ -1,6 +1,7 @@
 #pragma once
 /// `kinsim render`'s native dataset format (DESIGN.md "Output of kinsim render"):
 ///
+///   DIR/complete.json                     written last: frame count, every file, checksums
 ///   DIR/scenario.yaml                     the scenario with the seed and frame count used
 ///   DIR/sensors.json                      intrinsics and poses of depth, RGB and projector
 ///   DIR/objects.json                      id, name, class, shape, diameter
@@ -27,8 +28,16 @@
 
 namespace kinsim::sim {
 
+/// What to do when the output directory already holds files.
+enum class ExistingOutput {
+  kRefuse,     // bad input: nothing is written
+  kResume,     // continue an interrupted render of the same scenario (byte-identical result)
+  kOverwrite,  // remove what a render writes (never other files) and start afresh
+};
+
 struct RenderOptions {
   std::filesystem::path out;            // output directory, created if missing
+  ExistingOutput existing = ExistingOutput::kRefuse;
   std::optional<int> frames;            // overrides the scenario's frame count, >= 1
   std::optional<uint64_t> seed;         // overrides the scenario's seed
   SimOptions sim;
@@ -40,12 +49,17 @@ struct RenderOptions {
 };
 
 struct RenderSummary {
-  int frames = 0;
+  int frames = 0;                       // frames rendered by this call
+  int resumed_from = 0;                 // first frame rendered (after --resume, maybe > 0)
+  bool already_complete = false;        // --resume found a finished dataset
   size_t files = 0;
   double seconds = 0;
 };
 
-/// Renders a scenario to `options.out` in the native format.
+/// Renders a scenario to `options.out` in the native format. The dataset is finished only
+/// when DIR/complete.json exists: it lists every file with its size and FNV-1a 64 checksum,
+/// and is written last. Throws InputError for a non-empty DIR without kResume/kOverwrite, or
+/// a resume into a DIR holding another scenario.
 RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& options);
 
 /// PNG encodings: depth in metres to uint16 millimetres (rounded, 0 = no return, clamped at

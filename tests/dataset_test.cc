@@ -84,6 +84,40 @@ TEST(NativeDataset, SameSeedGivesIdenticalBytesWithOneAndTwoThreads) {
   EXPECT_NE(ReadFile(dir / "a/k0/depth/000000.png"), ReadFile(dir / "a/k0/depth/000003.png"));
 }
 
+TEST(NativeDataset, KilledRenderResumesToTheSameBytes) {
+  testing::TempDir dir;
+  const std::string scenario = (testing::SourceDir() / "scenarios" / "room_ball.yaml").string();
+  const std::string out = (dir / "killed").string();
+  // SIGKILL mid-run: no chance to clean up.
+  const int status = std::system(("timeout -s KILL 1.0 " + std::string(KINSIM_BINARY) + " render " + scenario +
+                                  " --frames 120 --out " + out + " >/dev/null 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 137) << "the render finished before it was killed";
+  EXPECT_FALSE(fs::exists(dir / "killed/complete.json"));  // never mistaken for finished
+  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + out, dir).exit_code, 2);  // not empty
+  const Command resumed = RunKinsim("render " + scenario + " --frames 120 --out " + out + " --resume", dir);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.out.find("resumed at frame"), std::string::npos) << resumed.out;
+  ASSERT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + (dir / "whole").string(), dir).exit_code, 0);
+  // Temporary files of the killed run may remain; everything else is identical.
+  std::vector<fs::path> killed;
+  for (const auto& f : FilesUnder(dir / "killed"))
+    if (f.string().find(".tmp.") == std::string::npos) killed.push_back(f);
+  ASSERT_EQ(killed, FilesUnder(dir / "whole"));
+  for (const auto& f : killed) ASSERT_EQ(ReadFile(dir / "killed" / f), ReadFile(dir / "whole" / f)) << f;
+  // The marker lists every file with its checksum.
+  const auto marker = nlohmann::json::parse(ReadFile(dir / "whole/complete.json"));
+  EXPECT_EQ(marker["frames"].get<int>(), 120);
+  EXPECT_EQ(marker["file_count"].get<size_t>(), killed.size() - 1);
+  EXPECT_EQ(marker["files"]["k0/depth/000119.png"]["bytes"].get<size_t>(),
+            ReadFile(dir / "whole/k0/depth/000119.png").size());
+  // Resuming a finished dataset does nothing; resuming with another seed is refused.
+  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + out + " --resume", dir).exit_code, 0);
+  const Command other = RunKinsim("render " + scenario + " --frames 120 --seed 99 --out " + out + " --resume", dir);
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.err.find("holds another dataset"), std::string::npos);
+}
+
 TEST(Cli, BadScenarioExitsTwoWithOneLineAndWritesNothing) {
   testing::TempDir dir;
   testing::WriteText(dir / "bad.yaml", testing::OneSensorScenario(
