@@ -78,7 +78,7 @@ TEST(NativeDataset, SameSeedGivesIdenticalBytesWithOneAndTwoThreads) {
   ASSERT_EQ(RunKinsim("--threads 2 render " + scenario + " --frames 4 --out " + (dir / "b").string(), dir).exit_code, 0);
   const auto files = FilesUnder(dir / "a");
   ASSERT_EQ(files, FilesUnder(dir / "b"));
-  EXPECT_EQ(files.size(), 3u + 4 * 6);
+  EXPECT_EQ(files.size(), 4u + 4 * 6);  // scenario, sensors, objects, complete.json + 6 per frame
   for (const auto& f : files) EXPECT_EQ(ReadFile(dir / "a" / f), ReadFile(dir / "b" / f)) << f;
   // The ball moves: frames differ.
   EXPECT_NE(ReadFile(dir / "a/k0/depth/000000.png"), ReadFile(dir / "a/k0/depth/000003.png"));
