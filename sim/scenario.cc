@@ -303,6 +303,51 @@ bool IsInside(const fs::path& file, const fs::path& root) {
   return true;
 }
 
+// Whether a world point lies inside a (closed) object at its static pose: exact for the
+// primitives, by the parity of ray crossings (a majority over three axes) for meshes.
+bool Contains(const ObjectSpec& o, const Eigen::Vector3d& world_point) {
+  const Eigen::Vector3d p = o.pose.inverse() * world_point;
+  const ShapeSpec& s = o.shape;
+  switch (s.kind) {
+    case ShapeSpec::Kind::kBox:
+      return (p.cwiseAbs().array() < 0.5 * s.size.array()).all();
+    case ShapeSpec::Kind::kSphere:
+      return p.norm() < s.radius;
+    case ShapeSpec::Kind::kCylinder:
+      return p.head<2>().norm() < s.radius && std::abs(p.z()) < 0.5 * s.height;
+    case ShapeSpec::Kind::kPlane:
+      return false;
+    case ShapeSpec::Kind::kMesh:
+      break;
+  }
+  if (!o.mesh->Bounds().contains(p.cast<float>())) return false;
+  int inside_votes = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+    dir[axis] = 1;
+    dir += Eigen::Vector3d(0.0123, 0.0071, 0.0037);  // off-axis: no grazing of shared edges
+    int crossings = 0;
+    for (const MeshPart& part : o.mesh->parts)
+      for (const auto& t : part.triangles) {
+        // Moller-Trumbore, counting hits with t > 0.
+        const Eigen::Vector3d a = part.positions[t[0]].cast<double>(), b = part.positions[t[1]].cast<double>(),
+                              c = part.positions[t[2]].cast<double>();
+        const Eigen::Vector3d e1 = b - a, e2 = c - a, q = dir.cross(e2);
+        const double det = e1.dot(q);
+        if (std::abs(det) < 1e-15) continue;
+        const Eigen::Vector3d r = p - a;
+        const double u = r.dot(q) / det;
+        if (u < 0 || u > 1) continue;
+        const Eigen::Vector3d w = r.cross(e1);
+        const double v = dir.dot(w) / det;
+        if (v < 0 || u + v > 1) continue;
+        crossings += e2.dot(w) / det > 0;
+      }
+    inside_votes += crossings % 2;
+  }
+  return inside_votes >= 2;
+}
+
 class Loader {
  public:
   Loader(const fs::path& file, const LoadOptions& options)
@@ -358,6 +403,14 @@ class Loader {
 
     CheckUnique(top, "sensors", [&](size_t i) { return s.sensors[i].name; }, s.sensors.size());
     CheckUnique(top, "objects", [&](size_t i) { return s.objects[i].name; }, s.objects.size());
+    for (size_t i = 0; i < s.sensors.size(); ++i)
+      for (size_t j = 0; j < s.objects.size(); ++j)
+        if (s.objects[j].motion.kind == Motion::Kind::kStatic &&
+            Contains(s.objects[j], s.sensors[i].world_from_depth.translation())) {
+          const Node pose = sensors.At(i).Get("pose");
+          (pose.Has("position") ? pose.Get("position") : pose)
+              .Fail("the sensor is inside objects[" + std::to_string(j) + "] ('" + s.objects[j].name + "')");
+        }
     return s;
   }
 

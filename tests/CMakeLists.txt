@@ -18,3 +18,11 @@ kinsim_add_test(noise_test
   LINK_LIBS kinsim_sim kinsim_harness TBB::tbb
   LABELS accuracy)
 target_compile_definitions(noise_test PRIVATE ${KINSIM_TEST_DEFS})
+
+# The bad-input corpus through the real binary.
+kinsim_add_test(bad_input_test
+  SRCS bad_input_test.cc
+  LINK_LIBS kinsim_core
+  LABELS quick)
+target_compile_definitions(bad_input_test PRIVATE ${KINSIM_TEST_DEFS})
+add_dependencies(bad_input_test kinsim)
