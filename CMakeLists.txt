@@ -17,6 +17,11 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(KINSIM_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(KINSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(KINSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(KinsimHelpers)
