@@ -1,5 +1,5 @@
 kinsim_add_library(kinsim_harness
-  SRCS paths.cc bench.cc progress.cc report_noise.cc
+  SRCS paths.cc bench.cc progress.cc report_noise.cc soak.cc
   PUBLIC_LINK_LIBS kinsim_sim
   PRIVATE_LINK_LIBS yaml-cpp nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(kinsim_harness PRIVATE

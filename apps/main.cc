@@ -16,6 +16,7 @@
 #include "apps/paths.h"
 #include "apps/progress.h"
 #include "apps/report_noise.h"
+#include "apps/soak.h"
 #include "core/check.h"
 #include "sim/dataset.h"
 #include "sim/noise.h"
@@ -91,7 +92,11 @@ int Main(int argc, char** argv) {
   std::string bench_what = "render";
   std::optional<std::string> bench_json;
   harness::BenchOptions bench_options;
-  bench->add_option("what", bench_what, "render | all")->check(CLI::IsMember({"render", "all"}));
+  bench->add_option("what", bench_what, "render | soak | all")->check(CLI::IsMember({"render", "soak", "all"}));
+  harness::SoakOptions soak_options;
+  bench->add_option("--frames", soak_options.frames, "soak: frames to render");
+  bench->add_option("--every", soak_options.sample_every, "soak: frames between memory samples");
+  bench->add_option("--scenario", soak_options.scenario, "soak: scenario");
   bench->add_option("--json", bench_json, "write DESIGN.md's bench JSON here");
   bench->add_option("--seconds", bench_options.seconds_per_case, "measuring time per benchmark (s)");
 
@@ -185,10 +190,22 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (*bench) {
-    bench_options.Check();
-    const auto results = harness::RunRenderBench(bench_options);
-    harness::ReportBench(results, bench_json ? std::optional<fs::path>(*bench_json) : std::nullopt);
-    return 0;
+    int status = 0;
+    if (bench_what == "soak" || bench_what == "all") {
+      const auto soak = harness::RunSoak(soak_options);
+      std::printf("%10s %10s %10s %14s\n", "frame", "rss_mib", "peak_mib", "depth_rmse_mm");
+      for (const auto& s : soak.samples)
+        std::printf("%10d %10.1f %10.1f %14.3f\n", s.frame, s.rss_mib, s.peak_mib, 1000 * s.depth_rmse_m);
+      std::printf("peak memory growth after the first sample: %.2f %% (%s)\n", 100 * soak.growth,
+                  soak.flat ? "flat" : "GROWING");
+      if (!soak.flat) status = 1;
+    }
+    if (bench_what == "render" || bench_what == "all") {
+      bench_options.Check();
+      const auto results = harness::RunRenderBench(bench_options);
+      harness::ReportBench(results, bench_json ? std::optional<fs::path>(*bench_json) : std::nullopt);
+    }
+    return status;
   }
   return 2;
 }

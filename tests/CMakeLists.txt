@@ -26,3 +26,11 @@ kinsim_add_test(bad_input_test
   LABELS quick)
 target_compile_definitions(bad_input_test PRIVATE ${KINSIM_TEST_DEFS})
 add_dependencies(bad_input_test kinsim)
+
+# Soak: memory stays flat over many frames (outside the quick set).
+kinsim_add_test(soak_test
+  SRCS soak_test.cc
+  LINK_LIBS kinsim_harness
+  LABELS soak
+  TIMEOUT 900)
+target_compile_definitions(soak_test PRIVATE ${KINSIM_TEST_DEFS})
