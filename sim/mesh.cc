@@ -5,6 +5,8 @@
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -213,7 +215,73 @@ Mesh MakePlane(const Eigen::Vector2d& size) {
   return mesh;
 }
 
+namespace {
+
+// Header checks assimp does not make: a malformed ASCII PLY header can send its parser into
+// an endless loop, and element counts far beyond what the file can hold make it allocate
+// without bound. Every PLY and OFF header is checked before assimp sees the file.
+void PrecheckHeader(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".ply" && ext != ".off") return;
+  std::error_code ec;
+  const uintmax_t bytes = std::filesystem::file_size(file, ec);
+  std::ifstream in(file, std::ios::binary);
+  KINSIM_THROW_UNLESS(in.good(), "cannot open mesh file");
+  auto fail = [](const std::string& why) { throw InputError("malformed " + why); };
+  if (ext == ".off") {
+    std::string magic;
+    in >> magic;
+    if (magic.rfind("OFF", 0) != 0) return;  // let assimp judge variants
+    long long nv = -1, nf = -1;
+    if (!(in >> nv >> nf) || nv < 0 || nf < 0) fail("OFF header (vertex and face counts)");
+    if (static_cast<uintmax_t>(nv) + static_cast<uintmax_t>(nf) > bytes) fail("OFF header: counts exceed the file size");
+    return;
+  }
+  std::string line;
+  std::getline(in, line);
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "ply") fail("PLY header: first line is not 'ply'");
+  bool format = false;
+  unsigned long long elements = 0;
+  for (int n = 0; n < 10000 && std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    if (key == "end_header") {
+      if (!format) fail("PLY header: no format line");
+      if (elements > bytes) fail("PLY header: element counts exceed the file size");
+      return;
+    }
+    if (key == "comment" || key == "obj_info") continue;
+    if (key == "format") {
+      std::string kind, version;
+      words >> kind >> version;
+      if ((kind != "ascii" && kind != "binary_little_endian" && kind != "binary_big_endian") || version != "1.0")
+        fail("PLY header: bad format line '" + line + "'");
+      format = true;
+    } else if (key == "element") {
+      std::string name;
+      long long count = -1;
+      if (!(words >> name >> count) || count < 0) fail("PLY header: bad element line '" + line + "'");
+      elements += static_cast<unsigned long long>(count);
+    } else if (key == "property") {
+      std::string type, a, b, c;
+      words >> type >> a;
+      if (type == "list") words >> b >> c;
+      if (a.empty() || (type == "list" && c.empty())) fail("PLY header: bad property line '" + line + "'");
+    } else {
+      fail("PLY header: unknown line '" + line.substr(0, 40) + "'");
+    }
+  }
+  fail("PLY header: no end_header");
+}
+
+}  // namespace
+
 Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
+  PrecheckHeader(file);
   Assimp::Importer importer;
   // Points and lines are dropped; everything else becomes triangles in one flat frame.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -222,7 +290,20 @@ Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
   const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
                          aiProcess_SortByPType | aiProcess_FindInvalidData |
                          aiProcess_FindDegenerates | aiProcess_ValidateDataStructure;
-  const aiScene* scene = importer.ReadFile(file.string(), flags);
+  // Parse first, check what assimp's post-processing steps take for granted (they abort on
+  // out-of-range face indices), then post-process.
+  const aiScene* scene = importer.ReadFile(file.string(), 0);
+  if (scene != nullptr) {
+    for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+      const aiMesh* m = scene->mMeshes[mi];
+      KINSIM_THROW_UNLESS(m != nullptr && (m->mNumVertices == 0 || m->mVertices != nullptr), "mesh ", mi, " has no vertices");
+      for (unsigned f = 0; f < m->mNumFaces; ++f)
+        for (unsigned i = 0; i < m->mFaces[f].mNumIndices; ++i)
+          KINSIM_THROW_UNLESS(m->mFaces[f].mIndices[i] < m->mNumVertices, "face ", f, " of mesh ", mi,
+                              " indexes vertex ", m->mFaces[f].mIndices[i], " of ", m->mNumVertices);
+    }
+    scene = importer.ApplyPostProcessing(flags);
+  }
   if (scene == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
     std::string why = importer.GetErrorString();
     if (why.empty()) why = "not a mesh assimp can read";

@@ -1,4 +1,4 @@
-# expect: objects[0].shape.mesh.file: 
+# expect: objects[0].shape.mesh.file: malformed PLY header: element counts exceed the file size
 name: huge_count_mesh
 sensors:
   - {name: k0, noise: ideal, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}

@@ -1,0 +1,5 @@
+# expect: frames: expected an integer in [1, 10000000] (got '-5')
+name: negative_frames
+frames: -5
+sensors:
+  - {name: k0, noise: ideal, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}
