@@ -1,13 +1,19 @@
 #include "sim/mesh.h"
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
 #include <cmath>
+#include <csignal>
 #include <fstream>
 #include <sstream>
 #include <limits>
+#include <set>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -228,7 +234,11 @@ void PrecheckHeader(const std::filesystem::path& file) {
   const uintmax_t bytes = std::filesystem::file_size(file, ec);
   std::ifstream in(file, std::ios::binary);
   KINSIM_THROW_UNLESS(in.good(), "cannot open mesh file");
-  auto fail = [](const std::string& why) { throw InputError("malformed " + why); };
+  auto fail = [](std::string why) {
+    for (char& c : why)
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+    throw InputError("malformed " + why);
+  };
   if (ext == ".off") {
     std::string magic;
     in >> magic;
@@ -267,10 +277,14 @@ void PrecheckHeader(const std::filesystem::path& file) {
       if (!(words >> name >> count) || count < 0) fail("PLY header: bad element line '" + line + "'");
       elements += static_cast<unsigned long long>(count);
     } else if (key == "property") {
+      static const std::set<std::string> kTypes = {"char",  "uchar",  "short",  "ushort", "int",     "uint",
+                                                   "float", "double", "int8",   "uint8",  "int16",   "uint16",
+                                                   "int32", "uint32", "float32", "float64"};
       std::string type, a, b, c;
       words >> type >> a;
       if (type == "list") words >> b >> c;
-      if (a.empty() || (type == "list" && c.empty())) fail("PLY header: bad property line '" + line + "'");
+      const bool ok = type == "list" ? kTypes.count(a) && kTypes.count(b) && !c.empty() : kTypes.count(type) && !a.empty();
+      if (!ok) fail("PLY header: bad property line '" + line.substr(0, 40) + "'");
     } else {
       fail("PLY header: unknown line '" + line.substr(0, 40) + "'");
     }
@@ -278,10 +292,73 @@ void PrecheckHeader(const std::filesystem::path& file) {
   fail("PLY header: no end_header");
 }
 
+
+Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale);
+
+// assimp has parsers that crash or loop on some malformed files (found by fuzzing). Each file
+// is therefore read once in a child process first: a crash or a hang there becomes a clean
+// error here, and only a file the child read cleanly is read in this process.
+void ProbeInChild(const std::filesystem::path& file) {
+  constexpr int kTimeoutMs = 30000;
+  int fds[2];
+  if (::pipe(fds) != 0) throw RuntimeError("cannot create a pipe to probe a mesh file");
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw RuntimeError("cannot fork to probe a mesh file");
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    // Die of the signal itself (no crash handler of a sanitizer or fuzzer reporting from here):
+    // the parent reads it from the exit status.
+    for (int sig : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL}) std::signal(sig, SIG_DFL);
+    int code = 0;
+    std::string message;
+    try {
+      LoadMeshInProcess(file, 1.0);
+    } catch (const std::exception& e) {
+      message = e.what();
+      code = 2;
+    }
+    if (!message.empty() && ::write(fds[1], message.data(), message.size()) < 0) code = 3;
+    ::_exit(code);
+  }
+  ::close(fds[1]);
+  ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  std::string message;
+  int status = 0;
+  bool done = false;
+  for (int waited = 0; waited < kTimeoutMs && !done; waited += 2) {
+    char buf[512];
+    for (ssize_t n; (n = ::read(fds[0], buf, sizeof(buf))) > 0;) message.append(buf, static_cast<size_t>(n));
+    done = ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!done) ::usleep(2000);
+  }
+  char buf[512];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof(buf))) > 0;) message.append(buf, static_cast<size_t>(n));
+  ::close(fds[0]);
+  if (!done) {
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, &status, 0);
+    throw InputError("cannot read mesh (the importer did not finish within 30 s)");
+  }
+  if (WIFSIGNALED(status))
+    throw InputError("cannot read mesh (the importer crashed on it, signal " + std::to_string(WTERMSIG(status)) + ")");
+  if (WEXITSTATUS(status) != 0) throw InputError(message.empty() ? "cannot read mesh" : message);
+}
+
 }  // namespace
 
 Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
   PrecheckHeader(file);
+  ProbeInChild(file);
+  return LoadMeshInProcess(file, scale);
+}
+
+namespace {
+
+Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale) {
   Assimp::Importer importer;
   // Points and lines are dropped; everything else becomes triangles in one flat frame.
   importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
@@ -384,5 +461,7 @@ Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
   KINSIM_THROW_UNLESS(!mesh.parts.empty(), "mesh holds no triangles");
   return mesh;
 }
+
+}  // namespace
 
 }  // namespace kinsim::sim
