@@ -118,6 +118,25 @@ TEST(NativeDataset, KilledRenderResumesToTheSameBytes) {
   EXPECT_NE(other.err.find("holds another dataset"), std::string::npos);
 }
 
+TEST(NativeDataset, WritesNothingOutsideOut) {
+  // A scenario in its own directory, rendered from there: afterwards the only new paths are
+  // under --out (and the test's own stdout/stderr captures).
+  testing::TempDir dir;
+  fs::copy(testing::SourceDir() / "tests/data/meshes", dir / "meshes", fs::copy_options::recursive);
+  testing::WriteText(dir / "t.yaml",
+                     testing::OneSensorScenario(testing::WallAt(2.0) +
+                                                "  - {name: cube, class: stationary, shape: {mesh: {file: meshes/cube.off}}, "
+                                                "pose: {position: [0, 1.5, 1]}}\n"));
+  const auto before = FilesUnder(dir.path());
+  ASSERT_EQ(RunKinsim("render " + (dir / "t.yaml").string() + " --out " + (dir / "out").string(), dir).exit_code, 0);
+  for (const auto& f : FilesUnder(dir.path())) {
+    const bool old = std::find(before.begin(), before.end(), f) != before.end();
+    const std::string s = f.string();
+    EXPECT_TRUE(old || s.rfind("out/", 0) == 0 || s == "stdout" || s == "stderr") << s;
+  }
+  EXPECT_TRUE(fs::exists(dir / "out/complete.json"));
+}
+
 TEST(Cli, BadScenarioExitsTwoWithOneLineAndWritesNothing) {
   testing::TempDir dir;
   testing::WriteText(dir / "bad.yaml", testing::OneSensorScenario(
