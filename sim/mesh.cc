@@ -229,6 +229,17 @@ namespace {
 void PrecheckHeader(const std::filesystem::path& file) {
   std::string ext = file.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".gltf" || ext == ".glb") {
+    // assimp's glTF importer can spin on files that are not glTF at all.
+    std::ifstream in(file, std::ios::binary);
+    char head[4] = {0, 0, 0, 0};
+    in >> std::ws;
+    in.read(head, 4);
+    const bool json = head[0] == '{', binary = std::string(head, 4) == "glTF";
+    KINSIM_THROW_UNLESS(ext == ".gltf" ? json || binary : binary,
+                        "malformed glTF: neither JSON nor a binary glTF container");
+    return;
+  }
   if (ext != ".ply" && ext != ".off") return;
   std::error_code ec;
   const uintmax_t bytes = std::filesystem::file_size(file, ec);
