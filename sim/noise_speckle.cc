@@ -224,20 +224,21 @@ class SpeckleNoise final : public NoiseModel {
   void FormIr(const DepthRender& ideal, uint64_t key, Image<uint16_t>* ir) const {
     const KinectParams& p = c_.params;
     const int w = p.depth.width, h = p.depth.height, s = p.speckle_supersample;
+    // The IR camera's intrinsics on the s-times finer grid (pixel centres kept in place).
+    Intrinsics k = p.depth;
+    k.width = w * s;
+    k.height = h * s;
+    k.fx *= s;
+    k.fy *= s;
+    k.cx = (p.depth.cx + 0.5) * s - 0.5;
+    k.cy = (p.depth.cy + 0.5) * s - 0.5;
     const DepthRender* hits = &ideal;
     if (s > 1) {
       SensorSpec fine = *c_.sensor;
-      fine.params.depth.width = w * s;
-      fine.params.depth.height = h * s;
-      fine.params.depth.fx *= s;
-      fine.params.depth.fy *= s;
-      fine.params.depth.cx = (p.depth.cx + 0.5) * s - 0.5;
-      fine.params.depth.cy = (p.depth.cy + 0.5) * s - 0.5;
+      fine.params.depth = k;
       c_.scene->Render(fine, &fine_);
       hits = &fine_;
     }
-    const Intrinsics& k = hits->depth_m.width() == w ? p.depth : Intrinsics{w * s, h * s, p.depth.fx * s, p.depth.fy * s,
-                                                                           (p.depth.cx + 0.5) * s - 0.5, (p.depth.cy + 0.5) * s - 0.5};
     const float b = static_cast<float>(p.baseline_m);
     const float fx = static_cast<float>(p.depth.fx), fy = static_cast<float>(p.depth.fy);
     const float cx = static_cast<float>(p.depth.cx), cy = static_cast<float>(p.depth.cy);
