@@ -88,9 +88,12 @@ TEST(NativeDataset, KilledRenderResumesToTheSameBytes) {
   testing::TempDir dir;
   const std::string scenario = (testing::SourceDir() / "scenarios" / "room_ball.yaml").string();
   const std::string out = (dir / "killed").string();
-  // SIGKILL mid-run: no chance to clean up.
-  const int status = std::system(("timeout -s KILL 1.0 " + std::string(KINSIM_BINARY) + " render " + scenario +
-                                  " --frames 120 --out " + out + " >/dev/null 2>&1").c_str());
+  // SIGKILL mid-run, once a few frames are on disk (however slow the build): no chance to
+  // clean up. The shell reports the render's own exit status (137 = killed).
+  const std::string script = "( " + std::string(KINSIM_BINARY) + " render " + scenario + " --frames 120 --out " + out +
+                             " >/dev/null 2>&1 & pid=$!; for i in $(seq 6000); do [ -f " + out +
+                             "/k0/gt/000003.json ] && break; sleep 0.01; done; kill -9 $pid; wait $pid; exit $? )";
+  const int status = std::system(script.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 137) << "the render finished before it was killed";
   EXPECT_FALSE(fs::exists(dir / "killed/complete.json"));  // never mistaken for finished
