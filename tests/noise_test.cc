@@ -215,17 +215,20 @@ TEST(Interference, RaisesDropoutOnlyWhereTwoProjectorsOverlap) {
   EXPECT_LT(dropout(pair, 0, 270), 0.001);
 }
 
+// One frame of a scenario rendered with at most `threads` worker threads.
+std::vector<sim::SensorFrame> RenderWithThreads(const sim::Scenario& s, int threads, int frame, uint64_t seed, bool rgb) {
+  tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
+  sim::Simulator sim(s, sim::SimOptions{rgb});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> f;
+  sim.Render(frame, seed, &truth, &f);
+  return f;
+}
+
 TEST(StatisticalNoise, SameBytesWithOneAndTwoThreads) {
   const auto s = sim::LoadScenario(testing::SourceDir() / "scenarios" / "room_ball.yaml");
-  auto render = [&](int threads) {
-    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-    sim::Simulator sim(s, sim::SimOptions{true});
-    sim::FrameTruth truth;
-    std::vector<sim::SensorFrame> f;
-    sim.Render(5, 11, &truth, &f);
-    return f;
-  };
-  const auto one = render(1), two = render(2);
+  const auto one = RenderWithThreads(s, /*threads=*/1, /*frame=*/5, /*seed=*/11, /*rgb=*/true);
+  const auto two = RenderWithThreads(s, /*threads=*/2, /*frame=*/5, /*seed=*/11, /*rgb=*/true);
   EXPECT_EQ(0, std::memcmp(one[0].noisy.depth_m.data(), two[0].noisy.depth_m.data(), one[0].noisy.depth_m.size() * 4));
   EXPECT_EQ(0, std::memcmp(one[0].rgb.rgb.data(), two[0].rgb.rgb.data(), one[0].rgb.rgb.size() * 3));
   // And the noise really is there: not the ideal depth.
@@ -305,15 +308,8 @@ TEST(SpeckleNoise, IrImageIsTenBitAndFallsWithDistance) {
 TEST(SpeckleNoise, SameBytesWithOneAndTwoThreads) {
   const auto s = Parse(Speckle(WallAt(2.5) + "  - {name: box, class: stationary, shape: {box: {size: [0.4, 0.4, 0.4]}}, "
                                             "pose: {position: [0, 1.7, 1]}}\n"));
-  auto render = [&](int threads) {
-    tbb::global_control c(tbb::global_control::max_allowed_parallelism, threads);
-    sim::Simulator sim(s, sim::SimOptions{false});
-    sim::FrameTruth truth;
-    std::vector<sim::SensorFrame> f;
-    sim.Render(2, 9, &truth, &f);
-    return f;
-  };
-  const auto one = render(1), two = render(2);
+  const auto one = RenderWithThreads(s, /*threads=*/1, /*frame=*/2, /*seed=*/9, /*rgb=*/false);
+  const auto two = RenderWithThreads(s, /*threads=*/2, /*frame=*/2, /*seed=*/9, /*rgb=*/false);
   EXPECT_EQ(0, std::memcmp(one[0].noisy.depth_m.data(), two[0].noisy.depth_m.data(), one[0].noisy.depth_m.size() * 4));
   EXPECT_EQ(0, std::memcmp(one[0].noisy.ir.data(), two[0].noisy.ir.data(), one[0].noisy.ir.size() * 2));
 }
