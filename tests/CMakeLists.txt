@@ -34,3 +34,9 @@ kinsim_add_test(soak_test
   LABELS soak
   TIMEOUT 900)
 target_compile_definitions(soak_test PRIVATE ${KINSIM_TEST_DEFS})
+
+# METRICS.md against hand-computed values.
+kinsim_add_test(metrics_test
+  SRCS metrics_test.cc
+  LINK_LIBS kinsim_metrics
+  LABELS quick)

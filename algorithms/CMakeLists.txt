@@ -1,0 +1,20 @@
+# The seed algorithms: one library per family, and kinsim_algorithms, the registry of them all.
+kinsim_add_library(kinsim_algorithms_core
+  SRCS frame.cc registry.cc
+  PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen)
+
+kinsim_add_library(kinsim_segmentation
+  SRCS segmentation.cc
+  PUBLIC_LINK_LIBS kinsim_algorithms_core
+  PRIVATE_LINK_LIBS ${PCL_LIBRARIES})
+target_include_directories(kinsim_segmentation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(kinsim_segmentation PRIVATE ${PCL_DEFINITIONS})
+
+kinsim_add_library(kinsim_tracking
+  SRCS tracking.cc
+  PUBLIC_LINK_LIBS kinsim_algorithms_core
+  PRIVATE_LINK_LIBS opencv_core opencv_imgproc opencv_video)
+
+kinsim_add_library(kinsim_algorithms
+  SRCS builtin.cc
+  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_tracking)

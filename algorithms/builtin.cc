@@ -1,0 +1,21 @@
+#include "algorithms/dynamic.h"
+#include "algorithms/objects.h"
+#include "algorithms/planes.h"
+#include "algorithms/registry.h"
+#include "algorithms/track.h"
+
+namespace kinsim::algorithms {
+
+Registry& GlobalRegistry() {
+  static Registry* registry = [] {
+    auto* r = new Registry;
+    RegisterPlanes(*r);
+    RegisterObjects(*r);
+    RegisterDynamic(*r);
+    RegisterTrack(*r);
+    return r;
+  }();
+  return *registry;
+}
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,62 @@
+#pragma once
+/// What a Kinect user has in one frame: depth and colour with their calibration. Algorithms
+/// see this and nothing else of the simulator (never ground truth).
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/image.h"
+
+namespace kinsim::algorithms {
+
+/// A pinhole camera (OpenCV frame: x right, y down, z forward).
+struct PinholeCamera {
+  int width = 640;
+  int height = 480;
+  double fx = 580.0, fy = 580.0;  // px
+  double cx = 319.5, cy = 239.5;  // px
+
+  Eigen::Vector3f Unproject(int u, int v, float z) const {
+    return {static_cast<float>((u - cx) / fx) * z, static_cast<float>((v - cy) / fy) * z, z};
+  }
+  Eigen::Vector2d Project(const Eigen::Vector3d& p) const {
+    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
+  }
+};
+
+/// One frame of one Kinect.
+struct RgbdFrame {
+  int index = 0;                 // frame number in the sequence
+  double time_s = 0;             // capture time (s)
+  Image<float> depth_m;          // IR camera, metres, 0 = no return
+  Image<Rgb8> rgb;               // RGB camera, row 0 at the top
+  PinholeCamera depth_camera;    // intrinsics of depth_m
+  PinholeCamera rgb_camera;      // intrinsics of rgb
+  Eigen::Isometry3d rgb_from_depth = Eigen::Isometry3d::Identity();  // extrinsics
+};
+
+/// An axis-aligned box in pixels: [x, x + width) x [y, y + height).
+struct PixelBox {
+  int x = 0, y = 0, width = 0, height = 0;
+  bool empty() const { return width <= 0 || height <= 0; }
+  long area() const { return empty() ? 0 : static_cast<long>(width) * height; }
+};
+
+/// The valid depth pixels as camera-frame points, with the pixel index (v * width + u) of each.
+struct PixelCloud {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<int> pixels;
+};
+PixelCloud CloudFromDepth(const Image<float>& depth_m, const PinholeCamera& camera);
+
+/// A voxel grid over a PixelCloud: the centroid of each occupied voxel, and for every input
+/// point the voxel it fell in. Voxels are ordered by first occurrence (deterministic).
+struct VoxelCloud {
+  std::vector<Eigen::Vector3f> centroids;
+  std::vector<int> voxel_of_point;  // per input point
+};
+VoxelCloud VoxelGridFilter(const PixelCloud& cloud, float voxel_size_m);
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,43 @@
+#pragma once
+/// Task `objects`: the stationary objects standing in front of the background, as segments.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "algorithms/frame.h"
+#include "algorithms/planes.h"
+#include "algorithms/registry.h"
+
+namespace kinsim::algorithms {
+
+struct ObjectSegment {
+  std::vector<int> pixels;                               // depth pixels, v * width + u, ascending
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();  // mean of its points, depth camera frame
+};
+
+struct ObjectsResult {
+  std::vector<ObjectSegment> objects;  // largest first
+};
+
+class ObjectSegmenter : public Algorithm {
+ public:
+  static constexpr const char* kTask = "objects";
+  virtual ObjectsResult Segment(const RgbdFrame& frame) = 0;
+};
+
+/// Background planes removed, then Euclidean clustering of what remains (seed 000, Sec. III).
+struct EuclideanOptions {
+  PlanesOptions planes;                // background removal
+  double cluster_tolerance_m = 0.03;   // neighbour radius (m), > 0
+  int min_cluster_voxels = 60;         // smaller clusters are noise, >= 1
+  int max_cluster_voxels = 200000;     // larger ones are not objects, >= min_cluster_voxels
+  double max_range_m = 6.0;            // points beyond are ignored (m), > 0
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+void RegisterObjects(Registry& registry);
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,241 @@
+// Background planes and Euclidean object clusters on PCL (seed 000, Sec. III).
+#include <algorithm>
+#include <cmath>
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/point_types.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include "algorithms/objects.h"
+#include "algorithms/planes.h"
+
+namespace kinsim::algorithms {
+
+std::vector<ParamField> PlanesOptions::Fields() {
+  return {{"voxel_size_m", &voxel_size_m, "voxel grid edge (m), > 0"},
+          {"distance_threshold_m", &distance_threshold_m, "inlier distance to the plane (m), > 0"},
+          {"max_iterations", &max_iterations, "sample-consensus iterations per plane, >= 1"},
+          {"min_area_m2", &min_area_m2, "smaller planes are not background (m^2), >= 0"},
+          {"max_planes", &max_planes, "planes returned at most, >= 1"},
+          {"min_inliers", &min_inliers, "stop below this many inlier voxels, >= 3"}};
+}
+
+void PlanesOptions::Check() const {
+  KINSIM_THROW_UNLESS(voxel_size_m > 0, "planes: voxel_size_m = ", voxel_size_m, " must be > 0");
+  KINSIM_THROW_UNLESS(distance_threshold_m > 0, "planes: distance_threshold_m = ", distance_threshold_m, " must be > 0");
+  KINSIM_THROW_UNLESS(max_iterations >= 1, "planes: max_iterations = ", max_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(min_area_m2 >= 0, "planes: min_area_m2 = ", min_area_m2, " must be >= 0");
+  KINSIM_THROW_UNLESS(max_planes >= 1, "planes: max_planes = ", max_planes, " must be >= 1");
+  KINSIM_THROW_UNLESS(min_inliers >= 3, "planes: min_inliers = ", min_inliers, " must be >= 3");
+}
+
+std::vector<ParamField> EuclideanOptions::Fields() {
+  std::vector<ParamField> f = {
+      {"cluster_tolerance_m", &cluster_tolerance_m, "neighbour radius (m), > 0"},
+      {"min_cluster_voxels", &min_cluster_voxels, "smaller clusters are noise, >= 1"},
+      {"max_cluster_voxels", &max_cluster_voxels, "larger clusters are not objects"},
+      {"max_range_m", &max_range_m, "points beyond are ignored (m), > 0"},
+      {"plane_distance_threshold_m", &planes.distance_threshold_m, "background plane inlier distance (m), > 0"},
+      {"plane_min_area_m2", &planes.min_area_m2, "smaller planes are kept as objects (m^2)"},
+      {"plane_max_iterations", &planes.max_iterations, "sample-consensus iterations per plane"},
+      {"voxel_size_m", &planes.voxel_size_m, "voxel grid edge (m), > 0"}};
+  return f;
+}
+
+void EuclideanOptions::Check() const {
+  planes.Check();
+  KINSIM_THROW_UNLESS(cluster_tolerance_m > 0, "objects: cluster_tolerance_m = ", cluster_tolerance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(min_cluster_voxels >= 1, "objects: min_cluster_voxels = ", min_cluster_voxels, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_cluster_voxels >= min_cluster_voxels, "objects: max_cluster_voxels = ", max_cluster_voxels,
+                      " must be >= min_cluster_voxels");
+  KINSIM_THROW_UNLESS(max_range_m > 0, "objects: max_range_m = ", max_range_m, " must be > 0");
+}
+
+namespace {
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr ToPcl(const std::vector<Eigen::Vector3f>& points) {
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->resize(points.size());
+  for (size_t i = 0; i < points.size(); ++i) (*cloud)[i].getVector3fMap() = points[i];
+  return cloud;
+}
+
+/// Surface area of the pixels lying on the plane with normal n: a pixel at depth z covers
+/// z^2 / (fx fy |n . ray|) of it, ray = ((u - cx)/fx, (v - cy)/fy, 1).
+double PixelArea(const std::vector<int>& pixels,
+                 const Image<float>& depth,
+                 const PinholeCamera& cam,
+                 const Eigen::Vector3d& n) {
+  double area = 0;
+  for (int idx : pixels) {
+    const int u = idx % depth.width(), v = idx / depth.width();
+    const double z = depth.data()[idx];
+    const Eigen::Vector3d ray((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+    // Grazing pixels are capped at 20x their frontal footprint.
+    const double cosine = std::max(0.05 * ray.norm(), std::abs(n.dot(ray)));
+    area += z * z / (cam.fx * cam.fy * cosine);
+  }
+  return area;
+}
+
+std::vector<std::vector<int>> PixelsOfVoxelSets(const internal::PlaneExtraction& ex, const std::vector<int>& set_of_voxel,
+                                                int sets) {
+  std::vector<std::vector<int>> out(sets);
+  for (size_t i = 0; i < ex.cloud.pixels.size(); ++i) {
+    const int s = set_of_voxel[ex.voxels.voxel_of_point[i]];
+    if (s >= 0) out[s].push_back(ex.cloud.pixels[i]);
+  }
+  return out;  // ascending: the cloud is in pixel order
+}
+
+}  // namespace
+
+namespace internal {
+
+PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& options) {
+  PlaneExtraction ex;
+  ex.cloud = CloudFromDepth(frame.depth_m, frame.depth_camera);
+  ex.voxels = VoxelGridFilter(ex.cloud, static_cast<float>(options.voxel_size_m));
+  const int n = static_cast<int>(ex.voxels.centroids.size());
+  ex.plane_of_voxel.assign(n, -1);
+  if (n < options.min_inliers) return ex;
+
+  const auto cloud = ToPcl(ex.voxels.centroids);
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(options.method);
+  seg.setDistanceThreshold(options.distance_threshold_m);
+  seg.setMaxIterations(options.max_iterations);
+  seg.setInputCloud(cloud);
+
+  auto remaining = std::make_shared<pcl::Indices>(n);
+  for (int i = 0; i < n; ++i) (*remaining)[i] = i;
+  std::vector<Eigen::Vector4d> coefficients;
+  // Rejected (small) planes leave the search but stay off the background.
+  for (int attempt = 0; attempt < 3 * options.max_planes && static_cast<int>(coefficients.size()) < options.max_planes;
+       ++attempt) {
+    if (static_cast<int>(remaining->size()) < options.min_inliers) break;
+    seg.setIndices(remaining);
+    pcl::PointIndices inliers;
+    pcl::ModelCoefficients model;
+    seg.segment(inliers, model);
+    if (static_cast<int>(inliers.indices.size()) < options.min_inliers || model.values.size() != 4) break;
+    Eigen::Vector4d c(model.values[0], model.values[1], model.values[2], model.values[3]);
+    c /= c.head<3>().norm();
+    if (c[3] < 0) c = -c;
+    // Surface area from the pixels of the inlier voxels.
+    std::vector<int> mark(n, -1);
+    for (int i : inliers.indices) mark[i] = 0;
+    std::vector<int> pixels = PixelsOfVoxelSets(ex, mark, 1)[0];
+    const double area = PixelArea(pixels, frame.depth_m, frame.depth_camera, c.head<3>());
+    if (area >= options.min_area_m2) {
+      const int id = static_cast<int>(ex.result.planes.size());
+      for (int i : inliers.indices) ex.plane_of_voxel[i] = id;
+      ex.result.planes.push_back(Plane{c, std::move(pixels), area});
+      coefficients.push_back(c);
+    }
+    // Remove the inliers from the search.
+    std::vector<char> taken(n, 0);
+    for (int i : inliers.indices) taken[i] = 1;
+    auto next = std::make_shared<pcl::Indices>();
+    next->reserve(remaining->size() - inliers.indices.size());
+    for (int i : *remaining)
+      if (!taken[i]) next->push_back(i);
+    remaining = next;
+  }
+  return ex;
+}
+
+}  // namespace internal
+
+namespace {
+
+class SacPlanes final : public PlaneSegmenter {
+ public:
+  explicit SacPlanes(const PlanesOptions& options) : options_(options) {}
+  PlanesResult Segment(const RgbdFrame& frame) override {
+    return internal::ExtractPlanes(frame, options_).result;
+  }
+
+ private:
+  PlanesOptions options_;
+};
+
+class EuclideanObjects final : public ObjectSegmenter {
+ public:
+  explicit EuclideanObjects(const EuclideanOptions& options) : options_(options) {}
+  ObjectsResult Segment(const RgbdFrame& frame) override {
+    ObjectsResult result;
+    const internal::PlaneExtraction ex = internal::ExtractPlanes(frame, options_.planes);
+    const int n = static_cast<int>(ex.voxels.centroids.size());
+    auto rest = std::make_shared<pcl::Indices>();
+    for (int i = 0; i < n; ++i)
+      if (ex.plane_of_voxel[i] < 0 && ex.voxels.centroids[i].norm() <= options_.max_range_m) rest->push_back(i);
+    if (static_cast<int>(rest->size()) < options_.min_cluster_voxels) return result;
+
+    const auto cloud = ToPcl(ex.voxels.centroids);
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    tree->setInputCloud(cloud, rest);
+    pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+    ec.setClusterTolerance(options_.cluster_tolerance_m);
+    ec.setMinClusterSize(options_.min_cluster_voxels);
+    ec.setMaxClusterSize(options_.max_cluster_voxels);
+    ec.setSearchMethod(tree);
+    ec.setInputCloud(cloud);
+    ec.setIndices(rest);
+    std::vector<pcl::PointIndices> clusters;
+    ec.extract(clusters);
+
+    std::vector<int> cluster_of_voxel(n, -1);
+    for (size_t c = 0; c < clusters.size(); ++c)
+      for (int i : clusters[c].indices) cluster_of_voxel[i] = static_cast<int>(c);
+    std::vector<std::vector<int>> pixels = PixelsOfVoxelSets(ex, cluster_of_voxel, static_cast<int>(clusters.size()));
+    for (auto& px : pixels) {
+      ObjectSegment seg;
+      for (int idx : px) {
+        const int u = idx % frame.depth_m.width(), v = idx / frame.depth_m.width();
+        seg.centroid_m += frame.depth_camera.Unproject(u, v, frame.depth_m.data()[idx]).cast<double>();
+      }
+      seg.centroid_m /= std::max<size_t>(1, px.size());
+      seg.pixels = std::move(px);
+      result.objects.push_back(std::move(seg));
+    }
+    std::stable_sort(result.objects.begin(), result.objects.end(),
+                     [](const ObjectSegment& a, const ObjectSegment& b) { return a.pixels.size() > b.pixels.size(); });
+    return result;
+  }
+
+ private:
+  EuclideanOptions options_;
+};
+
+}  // namespace
+
+void RegisterPlanes(Registry& registry) {
+  PlanesOptions ransac;
+  ransac.method = pcl::SAC_RANSAC;
+  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.ransac",
+                                        "repeated RANSAC plane extraction on a 1 cm voxel grid (seed 000)", ransac);
+  PlanesOptions msac = ransac;
+  msac.method = pcl::SAC_MSAC;
+  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.msac", "as planes.ransac, M-estimator sample consensus", msac);
+  PlanesOptions prosac = ransac;
+  prosac.method = pcl::SAC_RMSAC;
+  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.rmsac", "as planes.ransac, randomized MSAC", prosac);
+  PlanesOptions lmeds = ransac;
+  lmeds.method = pcl::SAC_LMEDS;
+  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.lmeds", "as planes.ransac, least median of squares", lmeds);
+}
+
+void RegisterObjects(Registry& registry) {
+  AddVariant<ObjectSegmenter, EuclideanObjects>(
+      registry, "objects.euclidean", "planes removed, Euclidean clusters at 3 cm on a 1 cm voxel grid (seed 000)",
+      EuclideanOptions{});
+}
+
+}  // namespace kinsim::algorithms

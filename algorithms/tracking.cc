@@ -1,0 +1,342 @@
+// Dynamic-object detection and hue mean-shift tracking on OpenCV (seed 000, Sec. V).
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/background_segm.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "algorithms/dynamic.h"
+#include "algorithms/track.h"
+
+namespace kinsim::algorithms {
+
+std::vector<ParamField> DynamicOptions::Fields() {
+  return {{"threshold", &threshold, "change threshold: grey levels (framediff) or Mahalanobis^2 (mog2), >= 1"},
+          {"erode_iterations", &erode_iterations, "3x3 erosions of the change mask, >= 0"},
+          {"dilate_iterations", &dilate_iterations, "3x3 dilations after the erosions, >= 0"},
+          {"min_area_px", &min_area_px, "smaller blobs are ignored (px), >= 1"},
+          {"history", &history, "mog2: background history (frames), >= 1"},
+          {"max_boxes", &max_boxes, "largest blobs reported, >= 1"}};
+}
+
+void DynamicOptions::Check() const {
+  KINSIM_THROW_UNLESS(threshold >= 1, "dynamic: threshold = ", threshold, " must be >= 1");
+  KINSIM_THROW_UNLESS(erode_iterations >= 0, "dynamic: erode_iterations = ", erode_iterations, " must be >= 0");
+  KINSIM_THROW_UNLESS(dilate_iterations >= 0, "dynamic: dilate_iterations = ", dilate_iterations, " must be >= 0");
+  KINSIM_THROW_UNLESS(min_area_px >= 1, "dynamic: min_area_px = ", min_area_px, " must be >= 1");
+  KINSIM_THROW_UNLESS(history >= 1, "dynamic: history = ", history, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_boxes >= 1, "dynamic: max_boxes = ", max_boxes, " must be >= 1");
+}
+
+std::vector<ParamField> TrackOptions::Fields() {
+  return {{"hue_bins", &hue_bins, "hue histogram bins, 2..180"},
+          {"min_saturation", &min_saturation, "pixels less saturated are excluded, 0..255"},
+          {"min_value", &min_value, "darker pixels are excluded, 0..255"},
+          {"max_iterations", &max_iterations, "mean-shift iterations per frame, >= 1"},
+          {"min_backprojection", &min_backprojection, "mean window back-projection below which the target is lost, [0, 1]"},
+          {"min_point_weight", &min_point_weight, "3D: depth pixels scoring below are ignored, [0, 1]"},
+          {"process_noise", &process_noise, "Kalman: acceleration spectral density (m^2/s^3), > 0"},
+          {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m), > 0"}};
+}
+
+void TrackOptions::Check() const {
+  KINSIM_THROW_UNLESS(hue_bins >= 2 && hue_bins <= 180, "track: hue_bins = ", hue_bins, " must be in [2, 180]");
+  KINSIM_THROW_UNLESS(min_saturation >= 0 && min_saturation <= 255, "track: min_saturation = ", min_saturation,
+                      " must be in [0, 255]");
+  KINSIM_THROW_UNLESS(min_value >= 0 && min_value <= 255, "track: min_value = ", min_value, " must be in [0, 255]");
+  KINSIM_THROW_UNLESS(max_iterations >= 1, "track: max_iterations = ", max_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(min_backprojection >= 0 && min_backprojection <= 1, "track: min_backprojection = ",
+                      min_backprojection, " must be in [0, 1]");
+  KINSIM_THROW_UNLESS(min_point_weight >= 0 && min_point_weight <= 1, "track: min_point_weight = ", min_point_weight,
+                      " must be in [0, 1]");
+  KINSIM_THROW_UNLESS(process_noise > 0, "track: process_noise = ", process_noise, " must be > 0");
+  KINSIM_THROW_UNLESS(measurement_noise_m > 0, "track: measurement_noise_m = ", measurement_noise_m, " must be > 0");
+}
+
+namespace {
+
+cv::Mat RgbMat(const RgbdFrame& frame) {
+  return cv::Mat(frame.rgb.height(), frame.rgb.width(), CV_8UC3, const_cast<Rgb8*>(frame.rgb.data()));
+}
+
+std::vector<PixelBox> BoxesOfMask(const cv::Mat& mask, const DynamicOptions& o) {
+  cv::Mat m = mask;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
+  if (o.erode_iterations > 0) cv::erode(m, m, kernel, {-1, -1}, o.erode_iterations);
+  if (o.dilate_iterations > 0) cv::dilate(m, m, kernel, {-1, -1}, o.dilate_iterations);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
+  std::vector<std::pair<int, PixelBox>> blobs;
+  for (int i = 1; i < n; ++i) {
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < o.min_area_px) continue;
+    blobs.push_back({area, PixelBox{stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                                    stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)}});
+  }
+  std::stable_sort(blobs.begin(), blobs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<PixelBox> boxes;
+  for (size_t i = 0; i < blobs.size() && static_cast<int>(i) < o.max_boxes; ++i) boxes.push_back(blobs[i].second);
+  return boxes;
+}
+
+/// Difference of successive grey frames, threshold, erosion, boxes (the seed's detector).
+class FrameDiff final : public DynamicDetector {
+ public:
+  explicit FrameDiff(const DynamicOptions& o) : o_(o) {}
+  DynamicResult Detect(const RgbdFrame& frame) override {
+    if (frame.rgb.empty()) return {};
+    cv::cvtColor(RgbMat(frame), grey_, cv::COLOR_RGB2GRAY);
+    DynamicResult result;
+    if (!previous_.empty() && previous_.size() == grey_.size()) {
+      cv::absdiff(grey_, previous_, diff_);
+      cv::threshold(diff_, mask_, o_.threshold, 255, cv::THRESH_BINARY);
+      result.boxes = BoxesOfMask(mask_, o_);
+    }
+    std::swap(previous_, grey_);
+    return result;
+  }
+
+ private:
+  DynamicOptions o_;
+  cv::Mat grey_, previous_, diff_, mask_;
+};
+
+/// Gaussian-mixture background subtraction (OpenCV MOG2) instead of the frame difference.
+class Mog2 final : public DynamicDetector {
+ public:
+  explicit Mog2(const DynamicOptions& o)
+      : o_(o), mog_(cv::createBackgroundSubtractorMOG2(o.history, o.threshold, /*detectShadows=*/false)) {}
+  DynamicResult Detect(const RgbdFrame& frame) override {
+    if (frame.rgb.empty()) return {};
+    mog_->apply(RgbMat(frame), mask_);
+    if (frames_++ == 0) return {};  // the first frame only starts the model
+    return {BoxesOfMask(mask_, o_)};
+  }
+
+ private:
+  DynamicOptions o_;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
+  cv::Mat mask_;
+  int frames_ = 0;
+};
+
+/// Constant-velocity Kalman filter on a 3D position.
+class Kalman3 {
+ public:
+  void Reset() { started_ = false; }
+  Eigen::Vector3d Step(double t, bool measured, const Eigen::Vector3d& z, double q, double r) {
+    if (!started_) {
+      if (!measured) return x_.head<3>();
+      x_ << z, Eigen::Vector3d::Zero();
+      P_.setZero();
+      P_.topLeftCorner<3, 3>().diagonal().setConstant(r * r);
+      P_.bottomRightCorner<3, 3>().diagonal().setConstant(1.0);  // (m/s)^2: velocity unknown
+      t_ = t;
+      started_ = true;
+      return z;
+    }
+    const double dt = std::max(1e-6, t - t_);
+    t_ = t;
+    Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
+    F.topRightCorner<3, 3>().diagonal().setConstant(dt);
+    Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
+    Q.topLeftCorner<3, 3>().diagonal().setConstant(q * dt * dt * dt / 3);
+    Q.topRightCorner<3, 3>().diagonal().setConstant(q * dt * dt / 2);
+    Q.bottomLeftCorner<3, 3>().diagonal().setConstant(q * dt * dt / 2);
+    Q.bottomRightCorner<3, 3>().diagonal().setConstant(q * dt);
+    x_ = F * x_;
+    P_ = F * P_ * F.transpose() + Q;
+    if (measured) {
+      const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Eigen::Matrix3d::Identity() * r * r;
+      const Eigen::Matrix<double, 6, 3> K = P_.leftCols<3>() * S.inverse();
+      x_ += K * (z - x_.head<3>());
+      P_ -= K * P_.topRows<3>();
+    }
+    return x_.head<3>();
+  }
+
+ private:
+  bool started_ = false;
+  double t_ = 0;
+  Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::Matrix<double, 6, 6> P_ = Eigen::Matrix<double, 6, 6>::Zero();
+};
+
+/// Mean shift (or CamShift) on the hue back-projection, low-saturation pixels excluded; 3D from
+/// the depth pixels that project into the window with the target's hue.
+class HueTracker final : public Tracker {
+ public:
+  HueTracker(const TrackOptions& o, bool camshift) : o_(o), camshift_(camshift) {}
+
+  TrackState Start(const RgbdFrame& frame, const PixelBox& box) override {
+    lost_for_good_ = true;
+    kalman_.Reset();
+    if (frame.rgb.empty()) return {};
+    const cv::Rect image(0, 0, frame.rgb.width(), frame.rgb.height());
+    window_ = cv::Rect(box.x, box.y, box.width, box.height) & image;
+    if (window_.area() <= 0) return {};
+    Hsv(frame);
+    const int channels[] = {0};
+    const int bins[] = {o_.hue_bins};
+    const float range[] = {0, 180};
+    const float* ranges[] = {range};
+    cv::Mat roi = hsv_(window_), roi_mask = mask_(window_);
+    cv::calcHist(&roi, 1, channels, roi_mask, hist_, 1, bins, ranges);
+    double max_count = 0;
+    cv::minMaxLoc(hist_, nullptr, &max_count);
+    if (max_count <= 0) return {};
+    cv::normalize(hist_, hist_, 0, 255, cv::NORM_MINMAX);
+    lost_for_good_ = false;
+    BackProject();
+    return Measure(frame);
+  }
+
+  TrackState Update(const RgbdFrame& frame) override {
+    if (lost_for_good_ || frame.rgb.empty()) return {};
+    Hsv(frame);
+    BackProject();
+    const cv::TermCriteria criteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, o_.max_iterations, 1.0);
+    if (camshift_) {
+      cv::CamShift(backprojection_, window_, criteria);
+      window_ &= cv::Rect(0, 0, frame.rgb.width(), frame.rgb.height());
+      if (window_.area() <= 0) {
+        lost_for_good_ = true;
+        return {};
+      }
+    } else {
+      cv::meanShift(backprojection_, window_, criteria);
+    }
+    return Measure(frame);
+  }
+
+ private:
+  void Hsv(const RgbdFrame& frame) {
+    cv::cvtColor(RgbMat(frame), hsv_, cv::COLOR_RGB2HSV);
+    cv::inRange(hsv_, cv::Scalar(0, o_.min_saturation, o_.min_value), cv::Scalar(180, 255, 255), mask_);
+  }
+  void BackProject() {
+    const int channels[] = {0};
+    const float range[] = {0, 180};
+    const float* ranges[] = {range};
+    cv::calcBackProject(&hsv_, 1, channels, hist_, backprojection_, ranges);
+    cv::bitwise_and(backprojection_, mask_, backprojection_);
+  }
+
+  TrackState Measure(const RgbdFrame& frame) {
+    TrackState s;
+    s.box = PixelBox{window_.x, window_.y, window_.width, window_.height};
+    s.valid = cv::mean(backprojection_(window_))[0] / 255.0 >= o_.min_backprojection;
+    if (!s.valid) return s;
+    Locate3D(frame, &s);
+    if (o_.smoothing == 1) {
+      const Eigen::Vector3d p =
+          kalman_.Step(frame.time_s, s.has_position, s.position_m, o_.process_noise, o_.measurement_noise_m);
+      s.has_position = s.has_position || p != Eigen::Vector3d::Zero();
+      s.position_m = p;
+    }
+    return s;
+  }
+
+  void Locate3D(const RgbdFrame& frame, TrackState* s) {
+    if (frame.depth_m.empty()) return;
+    const PinholeCamera& dc = frame.depth_camera;
+    const PinholeCamera& rc = frame.rgb_camera;
+    const Eigen::Isometry3d depth_from_rgb = frame.rgb_from_depth.inverse();
+    // The depth pixels that can project into the window for depths in [0.3, 8] m.
+    double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+    for (int corner = 0; corner < 4; ++corner) {
+      const double u = window_.x + (corner & 1 ? window_.width : 0);
+      const double v = window_.y + (corner & 2 ? window_.height : 0);
+      for (double z : {0.3, 8.0}) {
+        const Eigen::Vector3d p = depth_from_rgb * Eigen::Vector3d((u - rc.cx) / rc.fx * z, (v - rc.cy) / rc.fy * z, z);
+        if (p.z() <= 0) continue;
+        const Eigen::Vector2d q = dc.Project(p);
+        u0 = std::min(u0, q.x()), v0 = std::min(v0, q.y()), u1 = std::max(u1, q.x()), v1 = std::max(v1, q.y());
+      }
+    }
+    const int ua = std::max(0, static_cast<int>(std::floor(u0))), va = std::max(0, static_cast<int>(std::floor(v0)));
+    const int ub = std::min(frame.depth_m.width() - 1, static_cast<int>(std::ceil(u1)));
+    const int vb = std::min(frame.depth_m.height() - 1, static_cast<int>(std::ceil(v1)));
+    points_.clear();
+    const Eigen::Matrix3f R = frame.rgb_from_depth.linear().cast<float>();
+    const Eigen::Vector3f t = frame.rgb_from_depth.translation().cast<float>();
+    const int min_weight = static_cast<int>(std::ceil(o_.min_point_weight * 255));
+    for (int v = va; v <= vb; ++v) {
+      const float* row = frame.depth_m.row(v);
+      for (int u = ua; u <= ub; ++u) {
+        if (!(row[u] > 0)) continue;
+        const Eigen::Vector3f p = dc.Unproject(u, v, row[u]);
+        const Eigen::Vector3f q = R * p + t;
+        if (q.z() <= 0) continue;
+        const int x = static_cast<int>(std::lround(rc.fx * q.x() / q.z() + rc.cx));
+        const int y = static_cast<int>(std::lround(rc.fy * q.y() / q.z() + rc.cy));
+        if (!window_.contains({x, y})) continue;
+        if (backprojection_.at<uint8_t>(y, x) < std::max(1, min_weight)) continue;
+        points_.push_back(p);
+      }
+    }
+    if (points_.size() < 5) return;
+    // Points near the median depth: a stray background pixel of the same hue is not the target.
+    zs_.resize(points_.size());
+    for (size_t i = 0; i < points_.size(); ++i) zs_[i] = points_[i].z();
+    std::nth_element(zs_.begin(), zs_.begin() + zs_.size() / 2, zs_.end());
+    const float median = zs_[zs_.size() / 2];
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    int n = 0;
+    for (const auto& p : points_)
+      if (std::abs(p.z() - median) < 0.15f) sum += p.cast<double>(), ++n;
+    s->position_m = sum / n;
+    s->has_position = true;
+  }
+
+  TrackOptions o_;
+  bool camshift_;
+  bool lost_for_good_ = true;
+  cv::Rect window_;
+  cv::Mat hsv_, mask_, hist_, backprojection_;
+  std::vector<Eigen::Vector3f> points_;
+  std::vector<float> zs_;
+  Kalman3 kalman_;
+};
+
+struct MeanShiftImpl final : public Tracker {
+  explicit MeanShiftImpl(const TrackOptions& o) : impl(o, false) {}
+  TrackState Start(const RgbdFrame& f, const PixelBox& b) override { return impl.Start(f, b); }
+  TrackState Update(const RgbdFrame& f) override { return impl.Update(f); }
+  HueTracker impl;
+};
+
+struct CamShiftImpl final : public Tracker {
+  explicit CamShiftImpl(const TrackOptions& o) : impl(o, true) {}
+  TrackState Start(const RgbdFrame& f, const PixelBox& b) override { return impl.Start(f, b); }
+  TrackState Update(const RgbdFrame& f) override { return impl.Update(f); }
+  HueTracker impl;
+};
+
+}  // namespace
+
+void RegisterDynamic(Registry& registry) {
+  AddVariant<DynamicDetector, FrameDiff>(registry, "dynamic.framediff",
+                                         "difference of successive frames, threshold, erosion, boxes (seed 000)",
+                                         DynamicOptions{});
+  DynamicOptions mog;
+  mog.threshold = 16;
+  AddVariant<DynamicDetector, Mog2>(registry, "dynamic.mog2", "OpenCV Gaussian-mixture background subtraction, boxes",
+                                    mog);
+}
+
+void RegisterTrack(Registry& registry) {
+  AddVariant<Tracker, MeanShiftImpl>(registry, "track.meanshift",
+                                     "mean shift on the hue back-projection, 3D from the depth under it (seed 000)",
+                                     TrackOptions{});
+  AddVariant<Tracker, CamShiftImpl>(registry, "track.camshift", "as track.meanshift with OpenCV CamShift's adaptive window",
+                                    TrackOptions{});
+  TrackOptions kalman;
+  kalman.smoothing = 1;
+  AddVariant<Tracker, MeanShiftImpl>(registry, "track.meanshift.kalman",
+                                     "track.meanshift with a constant-velocity Kalman filter on the 3D position",
+                                     kalman);
+}
+
+}  // namespace kinsim::algorithms

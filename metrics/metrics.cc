@@ -1,0 +1,436 @@
+#include "metrics/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "core/check.h"
+
+namespace kinsim::metrics {
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kRadToDeg = 180.0 / M_PI;
+
+/// Region sizes and pairwise overlaps of two label images.
+struct Overlaps {
+  std::map<int, long> gt_size, found_size;
+  std::map<std::pair<int, int>, long> overlap;  // (gt, found), both non-zero
+};
+Overlaps CountOverlaps(const std::vector<int>& gt, const std::vector<int>& found) {
+  KINSIM_DEMAND(gt.size() == found.size());
+  Overlaps o;
+  for (size_t i = 0; i < gt.size(); ++i) {
+    if (gt[i]) ++o.gt_size[gt[i]];
+    if (found[i]) ++o.found_size[found[i]];
+    if (gt[i] && found[i]) ++o.overlap[{gt[i], found[i]}];
+  }
+  return o;
+}
+}  // namespace
+
+HooverResult Hoover(const std::vector<int>& gt, const std::vector<int>& found, double tolerance) {
+  KINSIM_DEMAND(tolerance > 0.5 && tolerance <= 1.0);
+  const Overlaps o = CountOverlaps(gt, found);
+  HooverResult r;
+  std::set<int> gt_used, found_used;
+  for (const auto& [key, count] : o.overlap) {
+    const auto [m, n] = key;
+    if (count >= tolerance * o.gt_size.at(m) && count >= tolerance * o.found_size.at(n)) {
+      ++r.correct;
+      r.correct_pairs.push_back({m, n});
+      gt_used.insert(m);
+      found_used.insert(n);
+    }
+  }
+  // Over-segmentation: GT region m covered by several found regions each mostly inside m.
+  for (const auto& [m, size_m] : o.gt_size) {
+    if (gt_used.count(m)) continue;
+    long sum = 0;
+    std::vector<int> parts;
+    for (const auto& [key, count] : o.overlap)
+      if (key.first == m && !found_used.count(key.second) && count >= tolerance * o.found_size.at(key.second))
+        sum += count, parts.push_back(key.second);
+    if (parts.size() >= 2 && sum >= tolerance * size_m) {
+      ++r.over;
+      gt_used.insert(m);
+      found_used.insert(parts.begin(), parts.end());
+    }
+  }
+  // Under-segmentation: found region n covering several GT regions each mostly inside n.
+  for (const auto& [n, size_n] : o.found_size) {
+    if (found_used.count(n)) continue;
+    long sum = 0;
+    std::vector<int> parts;
+    for (const auto& [key, count] : o.overlap)
+      if (key.second == n && !gt_used.count(key.first) && count >= tolerance * o.gt_size.at(key.first))
+        sum += count, parts.push_back(key.first);
+    if (parts.size() >= 2 && sum >= tolerance * size_n) {
+      ++r.under;
+      found_used.insert(n);
+      gt_used.insert(parts.begin(), parts.end());
+    }
+  }
+  r.missed = static_cast<int>(o.gt_size.size() - gt_used.size());
+  r.noise = static_cast<int>(o.found_size.size() - found_used.size());
+  return r;
+}
+
+double NormalAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const double c = std::abs(a.normalized().dot(b.normalized()));
+  return std::acos(std::min(1.0, c)) * kRadToDeg;
+}
+
+double PlaneOffsetError(const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+  const double sign = a.head<3>().dot(b.head<3>()) >= 0 ? 1.0 : -1.0;
+  return std::abs(a[3] - sign * b[3]);
+}
+
+SegmentationResult ScoreSegmentation(const std::vector<int>& gt, int num_gt, const std::vector<int>& found,
+                                     int num_found) {
+  const Overlaps o = CountOverlaps(gt, found);
+  SegmentationResult r;
+  r.iou_per_gt.assign(num_gt, 0.0);
+  r.best_of_gt.assign(num_gt, 0);
+  std::vector<int> largest_overlap_of_gt(num_gt, 0);
+  std::vector<long> largest_count(num_gt, 0);
+  std::vector<char> found_matched(num_found + 1, 0);
+  double iou_tp = 0;
+  for (const auto& [key, count] : o.overlap) {
+    const auto [m, n] = key;
+    KINSIM_DEMAND(m >= 1 && m <= num_gt && n >= 1 && n <= num_found);
+    const double iou = static_cast<double>(count) / (o.gt_size.at(m) + o.found_size.at(n) - count);
+    if (iou > r.iou_per_gt[m - 1]) r.iou_per_gt[m - 1] = iou, r.best_of_gt[m - 1] = n;
+    if (count > largest_count[m - 1]) largest_count[m - 1] = count, largest_overlap_of_gt[m - 1] = n;
+    if (iou > 0.5) {  // at most one such pair per region
+      ++r.tp;
+      iou_tp += iou;
+      found_matched[n] = 1;
+    }
+  }
+  r.fn = num_gt - r.tp;
+  r.fp = num_found - r.tp;
+  double sum_iou = 0;
+  long sum_gt = 0, sum_best = 0, sum_extra = 0;
+  for (int m = 1; m <= num_gt; ++m) {
+    sum_iou += r.iou_per_gt[m - 1];
+    const auto it = o.gt_size.find(m);
+    const long size = it == o.gt_size.end() ? 0 : it->second;
+    sum_gt += size;
+    sum_best += largest_count[m - 1];
+    if (largest_overlap_of_gt[m - 1]) sum_extra += o.found_size.at(largest_overlap_of_gt[m - 1]) - largest_count[m - 1];
+  }
+  r.mean_iou = num_gt > 0 ? sum_iou / num_gt : kNaN;
+  const double denominator = r.tp + 0.5 * r.fp + 0.5 * r.fn;
+  r.sq = r.tp > 0 ? iou_tp / r.tp : 0.0;
+  r.rq = denominator > 0 ? r.tp / denominator : 1.0;
+  r.pq = denominator > 0 ? iou_tp / denominator : 1.0;
+  if (denominator == 0) r.sq = 1.0;
+  r.f_os = sum_gt > 0 ? 1.0 - static_cast<double>(sum_best) / sum_gt : 0.0;
+  r.f_us = sum_gt > 0 ? static_cast<double>(sum_extra) / sum_gt : 0.0;
+  return r;
+}
+
+double RotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const double c = std::clamp(((a.transpose() * b).trace() - 1.0) / 2.0, -1.0, 1.0);
+  return std::acos(c) * kRadToDeg;
+}
+
+double TranslationError(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return (a - b).norm(); }
+
+double Add(const std::vector<Eigen::Vector3d>& model, const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt) {
+  if (model.empty()) return kNaN;
+  double sum = 0;
+  for (const auto& x : model) sum += (est * x - gt * x).norm();
+  return sum / model.size();
+}
+
+double Adds(const std::vector<Eigen::Vector3d>& model, const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt) {
+  if (model.empty()) return kNaN;
+  std::vector<Eigen::Vector3d> target(model.size());
+  for (size_t i = 0; i < model.size(); ++i) target[i] = gt * model[i];
+  double sum = 0;
+  for (const auto& x : model) {
+    const Eigen::Vector3d p = est * x;
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& y : target) best = std::min(best, (p - y).squaredNorm());
+    sum += std::sqrt(best);
+  }
+  return sum / model.size();
+}
+
+double RelativeError(double est, double gt) { return gt == 0 ? kNaN : std::abs(est - gt) / std::abs(gt); }
+
+double BoxIou(const Box& a, const Box& b) {
+  const double x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
+  const double x1 = std::min(a.x + a.width, b.x + b.width), y1 = std::min(a.y + a.height, b.y + b.height);
+  const double inter = std::max(0.0, x1 - x0) * std::max(0.0, y1 - y0);
+  const double uni = a.width * a.height + b.width * b.height - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+DetectionResult MatchDetections(const std::vector<Box>& gt, const std::vector<Box>& found, double iou_threshold) {
+  struct Pair {
+    double iou;
+    int g, f;
+  };
+  std::vector<Pair> pairs;
+  for (size_t g = 0; g < gt.size(); ++g)
+    for (size_t f = 0; f < found.size(); ++f) {
+      const double iou = BoxIou(gt[g], found[f]);
+      if (iou >= iou_threshold && iou > 0) pairs.push_back({iou, static_cast<int>(g), static_cast<int>(f)});
+    }
+  std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.iou > b.iou; });
+  std::vector<char> g_used(gt.size(), 0), f_used(found.size(), 0);
+  DetectionResult r;
+  double sum = 0;
+  for (const auto& p : pairs) {
+    if (g_used[p.g] || f_used[p.f]) continue;
+    g_used[p.g] = f_used[p.f] = 1;
+    ++r.tp;
+    sum += p.iou;
+  }
+  r.fp = static_cast<int>(found.size()) - r.tp;
+  r.fn = static_cast<int>(gt.size()) - r.tp;
+  r.mean_iou = r.tp > 0 ? sum / r.tp : kNaN;
+  r.precision = found.empty() ? 1.0 : static_cast<double>(r.tp) / found.size();
+  r.recall = gt.empty() ? 1.0 : static_cast<double>(r.tp) / gt.size();
+  return r;
+}
+
+double TrajectoryRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt,
+                      const std::vector<bool>& valid) {
+  KINSIM_DEMAND(est.size() == gt.size() && gt.size() == valid.size());
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 0; i < est.size(); ++i)
+    if (valid[i]) sum += (est[i] - gt[i]).squaredNorm(), ++n;
+  return n > 0 ? std::sqrt(sum / n) : kNaN;
+}
+
+double Jitter(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& gt,
+              const std::vector<bool>& valid) {
+  KINSIM_DEMAND(est.size() == gt.size() && gt.size() == valid.size());
+  double sum = 0;
+  int n = 0;
+  for (size_t i = 1; i + 1 < est.size(); ++i) {
+    if (!valid[i - 1] || !valid[i] || !valid[i + 1]) continue;
+    const Eigen::Vector3d e0 = est[i - 1] - gt[i - 1], e1 = est[i] - gt[i], e2 = est[i + 1] - gt[i + 1];
+    sum += (e2 - 2 * e1 + e0).squaredNorm();
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / n) : kNaN;
+}
+
+std::vector<int> AssignMinCost(const std::vector<std::vector<double>>& cost) {
+  const int rows = static_cast<int>(cost.size());
+  if (rows == 0) return {};
+  const int cols = static_cast<int>(cost[0].size());
+  if (cols == 0) return std::vector<int>(rows, -1);
+  // Square it with zero-cost dummies; Jonker-Volgenant style Hungarian with potentials.
+  const int n = std::max(rows, cols);
+  const double inf = std::numeric_limits<double>::infinity();
+  auto c = [&](int r, int k) { return r < rows && k < cols ? cost[r][k] : 0.0; };
+  std::vector<double> u(n + 1, 0), v(n + 1, 0);
+  std::vector<int> p(n + 1, 0), way(n + 1, 0);
+  for (int i = 1; i <= n; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::vector<double> minv(n + 1, inf);
+    std::vector<char> used(n + 1, 0);
+    do {
+      used[j0] = 1;
+      const int i0 = p[j0];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= n; ++j) {
+        if (used[j]) continue;
+        const double cur = c(i0 - 1, j - 1) - u[i0] - v[j];
+        if (cur < minv[j]) minv[j] = cur, way[j] = j0;
+        if (minv[j] < delta) delta = minv[j], j1 = j;
+      }
+      for (int j = 0; j <= n; ++j) {
+        if (used[j]) u[p[j]] += delta, v[j] -= delta;
+        else minv[j] -= delta;
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const int j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0);
+  }
+  std::vector<int> out(rows, -1);
+  for (int j = 1; j <= n; ++j)
+    if (p[j] >= 1 && p[j] <= rows && j <= cols) out[p[j] - 1] = j - 1;
+  return out;
+}
+
+namespace {
+
+/// Pairs (gt index, est index) of one frame matched by minimum distance within max_d,
+/// keeping the pairs in `keep` (gt id -> est id) that are still within max_d.
+std::vector<std::pair<int, int>> MatchFrame(const MotFrame& f, double max_d, const std::map<int, int>& keep) {
+  std::vector<std::pair<int, int>> pairs;
+  std::vector<char> g_used(f.gt.size(), 0), e_used(f.est.size(), 0);
+  for (size_t g = 0; g < f.gt.size(); ++g) {
+    const auto it = keep.find(f.gt_ids[g]);
+    if (it == keep.end()) continue;
+    for (size_t e = 0; e < f.est.size(); ++e)
+      if (!e_used[e] && f.est_ids[e] == it->second && (f.gt[g] - f.est[e]).norm() <= max_d) {
+        pairs.push_back({static_cast<int>(g), static_cast<int>(e)});
+        g_used[g] = e_used[e] = 1;
+      }
+  }
+  std::vector<int> gi, ei;
+  for (size_t g = 0; g < f.gt.size(); ++g)
+    if (!g_used[g]) gi.push_back(static_cast<int>(g));
+  for (size_t e = 0; e < f.est.size(); ++e)
+    if (!e_used[e]) ei.push_back(static_cast<int>(e));
+  if (gi.empty() || ei.empty()) return pairs;
+  const double big = 1e6;
+  std::vector<std::vector<double>> cost(gi.size(), std::vector<double>(ei.size()));
+  for (size_t a = 0; a < gi.size(); ++a)
+    for (size_t b = 0; b < ei.size(); ++b) {
+      const double d = (f.gt[gi[a]] - f.est[ei[b]]).norm();
+      cost[a][b] = d <= max_d ? d : big;
+    }
+  const std::vector<int> assign = AssignMinCost(cost);
+  for (size_t a = 0; a < gi.size(); ++a)
+    if (assign[a] >= 0 && cost[a][assign[a]] < big) pairs.push_back({gi[a], ei[assign[a]]});
+  return pairs;
+}
+
+}  // namespace
+
+MotResult ScoreMot(const std::vector<MotFrame>& frames, double max_distance_m) {
+  KINSIM_DEMAND(max_distance_m > 0);
+  MotResult r;
+  int est_total = 0;
+  double dist_sum = 0;
+  std::map<int, int> last_match;  // gt id -> est id
+  std::map<std::pair<int, int>, int> co_matched;  // IDF1: frames (gt id, est id) are within max_d
+  std::map<int, int> gt_count, est_count;
+  for (const auto& f : frames) {
+    KINSIM_DEMAND(f.gt.size() == f.gt_ids.size() && f.est.size() == f.est_ids.size());
+    r.gt += static_cast<int>(f.gt.size());
+    est_total += static_cast<int>(f.est.size());
+    for (int id : f.gt_ids) ++gt_count[id];
+    for (int id : f.est_ids) ++est_count[id];
+    for (size_t g = 0; g < f.gt.size(); ++g)
+      for (size_t e = 0; e < f.est.size(); ++e)
+        if ((f.gt[g] - f.est[e]).norm() <= max_distance_m) ++co_matched[{f.gt_ids[g], f.est_ids[e]}];
+    const auto pairs = MatchFrame(f, max_distance_m, last_match);
+    for (const auto& [g, e] : pairs) {
+      const int gid = f.gt_ids[g], eid = f.est_ids[e];
+      const auto it = last_match.find(gid);
+      if (it != last_match.end() && it->second != eid) ++r.idsw;
+      last_match[gid] = eid;
+      dist_sum += (f.gt[g] - f.est[e]).norm();
+    }
+    r.matches += static_cast<int>(pairs.size());
+  }
+  r.fn = r.gt - r.matches;
+  r.fp = est_total - r.matches;
+  r.mota = r.gt > 0 ? 1.0 - static_cast<double>(r.fn + r.fp + r.idsw) / r.gt : kNaN;
+  r.motp_m = r.matches > 0 ? dist_sum / r.matches : kNaN;
+
+  // IDF1: one-to-one assignment of GT tracks to estimated tracks maximizing IDTP.
+  std::vector<int> gids, eids;
+  for (const auto& [id, n] : gt_count) gids.push_back(id);
+  for (const auto& [id, n] : est_count) eids.push_back(id);
+  double idtp = 0;
+  if (!gids.empty() && !eids.empty()) {
+    std::vector<std::vector<double>> cost(gids.size(), std::vector<double>(eids.size(), 0));
+    for (size_t a = 0; a < gids.size(); ++a)
+      for (size_t b = 0; b < eids.size(); ++b) {
+        const auto it = co_matched.find({gids[a], eids[b]});
+        cost[a][b] = it == co_matched.end() ? 0 : -it->second;
+      }
+    const auto assign = AssignMinCost(cost);
+    for (size_t a = 0; a < gids.size(); ++a)
+      if (assign[a] >= 0) idtp -= cost[a][assign[a]];
+  }
+  const double idfn = r.gt - idtp, idfp = est_total - idtp;
+  r.idf1 = (2 * idtp + idfp + idfn) > 0 ? 2 * idtp / (2 * idtp + idfp + idfn) : 1.0;
+
+  // HOTA with similarity S = 1 - d / max_d, per-frame assignment maximizing S.
+  double hota_sum = 0;
+  int alphas = 0;
+  for (int k = 1; k <= 19; ++k, ++alphas) {
+    const double alpha = 0.05 * k;
+    int tp = 0;
+    std::map<std::pair<int, int>, int> tpa;
+    std::vector<std::pair<int, int>> tp_pairs;
+    for (const auto& f : frames) {
+      if (f.gt.empty() || f.est.empty()) continue;
+      std::vector<std::vector<double>> cost(f.gt.size(), std::vector<double>(f.est.size()));
+      for (size_t g = 0; g < f.gt.size(); ++g)
+        for (size_t e = 0; e < f.est.size(); ++e)
+          cost[g][e] = -std::max(0.0, 1.0 - (f.gt[g] - f.est[e]).norm() / max_distance_m);
+      const auto assign = AssignMinCost(cost);
+      for (size_t g = 0; g < f.gt.size(); ++g)
+        if (assign[g] >= 0 && -cost[g][assign[g]] >= alpha - 1e-12) {
+          ++tp;
+          const std::pair<int, int> key{f.gt_ids[g], f.est_ids[assign[g]]};
+          ++tpa[key];
+          tp_pairs.push_back(key);
+        }
+    }
+    const int fn = r.gt - tp, fp = est_total - tp;
+    const double det_a = (tp + fn + fp) > 0 ? static_cast<double>(tp) / (tp + fn + fp) : 1.0;
+    double ass_sum = 0;
+    for (const auto& key : tp_pairs) {
+      const int t = tpa[key];
+      ass_sum += static_cast<double>(t) / (gt_count[key.first] + est_count[key.second] - t);
+    }
+    const double ass_a = tp > 0 ? ass_sum / tp : (r.gt == 0 && est_total == 0 ? 1.0 : 0.0);
+    hota_sum += std::sqrt(det_a * ass_a);
+  }
+  r.hota = hota_sum / alphas;
+  return r;
+}
+
+namespace {
+struct KeyInfo {
+  const char* key;
+  Direction direction;
+  bool gated;
+};
+constexpr KeyInfo kKeys[] = {
+    {"hoover_correct", Direction::kHigher, true}, {"hoover_over", Direction::kLower, true},
+    {"hoover_under", Direction::kLower, true},    {"hoover_missed", Direction::kLower, true},
+    {"hoover_noise", Direction::kLower, true},    {"normal_error_deg", Direction::kLower, true},
+    {"offset_error_m", Direction::kLower, true},  {"iou", Direction::kHigher, true},
+    {"pq", Direction::kHigher, true},             {"f_os", Direction::kLower, true},
+    {"f_us", Direction::kLower, true},            {"centroid_error_m", Direction::kLower, true},
+    {"rotation_error_deg", Direction::kLower, true}, {"translation_error_m", Direction::kLower, true},
+    {"add_m", Direction::kLower, true},           {"adds_m", Direction::kLower, true},
+    {"add_recall", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
+    {"fitness", Direction::kHigher, true},        {"inlier_rmse_m", Direction::kLower, true},
+    {"precision", Direction::kHigher, true},      {"recall", Direction::kHigher, true},
+    {"rmse_m", Direction::kLower, true},          {"center_error_px", Direction::kLower, true},
+    {"jitter_m", Direction::kLower, true},        {"mota", Direction::kHigher, true},
+    {"motp_m", Direction::kLower, true},          {"idf1", Direction::kHigher, true},
+    {"hota", Direction::kHigher, true},           {"lost_frames", Direction::kLower, true},
+    {"ms_per_frame", Direction::kLower, false},   {"peak_mib", Direction::kLower, false},
+};
+}  // namespace
+
+Direction MetricDirection(const std::string& key) {
+  for (const auto& k : kKeys)
+    if (key == k.key) return k.direction;
+  if (key.rfind("relative_error_", 0) == 0 || key.rfind("abs_error_", 0) == 0) return Direction::kLower;
+  throw InputError("unknown metric key '" + key + "'");
+}
+
+bool IsGated(const std::string& key) {
+  for (const auto& k : kKeys)
+    if (key == k.key) return k.gated;
+  return key.rfind("relative_error_", 0) == 0 || key.rfind("abs_error_", 0) == 0;
+}
+
+}  // namespace kinsim::metrics

@@ -1,0 +1,120 @@
+#pragma once
+/// Scoring functions of METRICS.md: results against ground truth, nothing else. Keys and
+/// directions of every metric the reports use are in MetricDirection().
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace kinsim::metrics {
+
+// ---------------------------------------------------------------- planes (Hoover et al. 1996)
+
+struct HooverResult {
+  int correct = 0, over = 0, under = 0, missed = 0, noise = 0;
+  std::vector<std::pair<int, int>> correct_pairs;  // (gt region id, found region id)
+};
+
+/// Hoover's region comparison at tolerance T in (0.5, 1]: `gt` and `found` hold a region id
+/// per pixel (0 = none), same size. Correct: O >= T|m| and O >= T|n|; then over- and
+/// under-segmentations; the rest of the GT regions are missed and of the found ones noise.
+HooverResult Hoover(const std::vector<int>& gt, const std::vector<int>& found, double tolerance = 0.8);
+
+/// Angle between two plane normals, sign-agnostic (deg).
+double NormalAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+/// Offset error of two planes (n, d), n unit: |d_a - d_b| once both normals point the same way (m).
+double PlaneOffsetError(const Eigen::Vector4d& a, const Eigen::Vector4d& b);
+
+// ---------------------------------------------------------------- objects (instance segmentation)
+
+struct SegmentationResult {
+  std::vector<double> iou_per_gt;  // best IoU of each GT object (gt ids 1..n in order)
+  std::vector<int> best_of_gt;     // found id of that best match, 0 = none
+  double mean_iou = 0;             // over GT objects; NaN when there is none
+  int tp = 0, fp = 0, fn = 0;      // matches at IoU > 0.5
+  double pq = 0, sq = 0, rq = 0;   // panoptic quality = sq * rq; 1 when both sides are empty
+  double f_os = 0, f_us = 0;       // Richtsfeld over/under-segmentation; 0 without GT
+};
+
+/// Instance segmentation scores. `gt` holds 1..num_gt per pixel (0 = not an object),
+/// `found` 1..num_found (0 = unassigned), same size.
+SegmentationResult ScoreSegmentation(const std::vector<int>& gt,
+                                     int num_gt,
+                                     const std::vector<int>& found,
+                                     int num_found);
+
+// ---------------------------------------------------------------- pose
+
+/// Geodesic rotation error arccos((tr(Ra^T Rb) - 1) / 2) (deg).
+double RotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+double TranslationError(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+/// ADD: mean |T_est x - T_gt x| over the model points (m); NaN for no points.
+double Add(const std::vector<Eigen::Vector3d>& model, const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt);
+/// ADD-S: mean distance from each T_est x to the nearest T_gt y (m); NaN for no points.
+double Adds(const std::vector<Eigen::Vector3d>& model, const Eigen::Isometry3d& est, const Eigen::Isometry3d& gt);
+/// |est - gt| / |gt|; NaN when gt is 0.
+double RelativeError(double est, double gt);
+
+// ---------------------------------------------------------------- detection (2D boxes)
+
+struct Box {
+  double x = 0, y = 0, width = 0, height = 0;
+};
+double BoxIou(const Box& a, const Box& b);
+
+struct DetectionResult {
+  int tp = 0, fp = 0, fn = 0;
+  double mean_iou = 0;  // of the matched pairs; NaN without a match
+  double precision = 0, recall = 0;  // 1 when the denominator is 0
+};
+/// Greedy one-to-one matching by decreasing IoU, a match when IoU >= threshold.
+DetectionResult MatchDetections(const std::vector<Box>& gt, const std::vector<Box>& found, double iou_threshold = 0.5);
+
+// ---------------------------------------------------------------- trajectories
+
+/// RMSE of est against gt over the frames where valid[i] (m); NaN when none is valid.
+double TrajectoryRmse(const std::vector<Eigen::Vector3d>& est,
+                      const std::vector<Eigen::Vector3d>& gt,
+                      const std::vector<bool>& valid);
+/// Jitter: RMS of the second difference of (est - gt) over consecutive valid triples
+/// (m/frame^2); NaN when there is no such triple.
+double Jitter(const std::vector<Eigen::Vector3d>& est,
+              const std::vector<Eigen::Vector3d>& gt,
+              const std::vector<bool>& valid);
+
+// ---------------------------------------------------------------- multi-object tracking
+
+struct MotFrame {
+  std::vector<int> gt_ids;
+  std::vector<Eigen::Vector3d> gt;
+  std::vector<int> est_ids;
+  std::vector<Eigen::Vector3d> est;
+};
+
+struct MotResult {
+  int gt = 0, fn = 0, fp = 0, idsw = 0, matches = 0;
+  double mota = 0;    // 1 - (FN + FP + IDSW) / GT; NaN without GT
+  double motp_m = 0;  // mean matched distance; NaN without a match
+  double idf1 = 0;    // 2 IDTP / (2 IDTP + IDFP + IDFN); 1 when both sides are empty
+  double hota = 0;    // mean over alpha = 0.05..0.95 of sqrt(DetA AssA), similarity 1 - d / max_distance
+};
+
+/// CLEAR MOT (matches kept from frame to frame while within max_distance_m, the rest by
+/// minimum-distance assignment), IDF1 (global track assignment) and HOTA.
+MotResult ScoreMot(const std::vector<MotFrame>& frames, double max_distance_m);
+
+/// Minimum-cost assignment of rows to columns (Hungarian); cost[r][c], rows and columns may
+/// differ in number. Returns the column of each row or -1.
+std::vector<int> AssignMinCost(const std::vector<std::vector<double>>& cost);
+
+// ---------------------------------------------------------------- keys
+
+enum class Direction { kLower, kHigher };
+/// The direction of a METRICS.md key; throws InputError for an unknown key.
+Direction MetricDirection(const std::string& key);
+/// True for keys that a regression baseline gates (not timings, not raw counts of frames).
+bool IsGated(const std::string& key);
+
+}  // namespace kinsim::metrics

@@ -1,0 +1,229 @@
+// METRICS.md's definitions against hand-computed values on small cases, degenerate ones included.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "core/check.h"
+#include "metrics/metrics.h"
+
+namespace kinsim::metrics {
+namespace {
+
+TEST(Hoover, CorrectAndOverSegmentation) {
+  // GT: region 1 on pixels 0-4, region 2 on 5-9. Found: 1 exact, 2 split into two pieces.
+  const std::vector<int> gt = {1, 1, 1, 1, 1, 2, 2, 2, 2, 2};
+  const std::vector<int> found = {1, 1, 1, 1, 1, 2, 2, 3, 3, 3};
+  const HooverResult r = Hoover(gt, found, 0.8);
+  EXPECT_EQ(r.correct, 1);
+  EXPECT_EQ(r.over, 1);
+  EXPECT_EQ(r.under, 0);
+  EXPECT_EQ(r.missed, 0);
+  EXPECT_EQ(r.noise, 0);
+  ASSERT_EQ(r.correct_pairs.size(), 1u);
+  EXPECT_EQ(r.correct_pairs[0], std::make_pair(1, 1));
+}
+
+TEST(Hoover, UnderSegmentationMissedAndNoise) {
+  // Found 4 covers both GT regions 1 and 2; GT 3 is not found; found 5 lies on no GT region.
+  const std::vector<int> gt = {1, 1, 1, 2, 2, 2, 3, 3, 0, 0};
+  const std::vector<int> found = {4, 4, 4, 4, 4, 4, 0, 0, 5, 5};
+  const HooverResult r = Hoover(gt, found, 0.8);
+  EXPECT_EQ(r.correct, 0);
+  EXPECT_EQ(r.under, 1);
+  EXPECT_EQ(r.missed, 1);
+  EXPECT_EQ(r.noise, 1);
+}
+
+TEST(Hoover, ToleranceDecidesCorrectness) {
+  // Found region overlaps 7 of GT's 10 pixels and has 8 pixels: correct at 0.7, missed at 0.8.
+  std::vector<int> gt(12, 0), found(12, 0);
+  for (int i = 0; i < 10; ++i) gt[i] = 1;
+  for (int i = 3; i < 11; ++i) found[i] = 1;
+  EXPECT_EQ(Hoover(gt, found, 0.7).correct, 1);
+  const HooverResult strict = Hoover(gt, found, 0.8);
+  EXPECT_EQ(strict.correct, 0);
+  EXPECT_EQ(strict.missed, 1);
+  EXPECT_EQ(strict.noise, 1);
+}
+
+TEST(Hoover, EmptyImages) {
+  const HooverResult r = Hoover({}, {}, 0.8);
+  EXPECT_EQ(r.correct + r.over + r.under + r.missed + r.noise, 0);
+  const HooverResult none_found = Hoover({1, 1, 2}, {0, 0, 0}, 0.8);
+  EXPECT_EQ(none_found.missed, 2);
+}
+
+TEST(PlaneErrors, AngleAndOffsetAreSignAgnostic) {
+  EXPECT_NEAR(NormalAngleDeg({0, 0, 1}, {0, 0, -1}), 0.0, 1e-9);
+  EXPECT_NEAR(NormalAngleDeg({0, 0, 1}, {0, std::sin(0.1), std::cos(0.1)}), 0.1 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(PlaneOffsetError({0, 0, 1, 2.0}, {0, 0, -1, -2.03}), 0.03, 1e-12);
+  EXPECT_NEAR(PlaneOffsetError({0, 0, 1, 2.0}, {0, 0, 1, 1.9}), 0.1, 1e-12);
+}
+
+TEST(Segmentation, IouPqAndOverUnder) {
+  // GT 1 on 0-3, GT 2 on 4-7. Found 1 exact; found 2 covers 4-5 and 8-9.
+  const std::vector<int> gt = {1, 1, 1, 1, 2, 2, 2, 2, 0, 0};
+  const std::vector<int> found = {1, 1, 1, 1, 2, 2, 0, 0, 2, 2};
+  const SegmentationResult r = ScoreSegmentation(gt, 2, found, 2);
+  EXPECT_DOUBLE_EQ(r.iou_per_gt[0], 1.0);
+  EXPECT_DOUBLE_EQ(r.iou_per_gt[1], 2.0 / 6.0);
+  EXPECT_DOUBLE_EQ(r.mean_iou, (1.0 + 1.0 / 3.0) / 2);
+  EXPECT_EQ(r.tp, 1);
+  EXPECT_EQ(r.fp, 1);
+  EXPECT_EQ(r.fn, 1);
+  EXPECT_DOUBLE_EQ(r.pq, 1.0 / 2.0);
+  EXPECT_DOUBLE_EQ(r.sq * r.rq, r.pq);
+  EXPECT_DOUBLE_EQ(r.f_os, 1.0 - 6.0 / 8.0);
+  EXPECT_DOUBLE_EQ(r.f_us, 2.0 / 8.0);
+}
+
+TEST(Segmentation, DegenerateCases) {
+  const SegmentationResult nothing = ScoreSegmentation({0, 0, 0}, 0, {0, 0, 0}, 0);
+  EXPECT_TRUE(std::isnan(nothing.mean_iou));
+  EXPECT_DOUBLE_EQ(nothing.pq, 1.0);
+  EXPECT_DOUBLE_EQ(nothing.f_os, 0.0);
+  const SegmentationResult no_detection = ScoreSegmentation({1, 1, 0}, 1, {0, 0, 0}, 0);
+  EXPECT_DOUBLE_EQ(no_detection.mean_iou, 0.0);
+  EXPECT_EQ(no_detection.fn, 1);
+  EXPECT_DOUBLE_EQ(no_detection.pq, 0.0);
+  EXPECT_DOUBLE_EQ(no_detection.f_os, 1.0);
+  const SegmentationResult no_gt = ScoreSegmentation({0, 0, 0}, 0, {1, 1, 0}, 1);
+  EXPECT_EQ(no_gt.fp, 1);
+  EXPECT_DOUBLE_EQ(no_gt.pq, 0.0);
+}
+
+TEST(Pose, RotationTranslationAddAdds) {
+  const Eigen::Matrix3d rz90 = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(RotationErrorDeg(Eigen::Matrix3d::Identity(), rz90), 90.0, 1e-9);
+  EXPECT_NEAR(RotationErrorDeg(rz90, rz90), 0.0, 1e-6);
+  EXPECT_NEAR(TranslationError({1, 2, 3}, {1, 2, 3.5}), 0.5, 1e-12);
+
+  // A model symmetric under a half turn about z: ADD sees the turn, ADD-S does not.
+  const std::vector<Eigen::Vector3d> model = {{0.1, 0, 0}, {-0.1, 0, 0}};
+  Eigen::Isometry3d gt = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d est = Eigen::Isometry3d::Identity();
+  est.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  EXPECT_NEAR(Add(model, est, gt), 0.2, 1e-12);
+  EXPECT_NEAR(Adds(model, est, gt), 0.0, 1e-12);
+  est = Eigen::Isometry3d::Identity();
+  est.translation() = Eigen::Vector3d(0, 0.03, 0.04);
+  EXPECT_NEAR(Add(model, est, gt), 0.05, 1e-12);
+  EXPECT_TRUE(std::isnan(Add({}, est, gt)));
+  EXPECT_TRUE(std::isnan(Adds({}, est, gt)));
+  EXPECT_NEAR(RelativeError(1.1, 1.0), 0.1, 1e-12);
+  EXPECT_TRUE(std::isnan(RelativeError(1.0, 0.0)));
+}
+
+TEST(Detection, IouAndMatching) {
+  EXPECT_DOUBLE_EQ(BoxIou({0, 0, 10, 10}, {5, 0, 10, 10}), 50.0 / 150.0);
+  EXPECT_DOUBLE_EQ(BoxIou({0, 0, 10, 10}, {20, 20, 5, 5}), 0.0);
+  const DetectionResult miss = MatchDetections({{0, 0, 10, 10}}, {{5, 0, 10, 10}});
+  EXPECT_EQ(miss.tp, 0);
+  EXPECT_EQ(miss.fp, 1);
+  EXPECT_EQ(miss.fn, 1);
+  EXPECT_DOUBLE_EQ(miss.precision, 0.0);
+  EXPECT_TRUE(std::isnan(miss.mean_iou));
+  // Two GT boxes, three found: one exact, one at IoU 0.6, one spurious.
+  const DetectionResult r =
+      MatchDetections({{0, 0, 10, 10}, {50, 50, 10, 10}}, {{0, 0, 10, 10}, {50, 50, 10, 6}, {100, 0, 4, 4}});
+  EXPECT_EQ(r.tp, 2);
+  EXPECT_EQ(r.fp, 1);
+  EXPECT_EQ(r.fn, 0);
+  EXPECT_DOUBLE_EQ(r.precision, 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(r.recall, 1.0);
+  EXPECT_DOUBLE_EQ(r.mean_iou, (1.0 + 0.6) / 2);
+  const DetectionResult empty = MatchDetections({}, {});
+  EXPECT_DOUBLE_EQ(empty.precision, 1.0);
+  EXPECT_DOUBLE_EQ(empty.recall, 1.0);
+  EXPECT_DOUBLE_EQ(MatchDetections({{0, 0, 1, 1}}, {}).recall, 0.0);
+}
+
+TEST(Trajectory, RmseAndJitter) {
+  std::vector<Eigen::Vector3d> gt, offset, alternating;
+  for (int i = 0; i < 6; ++i) {
+    gt.emplace_back(0.1 * i, 0, 1);
+    offset.push_back(gt.back() + Eigen::Vector3d(0.03, 0.04, 0));
+    alternating.push_back(gt.back() + Eigen::Vector3d(0, 0, (i % 2 ? -0.01 : 0.01)));
+  }
+  const std::vector<bool> all(6, true);
+  EXPECT_NEAR(TrajectoryRmse(offset, gt, all), 0.05, 1e-12);
+  EXPECT_NEAR(Jitter(offset, gt, all), 0.0, 1e-12);
+  EXPECT_NEAR(TrajectoryRmse(alternating, gt, all), 0.01, 1e-12);
+  EXPECT_NEAR(Jitter(alternating, gt, all), 0.04, 1e-12);
+  std::vector<bool> gaps = {true, false, true, false, true, false};
+  EXPECT_TRUE(std::isnan(Jitter(alternating, gt, gaps)));
+  EXPECT_TRUE(std::isnan(TrajectoryRmse(offset, gt, std::vector<bool>(6, false))));
+}
+
+TEST(Assignment, HungarianFindsTheMinimum) {
+  const auto a = AssignMinCost({{4, 1, 3}, {2, 0, 5}, {3, 2, 2}});
+  EXPECT_EQ(a, (std::vector<int>{1, 0, 2}));
+  const auto wide = AssignMinCost({{5, 1, 9}, {1, 5, 9}});
+  EXPECT_EQ(wide, (std::vector<int>{1, 0}));
+  const auto tall = AssignMinCost({{5}, {1}, {3}});
+  EXPECT_EQ(tall, (std::vector<int>{-1, 0, -1}));
+  EXPECT_TRUE(AssignMinCost({}).empty());
+}
+
+std::vector<MotFrame> TwoTracks(bool swap_from_frame_2) {
+  std::vector<MotFrame> frames;
+  for (int i = 0; i < 4; ++i) {
+    MotFrame f;
+    f.gt_ids = {1, 2};
+    f.gt = {{0, 0, 0}, {5, 0, 0}};
+    f.est = f.gt;
+    f.est_ids = (swap_from_frame_2 && i >= 2) ? std::vector<int>{8, 7} : std::vector<int>{7, 8};
+    frames.push_back(f);
+  }
+  return frames;
+}
+
+TEST(Mot, PerfectTracking) {
+  const MotResult r = ScoreMot(TwoTracks(false), 0.5);
+  EXPECT_DOUBLE_EQ(r.mota, 1.0);
+  EXPECT_DOUBLE_EQ(r.motp_m, 0.0);
+  EXPECT_DOUBLE_EQ(r.idf1, 1.0);
+  EXPECT_NEAR(r.hota, 1.0, 1e-12);
+  EXPECT_EQ(r.idsw, 0);
+}
+
+TEST(Mot, IdentitySwapCostsMotaIdf1AndHota) {
+  const MotResult r = ScoreMot(TwoTracks(true), 0.5);
+  EXPECT_EQ(r.idsw, 2);
+  EXPECT_DOUBLE_EQ(r.mota, 1.0 - 2.0 / 8.0);
+  EXPECT_DOUBLE_EQ(r.idf1, 8.0 / 16.0);  // IDTP 4 of 8 on each side
+  EXPECT_NEAR(r.hota, std::sqrt(1.0 / 3.0), 1e-12);  // DetA 1, AssA 2 / (4 + 4 - 2)
+}
+
+TEST(Mot, DegenerateCases) {
+  const MotResult none = ScoreMot({}, 0.5);
+  EXPECT_TRUE(std::isnan(none.mota));
+  EXPECT_TRUE(std::isnan(none.motp_m));
+  auto frames = TwoTracks(false);
+  for (auto& f : frames) f.est.clear(), f.est_ids.clear();
+  const MotResult missed = ScoreMot(frames, 0.5);
+  EXPECT_DOUBLE_EQ(missed.mota, 0.0);
+  EXPECT_DOUBLE_EQ(missed.idf1, 0.0);
+  EXPECT_DOUBLE_EQ(missed.hota, 0.0);
+  EXPECT_EQ(missed.fn, 8);
+  // Estimates 0.25 m off: matched (within 0.5), similarity 0.5 -> HOTA counts alphas <= 0.5.
+  frames = TwoTracks(false);
+  for (auto& f : frames)
+    for (auto& p : f.est) p.x() += 0.25;
+  const MotResult half = ScoreMot(frames, 0.5);
+  EXPECT_DOUBLE_EQ(half.mota, 1.0);
+  EXPECT_NEAR(half.motp_m, 0.25, 1e-12);
+  EXPECT_NEAR(half.hota, 10.0 / 19.0, 1e-12);
+}
+
+TEST(MetricKeys, DirectionsFollowMetricsMd) {
+  EXPECT_EQ(MetricDirection("iou"), Direction::kHigher);
+  EXPECT_EQ(MetricDirection("normal_error_deg"), Direction::kLower);
+  EXPECT_EQ(MetricDirection("relative_error_theta"), Direction::kLower);
+  EXPECT_THROW(MetricDirection("no_such_metric"), InputError);
+  EXPECT_FALSE(IsGated("ms_per_frame"));
+  EXPECT_TRUE(IsGated("hota"));
+}
+
+}  // namespace
+}  // namespace kinsim::metrics
