@@ -37,6 +37,7 @@ struct PlanesOptions {
   double min_area_m2 = 0.25;           // planes with less surface are not background, >= 0
   int max_planes = 6;                  // at most this many planes are returned, >= 1
   int min_inliers = 400;               // stop when a plane has fewer inlier voxels, >= 3
+  int max_sample_points = 6000;        // sample consensus runs on an even subsample this large, >= 100
   int method = 0;                      // pcl::SAC_RANSAC, SAC_MSAC, ... (set by the variant)
 
   std::vector<ParamField> Fields();

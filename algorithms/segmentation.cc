@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Eigenvalues>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -21,7 +22,8 @@ std::vector<ParamField> PlanesOptions::Fields() {
           {"max_iterations", &max_iterations, "sample-consensus iterations per plane, >= 1"},
           {"min_area_m2", &min_area_m2, "smaller planes are not background (m^2), >= 0"},
           {"max_planes", &max_planes, "planes returned at most, >= 1"},
-          {"min_inliers", &min_inliers, "stop below this many inlier voxels, >= 3"}};
+          {"min_inliers", &min_inliers, "stop below this many inlier voxels, >= 3"},
+          {"max_sample_points", &max_sample_points, "sample consensus runs on at most this many voxels, >= 100"}};
 }
 
 void PlanesOptions::Check() const {
@@ -30,6 +32,7 @@ void PlanesOptions::Check() const {
   KINSIM_THROW_UNLESS(max_iterations >= 1, "planes: max_iterations = ", max_iterations, " must be >= 1");
   KINSIM_THROW_UNLESS(min_area_m2 >= 0, "planes: min_area_m2 = ", min_area_m2, " must be >= 0");
   KINSIM_THROW_UNLESS(max_planes >= 1, "planes: max_planes = ", max_planes, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_sample_points >= 100, "planes: max_sample_points = ", max_sample_points, " must be >= 100");
   KINSIM_THROW_UNLESS(min_inliers >= 3, "planes: min_inliers = ", min_inliers, " must be >= 3");
 }
 
@@ -106,7 +109,8 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
 
   const auto cloud = ToPcl(ex.voxels.centroids);
   pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(true);
+  seg.setOptimizeCoefficients(false);  // refit below on all inliers
+  seg.setNumberOfThreads(1);          // deterministic
   seg.setModelType(pcl::SACMODEL_PLANE);
   seg.setMethodType(options.method);
   seg.setDistanceThreshold(options.distance_threshold_m);
@@ -120,12 +124,38 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
   for (int attempt = 0; attempt < 3 * options.max_planes && static_cast<int>(coefficients.size()) < options.max_planes;
        ++attempt) {
     if (static_cast<int>(remaining->size()) < options.min_inliers) break;
-    seg.setIndices(remaining);
-    pcl::PointIndices inliers;
+    // Sample consensus on an even subsample of what remains; inliers and a least-squares
+    // refit on all of it.
+    auto sample = std::make_shared<pcl::Indices>();
+    const size_t stride = (remaining->size() + options.max_sample_points - 1) / options.max_sample_points;
+    for (size_t i = 0; i < remaining->size(); i += std::max<size_t>(1, stride)) sample->push_back((*remaining)[i]);
+    seg.setIndices(sample);
+    pcl::PointIndices sample_inliers;
     pcl::ModelCoefficients model;
-    seg.segment(inliers, model);
-    if (static_cast<int>(inliers.indices.size()) < options.min_inliers || model.values.size() != 4) break;
+    seg.segment(sample_inliers, model);
+    if (model.values.size() != 4 || sample_inliers.indices.size() < 3) break;
     Eigen::Vector4d c(model.values[0], model.values[1], model.values[2], model.values[3]);
+    pcl::PointIndices inliers;
+    for (int refit = 0; refit < 2; ++refit) {
+      c /= c.head<3>().norm();
+      inliers.indices.clear();
+      const Eigen::Vector3f n = c.head<3>().cast<float>();
+      const float d = static_cast<float>(c[3]), t = static_cast<float>(options.distance_threshold_m);
+      for (int i : *remaining)
+        if (std::abs(n.dot(ex.voxels.centroids[i]) + d) <= t) inliers.indices.push_back(i);
+      if (inliers.indices.size() < 3) break;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int i : inliers.indices) mean += ex.voxels.centroids[i].cast<double>();
+      mean /= inliers.indices.size();
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (int i : inliers.indices) {
+        const Eigen::Vector3d q = ex.voxels.centroids[i].cast<double>() - mean;
+        cov += q * q.transpose();
+      }
+      const Eigen::Vector3d normal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+      c << normal, -normal.dot(mean);
+    }
+    if (static_cast<int>(inliers.indices.size()) < options.min_inliers) break;
     c /= c.head<3>().norm();
     if (c[3] < 0) c = -c;
     // Surface area from the pixels of the inlier voxels.
@@ -224,12 +254,8 @@ void RegisterPlanes(Registry& registry) {
   PlanesOptions msac = ransac;
   msac.method = pcl::SAC_MSAC;
   AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.msac", "as planes.ransac, M-estimator sample consensus", msac);
-  PlanesOptions prosac = ransac;
-  prosac.method = pcl::SAC_RMSAC;
-  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.rmsac", "as planes.ransac, randomized MSAC", prosac);
-  PlanesOptions lmeds = ransac;
-  lmeds.method = pcl::SAC_LMEDS;
-  AddVariant<PlaneSegmenter, SacPlanes>(registry, "planes.lmeds", "as planes.ransac, least median of squares", lmeds);
+  // PCL's RMSAC was left out: on a 50k-point cloud one plane took minutes (std::set per sample).
+  // LMedS was tried and left out: no plane correct on room_ball at twice the cost of RANSAC.
 }
 
 void RegisterObjects(Registry& registry) {

@@ -15,6 +15,9 @@
 #include "apps/bench.h"
 #include "apps/paths.h"
 #include "apps/progress.h"
+#include "apps/regress.h"
+#include "apps/runner.h"
+#include "algorithms/registry.h"
 #include "apps/report_noise.h"
 #include "apps/soak.h"
 #include "core/check.h"
@@ -73,19 +76,45 @@ int Main(int argc, char** argv) {
   render->add_flag("--overwrite", overwrite, "replace a dataset already in --out")->excludes(resume_flag);
 
   // run
-  auto* run = app.add_subcommand("run", "render (and, once algorithms land, score) a suite or scenarios");
+  auto* run = app.add_subcommand("run", "render a suite or scenarios once per seed, run every algorithm, score, report");
   std::vector<std::string> run_targets;
   std::string run_out = "reports/latest";
   std::string suite = "ci";
-  run->add_option("targets", run_targets, "scenario files or names (default: the default suite)");
+  harness::RunOptions run_options;
+  std::string shard;
+  run->add_option("targets", run_targets, "scenario files or names, or suite names (default: the default suite)");
   run->add_option("--suite", suite, "suite to run when no scenario is named");
-  run->add_option("--out", run_out, "output directory");
+  run->add_option("--out", run_out, "report directory");
   run->add_option("--frames", frames, "frame count per scenario (overrides)")->check(CLI::Range(1, 10000000));
+  run->add_option("--algorithms", run_options.algorithms, "glob over algorithm names (default *)");
+  run->add_option("--seeds", run_options.seeds, "seeds per scenario (mean and spread are reported)");
+  run->add_option("--shard", shard, "run shard i/N of the (scenario, seed) jobs; combine with kinsim merge");
+  run->add_flag("--no-images", "leave out the PNG images and overlays");
+
+  // regress
+  auto* regress = app.add_subcommand("regress", "run a suite and compare it with a baseline; exit 1 on a regression");
+  std::string regress_suite = "ci", baseline = "reports/baselines/ci.json", regress_out = "reports/regress";
+  harness::RegressOptions regress_options;
+  regress_options.run.seeds = 3;
+  regress->add_option("--suite", regress_suite, "suite (scenarios/suites/NAME.yaml or a file)");
+  regress->add_option("--baseline", baseline, "baseline file");
+  regress->add_option("--out", regress_out, "report directory");
+  regress->add_option("--seeds", regress_options.run.seeds, "seeds per scenario (default 3)");
+  regress->add_option("--algorithms", regress_options.run.algorithms, "glob over algorithm names (default *)");
+  regress->add_flag("--update", regress_options.update, "rewrite the baseline from this run");
+
+  // merge
+  auto* merge = app.add_subcommand("merge", "combine the report directories of a sharded run");
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  merge->add_option("shards", merge_dirs, "shard report directories")->required();
+  merge->add_option("--out", merge_out, "merged report directory")->required();
 
   // list
-  auto* list = app.add_subcommand("list", "list scenarios or noise models");
+  auto* list = app.add_subcommand("list", "list scenarios, algorithms, metrics or noise models");
   std::string what = "scenarios";
-  list->add_option("what", what, "scenarios | noise")->check(CLI::IsMember({"scenarios", "noise"}));
+  list->add_option("what", what, "scenarios | algorithms | metrics | noise")
+      ->check(CLI::IsMember({"scenarios", "algorithms", "metrics", "noise"}));
 
   // bench
   auto* bench = app.add_subcommand("bench", "benchmarks, each as a ratio to a reference in the same run");
@@ -141,32 +170,49 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (*run) {
-    std::vector<fs::path> files;
-    if (run_targets.empty()) {
-      files = harness::SuiteScenarios(suite);
-    } else {
-      for (const auto& t : run_targets) {
-        std::error_code ec;
-        const fs::path suite_file = harness::ScenarioDir() / "suites" / (t + ".yaml");
-        if (fs::exists(suite_file, ec)) {
-          for (auto& f : harness::SuiteScenarios(t)) files.push_back(f);
-        } else {
-          files.push_back(harness::ResolveScenario(t));
-        }
-      }
-    }
-    // Load everything first: bad input anywhere stops the run before anything is written.
-    std::vector<sim::Scenario> scenarios;
-    for (const auto& f : files) scenarios.push_back(harness::LoadNamedScenario(f.string()));
-    for (const auto& s : scenarios) {
-      const auto summary = RenderOne(s, fs::path(run_out) / s.name, frames, std::nullopt, sim::ExistingOutput::kOverwrite);
-      std::printf("%-12s %5d frames  %6zu files  %7.1f ms/frame  -> %s\n", s.name.c_str(), summary.frames,
-                  summary.files, 1000.0 * summary.seconds / std::max(1, summary.frames),
-                  (fs::path(run_out) / s.name).c_str());
-    }
+    run_options.scenarios = harness::ResolveTargets(run_targets, suite, &run_options.suite);
+    run_options.out = run_out;
+    run_options.frames = frames;
+    run_options.images = run->count("--no-images") == 0;
+    if (!shard.empty()) harness::ParseShard(shard, &run_options.shard_index, &run_options.shard_count);
+    const reports::Report report = harness::RunAndWrite(run_options, algorithms::GlobalRegistry());
+    std::printf("%zu results on %zu scenarios, %d frames in %.1f s -> %s/report.{json,md,html}, junit.xml\n",
+                report.results.size(), report.scenarios.size(), report.frames, report.wall_ms / 1000, run_out.c_str());
+    int errors = 0;
+    for (const auto& r : report.results) errors += !r.error.empty();
+    return errors ? 1 : 0;
+  }
+  if (*regress) {
+    regress_options.run.scenarios = harness::SuiteScenarios(regress_suite);
+    regress_options.run.suite = fs::path(regress_suite).stem().string();
+    regress_options.run.out = regress_out;
+    regress_options.baseline = baseline;
+    return harness::Regress(regress_options, algorithms::GlobalRegistry());
+  }
+  if (*merge) {
+    const reports::Report report = harness::MergeShards(ToPaths(merge_dirs), merge_out);
+    std::printf("merged %zu shards: %zu results -> %s\n", merge_dirs.size(), report.results.size(), merge_out.c_str());
     return 0;
   }
   if (*list) {
+    if (what == "algorithms") {
+      for (const auto* v : algorithms::GlobalRegistry().All()) {
+        std::printf("%-28s %-9s %s\n", v->name.c_str(), v->task.c_str(), v->description.c_str());
+        for (const auto& [k, value] : v->params)
+          std::printf("    %-28s = %-10g %s\n", k.c_str(), value, v->param_docs.at(k).c_str());
+      }
+      return 0;
+    }
+    if (what == "metrics") {
+      std::printf("see METRICS.md; keys with their direction:\n");
+      for (const char* k : {"hoover_correct", "hoover_over", "hoover_under", "hoover_missed", "hoover_noise",
+                            "normal_error_deg", "offset_error_m", "iou", "pq", "f_os", "f_us", "centroid_error_m",
+                            "precision", "recall", "rmse_m", "center_error_px", "jitter_m", "mota", "motp_m", "idf1",
+                            "hota", "lost_frames", "rotation_error_deg", "translation_error_m", "add_m", "adds_m",
+                            "add_recall", "success_rate"})
+        std::printf("  %-22s %s\n", k, metrics::MetricDirection(k) == metrics::Direction::kLower ? "lower is better" : "higher is better");
+      return 0;
+    }
     if (what == "noise") {
       for (const auto& n : sim::NoiseModelNames()) std::printf("%s\n", n.c_str());
       return 0;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/check.h"
@@ -22,6 +23,18 @@ class Image {
   Image(int width, int height, T fill = T()) : width_(width), height_(height) {
     KINSIM_DEMAND(width >= 0 && height >= 0);
     data_.assign(static_cast<size_t>(width) * height, fill);
+  }
+  Image(const Image&) = default;
+  Image& operator=(const Image&) = default;
+  /// A moved-from image is empty (0 x 0), not a size without pixels.
+  Image(Image&& other) noexcept
+      : width_(std::exchange(other.width_, 0)), height_(std::exchange(other.height_, 0)), data_(std::move(other.data_)) {}
+  Image& operator=(Image&& other) noexcept {
+    width_ = std::exchange(other.width_, 0);
+    height_ = std::exchange(other.height_, 0);
+    data_ = std::move(other.data_);
+    other.data_.clear();
+    return *this;
   }
 
   int width() const { return width_; }

@@ -40,3 +40,11 @@ kinsim_add_test(metrics_test
   SRCS metrics_test.cc
   LINK_LIBS kinsim_metrics
   LABELS quick)
+
+# The harness end to end: scoring, the regression gate, sharding, report files.
+kinsim_add_test(harness_test
+  SRCS harness_test.cc
+  LINK_LIBS kinsim_harness GTest::gmock nlohmann_json::nlohmann_json
+  LABELS quick
+  TIMEOUT 600)
+target_compile_definitions(harness_test PRIVATE ${KINSIM_TEST_DEFS})

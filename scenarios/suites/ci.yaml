@@ -1,2 +1,2 @@
-# The default suite: small, quick scenarios that cover every renderer path.
-scenarios: [wall, shadow, room_ball, room_10k]
+# The default suite (kinsim run, kinsim regress in CI): every scored task, a few minutes on 2 cores.
+scenarios: [wall, shadow, walls, room_ball]

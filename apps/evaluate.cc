@@ -1,0 +1,460 @@
+#include "apps/evaluate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "algorithms/dynamic.h"
+#include "algorithms/objects.h"
+#include "algorithms/planes.h"
+#include "algorithms/track.h"
+#include "metrics/metrics.h"
+
+namespace kinsim::harness {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMinPlaneRegionPx = 1000;   // smaller visible faces are no GT plane
+constexpr int kMinObjectPx = 200;         // smaller visible objects are no GT object
+constexpr int kMinBoxPx = 100;            // a moving object needs this many RGB pixels to be a GT box
+constexpr int kMinTrackStartPx = 200;     // ... and this many to start a tracker on
+constexpr int kMinCentroidPx = 30;        // depth pixels for a GT 3D position
+constexpr double kMotDistanceM = 0.2;     // CLEAR MOT / HOTA match distance
+
+bool IsPlanar(const sim::ObjectSpec& o) {
+  return o.object_class == sim::ObjectClass::kBackground &&
+         (o.shape.kind == sim::ShapeSpec::Kind::kBox || o.shape.kind == sim::ShapeSpec::Kind::kPlane);
+}
+bool IsMoving(const sim::ObjectSpec& o) {
+  return o.object_class == sim::ObjectClass::kDynamic || o.object_class == sim::ObjectClass::kHuman;
+}
+
+double Mean(const std::vector<double>& v) {
+  double s = 0;
+  int n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, ++n;
+  return n ? s / n : kNaN;
+}
+
+metrics::Box ToBox(const algorithms::PixelBox& b) { return {double(b.x), double(b.y), double(b.width), double(b.height)}; }
+
+template <class F>
+double TimeMs(F&& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+const cv::Scalar kPalette[] = {{230, 159, 0}, {86, 180, 233}, {0, 158, 115}, {240, 228, 66},
+                               {0, 114, 178}, {213, 94, 0},   {204, 121, 167}, {120, 120, 255}};
+
+void PaintPixels(const std::vector<int>& pixels, const cv::Scalar& colour, cv::Mat* canvas) {
+  for (int idx : pixels) {
+    auto& p = canvas->at<cv::Vec3b>(idx / canvas->cols, idx % canvas->cols);
+    for (int c = 0; c < 3; ++c) p[c] = static_cast<uint8_t>(0.35 * p[c] + 0.65 * colour[c]);
+  }
+}
+
+}  // namespace
+
+TruthFrame::TruthFrame(const sim::Scenario& scenario, const sim::FrameTruth& truth, const sim::SensorFrame& frame,
+                       const algorithms::RgbdFrame& input)
+    : scenario_(scenario), truth_(truth), frame_(frame), input_(input) {}
+
+const PlaneTruth& TruthFrame::planes() {
+  if (planes_) return *planes_;
+  PlaneTruth t;
+  const auto& ideal = frame_.ideal;
+  const int w = ideal.depth_m.width(), h = ideal.depth_m.height();
+  t.region.assign(static_cast<size_t>(w) * h, 0);
+  const Eigen::Isometry3d& world_from_camera = scenario_.sensors[0].world_from_depth;
+  const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
+  // Rotation taking camera-frame normals into each planar object's frame.
+  std::vector<Eigen::Matrix3f> object_from_camera(scenario_.objects.size());
+  for (size_t i = 0; i < scenario_.objects.size(); ++i)
+    object_from_camera[i] =
+        (truth_.world_from_object[i].linear().transpose() * world_from_camera.linear()).cast<float>();
+  std::vector<int> counts(8 * (scenario_.objects.size() + 1), 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const int label = ideal.label(u, v);
+      if (label == 0 || !(ideal.depth_m(u, v) > 0) || !(input_.depth_m(u, v) > 0)) continue;
+      const sim::ObjectSpec& o = scenario_.objects[label - 1];
+      if (!IsPlanar(o)) continue;
+      const Eigen::Vector3f n = object_from_camera[label - 1] * ideal.normal_camera(u, v);
+      int axis = 0;
+      n.cwiseAbs().maxCoeff(&axis);
+      const int face = 2 * axis + (n[axis] > 0);
+      const int region = 8 * label + face;
+      t.region[static_cast<size_t>(v) * w + u] = region;
+      ++counts[region];
+    }
+  for (size_t r = 0; r < counts.size(); ++r) {
+    if (counts[r] == 0) continue;
+    if (counts[r] < kMinPlaneRegionPx) continue;
+    const int label = static_cast<int>(r / 8), face = static_cast<int>(r % 8);
+    const sim::ObjectSpec& o = scenario_.objects[label - 1];
+    const int axis = face / 2;
+    Eigen::Vector3d a = Eigen::Vector3d::Zero();
+    a[axis] = (face % 2) ? 1.0 : -1.0;
+    const double half = o.shape.kind == sim::ShapeSpec::Kind::kBox ? o.shape.size[axis] / 2 : 0.0;
+    const Eigen::Isometry3d& world_from_object = truth_.world_from_object[label - 1];
+    const Eigen::Vector3d n_c = camera_from_world.linear() * (world_from_object.linear() * a);
+    const Eigen::Vector3d p_c = camera_from_world * (world_from_object * (a * half));
+    Eigen::Vector4d plane(n_c.x(), n_c.y(), n_c.z(), -n_c.dot(p_c));
+    if (plane[3] < 0) plane = -plane;
+    t.planes.push_back({static_cast<int>(r), plane});
+  }
+  // Faces too small to count are no region.
+  for (int& r : t.region)
+    if (r && counts[r] < kMinPlaneRegionPx) r = 0;
+  planes_ = std::move(t);
+  return *planes_;
+}
+
+const ObjectTruth& TruthFrame::objects() {
+  if (objects_) return *objects_;
+  ObjectTruth t;
+  const auto& ideal = frame_.ideal;
+  const int w = ideal.depth_m.width(), h = ideal.depth_m.height();
+  std::vector<int> counts(scenario_.objects.size() + 1, 0);
+  for (size_t i = 0; i < ideal.label.size(); ++i) {
+    const int label = ideal.label.data()[i];
+    if (label && ideal.depth_m.data()[i] > 0 && input_.depth_m.data()[i] > 0 &&
+        scenario_.objects[label - 1].object_class != sim::ObjectClass::kBackground)
+      ++counts[label];
+  }
+  std::vector<int> id_of_label(counts.size(), 0);
+  for (size_t l = 1; l < counts.size(); ++l)
+    if (counts[l] >= kMinObjectPx) {
+      id_of_label[l] = ++t.count;
+      t.object_index.push_back(static_cast<int>(l) - 1);
+    }
+  t.id.assign(static_cast<size_t>(w) * h, 0);
+  std::vector<Eigen::Vector3d> sums(t.count, Eigen::Vector3d::Zero());
+  std::vector<int> n(t.count, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const int label = ideal.label(u, v);
+      const int id = label ? id_of_label[label] : 0;
+      if (!id || !(ideal.depth_m(u, v) > 0) || !(input_.depth_m(u, v) > 0)) continue;
+      t.id[static_cast<size_t>(v) * w + u] = id;
+      sums[id - 1] += input_.depth_camera.Unproject(u, v, ideal.depth_m(u, v)).cast<double>();
+      ++n[id - 1];
+    }
+  for (int k = 0; k < t.count; ++k) t.centroid_m.push_back(sums[k] / std::max(1, n[k]));
+  objects_ = std::move(t);
+  return *objects_;
+}
+
+const std::vector<MovingTruth>& TruthFrame::moving() {
+  if (moving_) return *moving_;
+  std::vector<MovingTruth> out;
+  std::vector<int> slot(scenario_.objects.size() + 1, -1);
+  for (size_t i = 0; i < scenario_.objects.size(); ++i)
+    if (IsMoving(scenario_.objects[i])) {
+      slot[i + 1] = static_cast<int>(out.size());
+      out.emplace_back();
+      out.back().object_index = static_cast<int>(i);
+    }
+  // RGB boxes.
+  const auto& rgb_label = frame_.rgb.label;
+  std::vector<int> x0(out.size(), 1 << 30), y0(out.size(), 1 << 30), x1(out.size(), -1), y1(out.size(), -1);
+  for (int v = 0; v < rgb_label.height(); ++v)
+    for (int u = 0; u < rgb_label.width(); ++u) {
+      const int s = slot[rgb_label(u, v)];
+      if (s < 0) continue;
+      ++out[s].rgb_pixels;
+      x0[s] = std::min(x0[s], u), y0[s] = std::min(y0[s], v), x1[s] = std::max(x1[s], u), y1[s] = std::max(y1[s], v);
+    }
+  for (size_t s = 0; s < out.size(); ++s)
+    if (out[s].rgb_pixels > 0) out[s].box = {x0[s], y0[s], x1[s] - x0[s] + 1, y1[s] - y0[s] + 1};
+  // Depth-camera visible-surface centroids.
+  const auto& ideal = frame_.ideal;
+  for (int v = 0; v < ideal.label.height(); ++v)
+    for (int u = 0; u < ideal.label.width(); ++u) {
+      const int s = slot[ideal.label(u, v)];
+      if (s < 0 || !(ideal.depth_m(u, v) > 0)) continue;
+      ++out[s].depth_pixels;
+      out[s].centroid_m += input_.depth_camera.Unproject(u, v, ideal.depth_m(u, v)).cast<double>();
+    }
+  for (auto& m : out)
+    if (m.depth_pixels > 0) m.centroid_m /= m.depth_pixels;
+  moving_ = std::move(out);
+  return *moving_;
+}
+
+namespace {
+
+// ------------------------------------------------------------------------------------ planes
+
+class PlanesEvaluator final : public TaskEvaluator {
+ public:
+  explicit PlanesEvaluator(std::unique_ptr<algorithms::PlaneSegmenter> algorithm) : algorithm_(std::move(algorithm)) {}
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    frame_ms_.push_back(TimeMs([&] { last_ = algorithm_->Segment(input); }));
+    width_ = input.depth_m.width();
+    const PlaneTruth& gt = truth.planes();
+    found_.assign(gt.region.size(), 0);
+    for (size_t k = 0; k < last_.planes.size(); ++k)
+      for (int idx : last_.planes[k].pixels) found_[idx] = static_cast<int>(k) + 1;
+    const metrics::HooverResult h = metrics::Hoover(gt.region, found_, 0.8);
+    correct_.push_back(h.correct), over_.push_back(h.over), under_.push_back(h.under);
+    missed_.push_back(h.missed), noise_.push_back(h.noise);
+    std::vector<double> angles;
+    for (const auto& [m, n] : h.correct_pairs) {
+      const auto it = std::find_if(gt.planes.begin(), gt.planes.end(), [m = m](const auto& p) { return p.first == m; });
+      KINSIM_DEMAND(it != gt.planes.end());
+      const Eigen::Vector4d& found = last_.planes[n - 1].coefficients;
+      angles.push_back(metrics::NormalAngleDeg(it->second.head<3>(), found.head<3>()));
+      angle_all_.push_back(angles.back());
+      offset_all_.push_back(metrics::PlaneOffsetError(it->second, found));
+    }
+    angle_per_frame_.push_back(Mean(angles));
+  }
+
+  void Draw(cv::Mat* canvas) const override {
+    for (size_t k = 0; k < last_.planes.size(); ++k) PaintPixels(last_.planes[k].pixels, kPalette[k % 8], canvas);
+  }
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    r->metrics["hoover_correct"] = Mean(correct_);
+    r->metrics["hoover_over"] = Mean(over_);
+    r->metrics["hoover_under"] = Mean(under_);
+    r->metrics["hoover_missed"] = Mean(missed_);
+    r->metrics["hoover_noise"] = Mean(noise_);
+    r->metrics["normal_error_deg"] = Mean(angle_all_);
+    r->metrics["offset_error_m"] = Mean(offset_all_);
+    r->per_frame["hoover_correct"] = correct_;
+    r->per_frame["normal_error_deg"] = angle_per_frame_;
+  }
+
+ private:
+  std::unique_ptr<algorithms::PlaneSegmenter> algorithm_;
+  algorithms::PlanesResult last_;
+  int width_ = 0;
+  std::vector<int> found_;
+  std::vector<double> correct_, over_, under_, missed_, noise_, angle_all_, offset_all_, angle_per_frame_;
+};
+
+// ------------------------------------------------------------------------------------ objects
+
+class ObjectsEvaluator final : public TaskEvaluator {
+ public:
+  explicit ObjectsEvaluator(std::unique_ptr<algorithms::ObjectSegmenter> algorithm) : algorithm_(std::move(algorithm)) {}
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    frame_ms_.push_back(TimeMs([&] { last_ = algorithm_->Segment(input); }));
+    const ObjectTruth& gt = truth.objects();
+    found_.assign(gt.id.size(), 0);
+    for (size_t k = 0; k < last_.objects.size(); ++k)
+      for (int idx : last_.objects[k].pixels) found_[idx] = static_cast<int>(k) + 1;
+    const metrics::SegmentationResult s =
+        metrics::ScoreSegmentation(gt.id, gt.count, found_, static_cast<int>(last_.objects.size()));
+    iou_.push_back(s.mean_iou), pq_.push_back(s.pq), f_os_.push_back(s.f_os), f_us_.push_back(s.f_us);
+    precision_.push_back(s.tp + s.fp > 0 ? double(s.tp) / (s.tp + s.fp) : 1.0);
+    recall_.push_back(s.tp + s.fn > 0 ? double(s.tp) / (s.tp + s.fn) : 1.0);
+    for (int k = 0; k < gt.count; ++k)
+      if (s.iou_per_gt[k] > 0.5)
+        centroid_.push_back((last_.objects[s.best_of_gt[k] - 1].centroid_m - gt.centroid_m[k]).norm());
+  }
+
+  void Draw(cv::Mat* canvas) const override {
+    for (size_t k = 0; k < last_.objects.size(); ++k) PaintPixels(last_.objects[k].pixels, kPalette[k % 8], canvas);
+  }
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    r->metrics["iou"] = Mean(iou_);
+    r->metrics["pq"] = Mean(pq_);
+    r->metrics["f_os"] = Mean(f_os_);
+    r->metrics["f_us"] = Mean(f_us_);
+    r->metrics["precision"] = Mean(precision_);
+    r->metrics["recall"] = Mean(recall_);
+    r->metrics["centroid_error_m"] = Mean(centroid_);
+    r->per_frame["iou"] = iou_;
+  }
+
+ private:
+  std::unique_ptr<algorithms::ObjectSegmenter> algorithm_;
+  algorithms::ObjectsResult last_;
+  std::vector<int> found_;
+  std::vector<double> iou_, pq_, f_os_, f_us_, precision_, recall_, centroid_;
+};
+
+// ------------------------------------------------------------------------------------ dynamic
+
+class DynamicEvaluator final : public TaskEvaluator {
+ public:
+  explicit DynamicEvaluator(std::unique_ptr<algorithms::DynamicDetector> algorithm)
+      : algorithm_(std::move(algorithm)) {}
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    frame_ms_.push_back(TimeMs([&] { last_ = algorithm_->Detect(input); }));
+    if (frames_++ == 0) return;  // a detector of change needs a previous frame
+    std::vector<metrics::Box> gt, found;
+    for (const auto& m : truth.moving())
+      if (m.rgb_pixels >= kMinBoxPx) gt.push_back(ToBox(m.box));
+    for (const auto& b : last_.boxes) found.push_back(ToBox(b));
+    const metrics::DetectionResult d = metrics::MatchDetections(gt, found, 0.5);
+    tp_ += d.tp, fp_ += d.fp, fn_ += d.fn;
+    if (d.tp > 0) iou_sum_ += d.mean_iou * d.tp;
+    // Best IoU of each GT box, matched or not, for the per-frame series.
+    double best = gt.empty() ? kNaN : 0.0;
+    for (const auto& g : gt)
+      for (const auto& f : found) best = std::max(best, metrics::BoxIou(g, f));
+    iou_per_frame_.push_back(best);
+  }
+
+  void Draw(cv::Mat* canvas) const override {
+    for (const auto& b : last_.boxes) cv::rectangle(*canvas, cv::Rect(b.x, b.y, b.width, b.height), {0, 255, 0}, 2);
+  }
+  bool DrawsOnDepth() const override { return false; }
+
+  void Finish(reports::Result* r) const override {
+    r->metrics["iou"] = tp_ > 0 ? iou_sum_ / tp_ : kNaN;
+    r->metrics["precision"] = tp_ + fp_ > 0 ? double(tp_) / (tp_ + fp_) : 1.0;
+    r->metrics["recall"] = tp_ + fn_ > 0 ? double(tp_) / (tp_ + fn_) : 1.0;
+    r->per_frame["iou"] = iou_per_frame_;
+  }
+
+ private:
+  std::unique_ptr<algorithms::DynamicDetector> algorithm_;
+  algorithms::DynamicResult last_;
+  int frames_ = 0, tp_ = 0, fp_ = 0, fn_ = 0;
+  double iou_sum_ = 0;
+  std::vector<double> iou_per_frame_;
+};
+
+// ------------------------------------------------------------------------------------ track
+
+class TrackEvaluator final : public TaskEvaluator {
+ public:
+  TrackEvaluator(const algorithms::Registry& registry, std::string name, const sim::Scenario& scenario)
+      : registry_(registry), name_(std::move(name)) {
+    for (size_t i = 0; i < scenario.objects.size(); ++i)
+      if (IsMoving(scenario.objects[i])) {
+        targets_.emplace_back();
+        targets_.back().object = static_cast<int>(i);
+      }
+  }
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    const std::vector<MovingTruth>& moving = truth.moving();
+    metrics::MotFrame mot;
+    double ms = 0;
+    for (size_t s = 0; s < targets_.size(); ++s) {
+      Target& t = targets_[s];
+      const MovingTruth& gt = moving[s];
+      algorithms::TrackState state;
+      if (!t.tracker && gt.rgb_pixels >= kMinTrackStartPx) {
+        t.tracker = registry_.MakeAs<algorithms::Tracker>(name_);
+        ms += TimeMs([&] { state = t.tracker->Start(input, gt.box); });
+      } else if (t.tracker) {
+        ms += TimeMs([&] { state = t.tracker->Update(input); });
+      }
+      t.last = state;
+      const bool gt_visible = gt.depth_pixels >= kMinCentroidPx;
+      const bool estimated = t.tracker && state.valid && state.has_position;
+      if (gt_visible) mot.gt_ids.push_back(t.object), mot.gt.push_back(gt.centroid_m);
+      if (estimated) mot.est_ids.push_back(t.object), mot.est.push_back(state.position_m);
+      if (!t.tracker) continue;
+      t.est.push_back(state.position_m);
+      t.gt.push_back(gt.centroid_m);
+      t.valid.push_back(gt_visible && estimated);
+      if (gt_visible && !estimated) ++lost_;
+      double error = kNaN;
+      if (gt_visible && estimated) {
+        error = (state.position_m - gt.centroid_m).norm();
+        if (gt.rgb_pixels > 0 && !state.box.empty()) {
+          const double dx = (state.box.x + state.box.width / 2.0) - (gt.box.x + gt.box.width / 2.0);
+          const double dy = (state.box.y + state.box.height / 2.0) - (gt.box.y + gt.box.height / 2.0);
+          center_px_.push_back(std::hypot(dx, dy));
+        }
+      }
+      if (s == 0) error_per_frame_.push_back(error);
+    }
+    if (!targets_.empty() && !targets_[0].tracker) error_per_frame_.push_back(kNaN);
+    frame_ms_.push_back(ms);
+    mot_.push_back(std::move(mot));
+  }
+
+  void Draw(cv::Mat* canvas) const override {
+    for (const auto& t : targets_)
+      if (t.tracker && t.last.valid)
+        cv::rectangle(*canvas, cv::Rect(t.last.box.x, t.last.box.y, t.last.box.width, t.last.box.height),
+                      {255, 0, 255}, 2);
+  }
+  bool DrawsOnDepth() const override { return false; }
+
+  void Finish(reports::Result* r) const override {
+    std::vector<Eigen::Vector3d> est, gt;
+    std::vector<bool> valid;
+    std::vector<double> jitters;
+    for (const auto& t : targets_) {
+      est.insert(est.end(), t.est.begin(), t.est.end());
+      gt.insert(gt.end(), t.gt.begin(), t.gt.end());
+      valid.insert(valid.end(), t.valid.begin(), t.valid.end());
+      jitters.push_back(metrics::Jitter(t.est, t.gt, t.valid));
+    }
+    r->metrics["rmse_m"] = metrics::TrajectoryRmse(est, gt, valid);
+    r->metrics["jitter_m"] = Mean(jitters);
+    r->metrics["center_error_px"] = Mean(center_px_);
+    r->metrics["lost_frames"] = lost_;
+    const metrics::MotResult m = metrics::ScoreMot(mot_, kMotDistanceM);
+    r->metrics["mota"] = m.mota;
+    r->metrics["motp_m"] = m.motp_m;
+    r->metrics["idf1"] = m.idf1;
+    r->metrics["hota"] = m.hota;
+    r->per_frame["error_m"] = error_per_frame_;
+  }
+
+ private:
+  struct Target {
+    int object = 0;
+    std::unique_ptr<algorithms::Tracker> tracker;
+    algorithms::TrackState last;
+    std::vector<Eigen::Vector3d> est, gt;
+    std::vector<bool> valid;
+  };
+  const algorithms::Registry& registry_;
+  std::string name_;
+  std::vector<Target> targets_;
+  std::vector<metrics::MotFrame> mot_;
+  std::vector<double> center_px_, error_per_frame_;
+  int lost_ = 0;
+};
+
+}  // namespace
+
+bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
+  const auto any = [&](auto pred) { return std::any_of(scenario.objects.begin(), scenario.objects.end(), pred); };
+  if (task == "planes") return any(IsPlanar);
+  if (task == "objects")
+    return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary; });
+  if (task == "dynamic" || task == "track") return scenario.frames >= 2 && any(IsMoving);
+  return false;
+}
+
+std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registry,
+                                             const algorithms::VariantInfo& variant,
+                                             const sim::Scenario& scenario) {
+  if (!HasTruthFor(variant.task, scenario)) return nullptr;
+  if (variant.task == "planes")
+    return std::make_unique<PlanesEvaluator>(registry.MakeAs<algorithms::PlaneSegmenter>(variant.name));
+  if (variant.task == "objects")
+    return std::make_unique<ObjectsEvaluator>(registry.MakeAs<algorithms::ObjectSegmenter>(variant.name));
+  if (variant.task == "dynamic")
+    return std::make_unique<DynamicEvaluator>(registry.MakeAs<algorithms::DynamicDetector>(variant.name));
+  if (variant.task == "track") return std::make_unique<TrackEvaluator>(registry, variant.name, scenario);
+  return nullptr;
+}
+
+}  // namespace kinsim::harness

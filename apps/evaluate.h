@@ -1,0 +1,95 @@
+#pragma once
+/// The harness's glue between a task interface and the metrics: ground truth of a frame, and
+/// one evaluator per (scenario, variant) that feeds frames to the variant, times it and scores
+/// its results. Only this layer reads both the simulator's truth and the algorithms' results.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "algorithms/frame.h"
+#include "algorithms/registry.h"
+#include "reports/report.h"
+#include "sim/scenario.h"
+#include "sim/simulator.h"
+
+namespace kinsim::harness {
+
+/// Background planes visible in a frame: a region id per depth pixel (0 = none) and each
+/// region's plane (n, d) in the depth camera frame, d > 0.
+struct PlaneTruth {
+  std::vector<int> region;
+  std::vector<std::pair<int, Eigen::Vector4d>> planes;
+};
+
+/// Objects (not background) visible in a frame: id 1..count per depth pixel (0 = none).
+struct ObjectTruth {
+  std::vector<int> id;
+  int count = 0;
+  std::vector<int> object_index;               // scenario object of id k + 1
+  std::vector<Eigen::Vector3d> centroid_m;     // visible-surface centroid, depth camera frame
+};
+
+/// A dynamic object (class dynamic or human) as seen by both cameras in one frame.
+struct MovingTruth {
+  int object_index = 0;
+  algorithms::PixelBox box;   // RGB camera; empty when not visible
+  int rgb_pixels = 0;
+  int depth_pixels = 0;       // ideal depth pixels with its label
+  Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();  // visible-surface centroid, depth camera
+};
+
+/// The ground truth of one frame of a scenario's first sensor, each part derived on first use.
+class TruthFrame {
+ public:
+  TruthFrame(const sim::Scenario& scenario,
+             const sim::FrameTruth& truth,
+             const sim::SensorFrame& frame,
+             const algorithms::RgbdFrame& input);
+
+  const PlaneTruth& planes();
+  const ObjectTruth& objects();
+  const std::vector<MovingTruth>& moving();
+  const sim::SensorFrame& frame() const { return frame_; }
+
+ private:
+  const sim::Scenario& scenario_;
+  const sim::FrameTruth& truth_;
+  const sim::SensorFrame& frame_;
+  const algorithms::RgbdFrame& input_;
+  std::optional<PlaneTruth> planes_;
+  std::optional<ObjectTruth> objects_;
+  std::optional<std::vector<MovingTruth>> moving_;
+};
+
+class TaskEvaluator {
+ public:
+  virtual ~TaskEvaluator() = default;
+  /// Runs the variant on the next frame (timed) and scores its result against `truth`.
+  virtual void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) = 0;
+  /// Draws the latest result over `canvas` (BGR 8-bit): the depth image's geometry when
+  /// DrawsOnDepth(), the RGB image's otherwise.
+  virtual void Draw(cv::Mat* canvas) const = 0;
+  virtual bool DrawsOnDepth() const = 0;
+  /// Metrics and per-frame series so far.
+  virtual void Finish(reports::Result* result) const = 0;
+
+  const std::vector<double>& frame_ms() const { return frame_ms_; }
+
+ protected:
+  std::vector<double> frame_ms_;
+};
+
+/// Whether the scenario has ground truth for the task (and the frames it needs).
+bool HasTruthFor(const std::string& task, const sim::Scenario& scenario);
+
+/// An evaluator of the variant on the scenario; nullptr for a task the harness cannot score.
+std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registry,
+                                             const algorithms::VariantInfo& variant,
+                                             const sim::Scenario& scenario);
+
+}  // namespace kinsim::harness

@@ -1,0 +1,349 @@
+#include "apps/runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "apps/evaluate.h"
+#include "apps/paths.h"
+#include "apps/progress.h"
+#include "core/atomic_file.h"
+#include "core/check.h"
+#include "sim/simulator.h"
+
+#ifndef KINSIM_VERSION
+#define KINSIM_VERSION "0"
+#endif
+
+namespace kinsim::harness {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+void RunOptions::Check() const {
+  KINSIM_THROW_UNLESS(!scenarios.empty(), "run: no scenario to run");
+  KINSIM_THROW_UNLESS(seeds >= 1 && seeds <= 1000, "run: --seeds ", seeds, " must be in [1, 1000]");
+  KINSIM_THROW_UNLESS(shard_count >= 1 && shard_index >= 1 && shard_index <= shard_count, "run: --shard ", shard_index,
+                      "/", shard_count, " must be i/N with 1 <= i <= N");
+  KINSIM_THROW_UNLESS(!frames || *frames >= 1, "run: --frames ", frames.value_or(0), " must be >= 1");
+  KINSIM_THROW_UNLESS(!out.empty(), "run: --out must be given");
+}
+
+void ParseShard(const std::string& text, int* index, int* count) {
+  const auto slash = text.find('/');
+  int i = 0, n = 0;
+  char rest = 0;
+  const bool ok = slash != std::string::npos && std::sscanf(text.c_str(), "%d/%d%c", &i, &n, &rest) == 2;
+  KINSIM_THROW_UNLESS(ok && n >= 1 && i >= 1 && i <= n, "--shard '", text, "' must be i/N with 1 <= i <= N");
+  *index = i, *count = n;
+}
+
+void CheckWritableDir(const fs::path& dir, const std::string& what) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  KINSIM_THROW_UNLESS(!ec && fs::is_directory(dir), what, " '", dir.string(), "': cannot create the directory (",
+                      ec ? ec.message() : "not a directory", ")");
+  const fs::path probe = dir / ".kinsim_write_probe";
+  FILE* f = std::fopen(probe.c_str(), "wb");
+  KINSIM_THROW_UNLESS(f != nullptr, what, " '", dir.string(), "': not writable");
+  std::fclose(f);
+  fs::remove(probe, ec);
+}
+
+std::string GitSha() {
+  const fs::path source = ScenarioDir().parent_path();
+  const std::string cmd = "git -C '" + source.string() + "' rev-parse --short=12 HEAD 2>/dev/null";
+  std::string sha;
+  if (FILE* p = popen(cmd.c_str(), "r")) {
+    char buf[64] = {};
+    if (std::fgets(buf, sizeof buf, p)) sha = buf;
+    pclose(p);
+  }
+  while (!sha.empty() && (sha.back() == '\n' || sha.back() == '\r')) sha.pop_back();
+  return sha.empty() ? "unknown" : sha;
+}
+
+std::vector<fs::path> ResolveTargets(const std::vector<std::string>& targets, const std::string& default_suite,
+                                     std::string* suite_name) {
+  std::vector<fs::path> files;
+  const auto is_suite = [](const std::string& t) {
+    std::error_code ec;
+    return fs::exists(ScenarioDir() / "suites" / (t + ".yaml"), ec) ||
+           (t.find("suites") != std::string::npos && fs::is_regular_file(t, ec));
+  };
+  if (targets.empty()) {
+    *suite_name = default_suite;
+    return SuiteScenarios(default_suite);
+  }
+  suite_name->clear();
+  for (const auto& t : targets) {
+    if (is_suite(t)) {
+      if (targets.size() == 1) *suite_name = fs::path(t).stem().string();
+      for (auto& f : SuiteScenarios(t)) files.push_back(f);
+    } else {
+      files.push_back(ResolveScenario(t));
+    }
+  }
+  return files;
+}
+
+namespace {
+
+struct Job {
+  int scenario = 0;
+  int seed_index = 0;
+};
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos)), hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (v[hi] - v[lo]) * (pos - lo);
+}
+
+algorithms::PinholeCamera ToPinhole(const sim::Intrinsics& k) { return {k.width, k.height, k.fx, k.fy, k.cx, k.cy}; }
+
+cv::Mat DepthColour(const Image<float>& depth, float max_m) {
+  cv::Mat grey(depth.height(), depth.width(), CV_8UC1);
+  for (int v = 0; v < depth.height(); ++v)
+    for (int u = 0; u < depth.width(); ++u) {
+      const float z = depth(u, v);
+      grey.at<uint8_t>(v, u) = z > 0 ? static_cast<uint8_t>(std::clamp(255.f * z / max_m, 1.f, 255.f)) : 0;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_TURBO);
+  colour.setTo(cv::Scalar(0, 0, 0), grey == 0);
+  return colour;
+}
+
+cv::Mat DepthGrey(const Image<float>& depth, float max_m) {
+  cv::Mat grey(depth.height(), depth.width(), CV_8UC3);
+  for (int v = 0; v < depth.height(); ++v)
+    for (int u = 0; u < depth.width(); ++u) {
+      const float z = depth(u, v);
+      const uint8_t g = z > 0 ? static_cast<uint8_t>(std::clamp(255.f - 200.f * z / max_m, 40.f, 255.f)) : 0;
+      grey.at<cv::Vec3b>(v, u) = {g, g, g};
+    }
+  return grey;
+}
+
+/// |measured - ideal| in mm, 0..50 mm as a colour map; black where either has no depth.
+cv::Mat ErrorMap(const Image<float>& measured, const Image<float>& ideal) {
+  cv::Mat grey(measured.height(), measured.width(), CV_8UC1);
+  cv::Mat none(measured.height(), measured.width(), CV_8UC1);
+  for (int v = 0; v < measured.height(); ++v)
+    for (int u = 0; u < measured.width(); ++u) {
+      const float a = measured(u, v), b = ideal(u, v);
+      const bool valid = a > 0 && b > 0;
+      none.at<uint8_t>(v, u) = valid ? 0 : 255;
+      grey.at<uint8_t>(v, u) = valid ? static_cast<uint8_t>(std::clamp(std::abs(a - b) * 1000.f / 50.f * 255.f, 0.f, 255.f)) : 0;
+    }
+  cv::Mat colour;
+  cv::applyColorMap(grey, colour, cv::COLORMAP_INFERNO);
+  colour.setTo(cv::Scalar(0, 0, 0), none);
+  return colour;
+}
+
+cv::Mat RgbToBgr(const Image<Rgb8>& rgb) {
+  cv::Mat bgr;
+  cv::cvtColor(cv::Mat(rgb.height(), rgb.width(), CV_8UC3, const_cast<Rgb8*>(rgb.data())), bgr, cv::COLOR_RGB2BGR);
+  return bgr;
+}
+
+void WritePng(const fs::path& path, const cv::Mat& image) {
+  std::vector<uint8_t> bytes;
+  KINSIM_DEMAND(cv::imencode(".png", image, bytes));
+  WriteFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+std::string FileSafe(const std::string& s) {
+  std::string out = s;
+  for (char& c : out)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+  return out;
+}
+
+}  // namespace
+
+reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& registry) {
+  options.Check();
+  const auto wall0 = Clock::now();
+  // Validate everything before any work.
+  std::vector<sim::Scenario> scenarios;
+  for (const auto& f : options.scenarios) scenarios.push_back(LoadNamedScenario(f.string()));
+  {
+    std::set<std::string> names;
+    for (const auto& s : scenarios)
+      KINSIM_THROW_UNLESS(names.insert(s.name).second, "run: scenario '", s.name, "' is listed twice");
+  }
+  const auto variants = registry.Match(options.algorithms);
+  KINSIM_THROW_UNLESS(!variants.empty(), "--algorithms '", options.algorithms,
+                      "' matches no registered algorithm (see kinsim list algorithms)");
+  CheckWritableDir(options.out, "--out");
+
+  reports::Report report;
+  report.kinsim_version = KINSIM_VERSION;
+  report.git_sha = GitSha();
+  report.suite = options.suite;
+  for (const auto& s : scenarios) report.scenarios.push_back(s.name);
+  report.seeds = options.seeds;
+  if (options.shard_count > 1) report.shard = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
+
+  std::vector<Job> jobs;
+  for (int s = 0, j = 0; s < static_cast<int>(scenarios.size()); ++s)
+    for (int k = 0; k < options.seeds; ++k, ++j)
+      if (j % options.shard_count == options.shard_index - 1) jobs.push_back({s, k});
+
+  double render_ms = 0, algorithms_ms = 0;
+  for (const Job& job : jobs) {
+    sim::Scenario& scenario = scenarios[job.scenario];
+    if (options.frames) scenario.frames = *options.frames;
+    const uint64_t seed = scenario.seed + static_cast<uint64_t>(job.seed_index);
+    std::vector<std::unique_ptr<TaskEvaluator>> evaluators;
+    std::vector<const algorithms::VariantInfo*> used;
+    for (const auto* v : variants)
+      if (auto e = MakeEvaluator(registry, *v, scenario)) evaluators.push_back(std::move(e)), used.push_back(v);
+    if (evaluators.empty()) continue;
+
+    sim::Simulator simulator(scenario);
+    const sim::SensorSpec& sensor = scenario.sensors[0];
+    const int snapshot = scenario.frames / 2;
+    std::vector<sim::SensorFrame> frames;
+    sim::FrameTruth truth;
+    std::optional<Progress> progress;
+    if (!options.quiet) progress.emplace(scenario.name + " seed " + std::to_string(seed), scenario.frames);
+    algorithms::RgbdFrame input;  // its buffers are swapped with the simulator's, frame by frame
+    input.depth_camera = ToPinhole(sensor.params.depth);
+    input.rgb_camera = ToPinhole(sensor.params.rgb);
+    input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
+    for (int i = 0; i < scenario.frames; ++i) {
+      const auto r0 = Clock::now();
+      simulator.Render(i, seed, &truth, &frames);
+      render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
+      sim::SensorFrame& f = frames[0];
+      input.index = i;
+      input.time_s = truth.time_s;
+      std::swap(input.depth_m, f.noisy.depth_m);
+      std::swap(input.rgb, f.rgb.rgb);
+      TruthFrame truth_frame(scenario, truth, f, input);
+      for (auto& e : evaluators) {
+        e->Frame(input, truth_frame);
+        algorithms_ms += e->frame_ms().back();
+      }
+      if (options.images && job.seed_index == 0 && i == snapshot) {
+        const fs::path dir = options.out / "images" / FileSafe(scenario.name);
+        fs::create_directories(dir);
+        const float max_m = static_cast<float>(sensor.params.depth_max_m);
+        const std::string rel = "images/" + FileSafe(scenario.name) + "/";
+        const cv::Mat bgr = RgbToBgr(input.rgb);
+        WritePng(dir / "rgb.png", bgr);
+        WritePng(dir / "depth.png", DepthColour(input.depth_m, max_m));
+        WritePng(dir / "error.png", ErrorMap(input.depth_m, f.ideal.depth_m));
+        report.figures.push_back({scenario.name, "RGB, frame " + std::to_string(i), rel + "rgb.png"});
+        report.figures.push_back({scenario.name, "measured depth (0-" + std::to_string(int(max_m)) + " m)", rel + "depth.png"});
+        report.figures.push_back({scenario.name, "|measured - ideal| depth, 0-50 mm", rel + "error.png"});
+        for (size_t k = 0; k < evaluators.size(); ++k) {
+          cv::Mat canvas = evaluators[k]->DrawsOnDepth() ? DepthGrey(input.depth_m, max_m) : bgr.clone();
+          evaluators[k]->Draw(&canvas);
+          const std::string file = FileSafe(used[k]->name) + ".png";
+          WritePng(dir / file, canvas);
+          report.figures.push_back({scenario.name, used[k]->name, rel + file});
+        }
+      }
+      ++report.frames;
+      if (progress) progress->Update(i + 1);
+    }
+    for (size_t k = 0; k < evaluators.size(); ++k) {
+      reports::Result r;
+      r.scenario = scenario.name;
+      r.seed_index = job.seed_index;
+      r.seed = seed;
+      r.algorithm = used[k]->name;
+      r.task = used[k]->task;
+      r.params = used[k]->params;
+      evaluators[k]->Finish(&r);
+      r.median_ms = Percentile(evaluators[k]->frame_ms(), 0.5);
+      r.p95_ms = Percentile(evaluators[k]->frame_ms(), 0.95);
+      report.results.push_back(std::move(r));
+    }
+  }
+  reports::SortResults(&report);
+  report.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - wall0).count();
+  report.render_ms = render_ms;
+  report.algorithms_ms = algorithms_ms;
+  report.harness_ms = std::max(0.0, report.wall_ms - render_ms - algorithms_ms);
+  return report;
+}
+
+reports::Report RunAndWrite(const RunOptions& options, const algorithms::Registry& registry) {
+  reports::Report report = RunSuite(options, registry);
+  const auto t0 = Clock::now();
+  reports::WriteReport(report, options.out);
+  report.harness_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return report;
+}
+
+reports::Report MergeShards(const std::vector<fs::path>& shard_dirs, const fs::path& out) {
+  KINSIM_THROW_UNLESS(!shard_dirs.empty(), "merge: no shard directory given");
+  std::vector<reports::Report> shards;
+  for (const auto& d : shard_dirs) {
+    const fs::path file = d / "report.json";
+    shards.push_back(reports::FromJson(ReadFile(file), file.string()));
+  }
+  const reports::Report& first = shards[0];
+  std::set<int> seen;
+  int count = 0;
+  for (size_t i = 0; i < shards.size(); ++i) {
+    const auto& s = shards[i];
+    const std::string where = (shard_dirs[i] / "report.json").string();
+    KINSIM_THROW_UNLESS(s.suite == first.suite && s.scenarios == first.scenarios && s.seeds == first.seeds, where,
+                        ": a shard of a different run (suite, scenarios or seeds differ)");
+    int index = 1, n = 1;
+    if (!s.shard.empty()) ParseShard(s.shard, &index, &n);
+    if (i == 0) count = n;
+    KINSIM_THROW_UNLESS(n == count, where, ": shard ", s.shard, " is not one of ", count);
+    KINSIM_THROW_UNLESS(seen.insert(index).second, where, ": shard ", index, "/", n, " given twice");
+  }
+  KINSIM_THROW_UNLESS(static_cast<int>(seen.size()) == count, "merge: ", seen.size(), " of ", count,
+                      " shards given; all are needed");
+  CheckWritableDir(out, "--out");
+  reports::Report merged = first;
+  merged.shard.clear();
+  merged.results.clear();
+  merged.figures.clear();
+  merged.frames = 0;
+  merged.render_ms = merged.algorithms_ms = merged.harness_ms = merged.wall_ms = 0;
+  for (size_t i = 0; i < shards.size(); ++i) {
+    auto& s = shards[i];
+    for (auto& r : s.results) merged.results.push_back(std::move(r));
+    for (auto& f : s.figures) {
+      std::error_code ec;
+      const fs::path from = shard_dirs[i] / f.path;
+      if (!fs::is_regular_file(from, ec)) continue;
+      fs::create_directories((out / f.path).parent_path());
+      WriteFileAtomic(out / f.path, ReadFile(from));
+      merged.figures.push_back(std::move(f));
+    }
+    merged.frames += s.frames;
+    merged.render_ms += s.render_ms, merged.algorithms_ms += s.algorithms_ms;
+    merged.harness_ms += s.harness_ms;
+    merged.wall_ms = std::max(merged.wall_ms, s.wall_ms);
+  }
+  reports::SortResults(&merged);
+  // Figures in scenario order, as an unsharded run lists them.
+  std::stable_sort(merged.figures.begin(), merged.figures.end(), [&](const auto& a, const auto& b) {
+    const auto ra = std::find(merged.scenarios.begin(), merged.scenarios.end(), a.scenario);
+    const auto rb = std::find(merged.scenarios.begin(), merged.scenarios.end(), b.scenario);
+    return ra < rb;
+  });
+  reports::WriteReport(merged, out);
+  return merged;
+}
+
+}  // namespace kinsim::harness

@@ -1,0 +1,328 @@
+// The harness end to end on small scenarios: scoring against analytic ground truth, the
+// regression gate catching a degraded variant, sharded runs merging into the unsharded
+// report, and the report files (schema, JUnit, HTML links).
+#include <cmath>
+#include <regex>
+#include <set>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "algorithms/planes.h"
+#include "algorithms/registry.h"
+#include "apps/regress.h"
+#include "apps/runner.h"
+#include "core/atomic_file.h"
+#include "tests/test_util.h"
+
+namespace kinsim::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using kinsim::testing::TempDir;
+using kinsim::testing::WriteText;
+using nlohmann::json;
+
+/// A corner of two walls and a floor, `frames` frames, with the given noise model.
+std::string CornerScenario(const std::string& name, const std::string& noise, int frames, int seed = 3) {
+  return "name: " + name + "\nseed: " + std::to_string(seed) + "\nframes: " + std::to_string(frames) +
+         "\nsensors:\n  - name: k0\n    noise: " + noise +
+         "\n    pose: {position: [0, 0, 1.0], look_at: [0, 3, 0.7]}\nobjects:\n"
+         "  - {name: wall_left, class: background, shape: {box: {size: [3.2, 0.1, 2.5]}}, pose: {position: [-1.13, "
+         "2.27, 1.25], rotation: {rpy_deg: [0, 0, 45]}}}\n"
+         "  - {name: wall_right, class: background, shape: {box: {size: [3.2, 0.1, 2.5]}}, pose: {position: [1.13, "
+         "2.27, 1.25], rotation: {rpy_deg: [0, 0, -45]}}}\n"
+         "  - {name: floor, class: background, shape: {plane: {size: [6, 6]}}, pose: {position: [0, 2, 0]}}\n"
+         "  - {name: crate, class: stationary, shape: {box: {size: [0.5, 0.5, 0.6]}}, pose: {position: [0.3, 1.9, "
+         "0.3]}}\n";
+}
+
+RunOptions Options(const std::vector<fs::path>& scenarios, const fs::path& out, const std::string& glob) {
+  RunOptions o;
+  o.scenarios = scenarios;
+  o.suite = "test";
+  o.algorithms = glob;
+  o.out = out;
+  o.quiet = true;
+  return o;
+}
+
+const reports::Result& Find(const reports::Report& r, const std::string& scenario, const std::string& algorithm,
+                            int seed_index = 0) {
+  for (const auto& x : r.results)
+    if (x.scenario == scenario && x.algorithm == algorithm && x.seed_index == seed_index) return x;
+  throw std::runtime_error("no result " + scenario + " " + algorithm);
+}
+
+TEST(Harness, IdealCornerPlanesAreExactAgainstAnalyticTruth) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "ideal", 1));
+  const auto report = RunSuite(Options({dir / "corner.yaml"}, dir / "out", "planes.ransac"), algorithms::GlobalRegistry());
+  const auto& r = Find(report, "corner", "planes.ransac");
+  EXPECT_EQ(r.metrics.at("hoover_correct"), 3.0);  // two walls and the floor
+  EXPECT_EQ(r.metrics.at("hoover_missed"), 0.0);
+  EXPECT_LT(r.metrics.at("normal_error_deg"), /*max_deg=*/0.2);
+  EXPECT_LT(r.metrics.at("offset_error_m"), /*max_m=*/0.002);
+}
+
+TEST(Harness, CrateOnTheFloorIsOneObject) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "ideal", 1));
+  const auto report =
+      RunSuite(Options({dir / "corner.yaml"}, dir / "out", "objects.euclidean"), algorithms::GlobalRegistry());
+  const auto& r = Find(report, "corner", "objects.euclidean");
+  EXPECT_GT(r.metrics.at("iou"), 0.9);
+  EXPECT_LT(r.metrics.at("centroid_error_m"), 0.02);
+  EXPECT_EQ(r.metrics.at("recall"), 1.0);
+}
+
+TEST(Harness, RunsOnlyTasksWithGroundTruth) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "ideal", 1));
+  const auto report = RunSuite(Options({dir / "corner.yaml"}, dir / "out", "*"), algorithms::GlobalRegistry());
+  std::set<std::string> tasks;
+  for (const auto& r : report.results) tasks.insert(r.task);
+  EXPECT_EQ(tasks, (std::set<std::string>{"planes", "objects"}));  // one frame, nothing moves
+}
+
+TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
+  RunOptions o = Options({dir / "corner.yaml"}, dir / "out", "planes.ransac");
+  o.seeds = 3;
+  const auto report = RunSuite(o, algorithms::GlobalRegistry());
+  ASSERT_EQ(report.results.size(), 3u);
+  EXPECT_EQ(report.results[1].seed, report.results[0].seed + 1);
+  EXPECT_NE(report.results[0].metrics.at("normal_error_deg"), report.results[1].metrics.at("normal_error_deg"));
+  const auto aggregates = reports::Aggregates(report);
+  ASSERT_EQ(aggregates.size(), 1u);
+  EXPECT_EQ(aggregates[0].metrics.at("normal_error_deg").n, 3);
+  EXPECT_GT(aggregates[0].metrics.at("normal_error_deg").std, 0.0);
+}
+
+std::string MetricsOnly(const reports::Report& r) {
+  json out = json::array();
+  for (const auto& x : r.results) {
+    json m = json::object(), pf = json::object();
+    for (const auto& [k, v] : x.metrics) m[k] = std::isfinite(v) ? json(v) : json(nullptr);
+    for (const auto& [k, v] : x.per_frame) {
+      json a = json::array();
+      for (double e : v) a.push_back(std::isfinite(e) ? json(e) : json(nullptr));
+      pf[k] = a;
+    }
+    out.push_back({{"scenario", x.scenario}, {"seed", x.seed}, {"algorithm", x.algorithm}, {"metrics", m},
+                   {"per_frame", pf}, {"params", x.params}});
+  }
+  return out.dump();
+}
+
+TEST(Harness, ShardedRunMergesIntoTheUnshardedReport) {
+  TempDir dir;
+  WriteText(dir / "a.yaml", CornerScenario("a", "statistical", 2, 5));
+  WriteText(dir / "b.yaml", CornerScenario("b", "statistical", 2, 9));
+  const std::vector<fs::path> files = {dir / "a.yaml", dir / "b.yaml"};
+  RunOptions whole = Options(files, dir / "whole", "planes.*");
+  whole.seeds = 2;
+  const auto unsharded = RunAndWrite(whole, algorithms::GlobalRegistry());
+  std::vector<fs::path> shard_dirs;
+  for (int i = 1; i <= 3; ++i) {
+    RunOptions o = whole;
+    o.out = dir / ("shard" + std::to_string(i));
+    o.shard_index = i;
+    o.shard_count = 3;
+    RunAndWrite(o, algorithms::GlobalRegistry());
+    shard_dirs.push_back(o.out);
+  }
+  const auto merged = MergeShards(shard_dirs, dir / "merged");
+  EXPECT_EQ(MetricsOnly(merged), MetricsOnly(unsharded));
+  const auto reread = reports::FromJson(ReadFile(dir / "merged" / "report.json"), "merged");
+  EXPECT_EQ(MetricsOnly(reread), MetricsOnly(unsharded));
+  // The Markdown tables are the same too (timings aside, which differ run to run).
+  EXPECT_EQ(reports::Aggregates(merged).size(), reports::Aggregates(unsharded).size());
+  // A missing shard is refused.
+  EXPECT_THROW(MergeShards({shard_dirs[0], shard_dirs[2]}, dir / "bad"), InputError);
+  EXPECT_FALSE(fs::exists(dir / "bad"));
+}
+
+// ------------------------------------------------------------------ the regression gate
+
+/// planes.gate_probe: planes.ransac whose inlier threshold the test changes between runs.
+double g_probe_threshold = 0.03;
+
+algorithms::Registry ProbeRegistry() {
+  algorithms::Registry r = algorithms::GlobalRegistry();
+  algorithms::PlanesOptions defaults;
+  algorithms::VariantInfo info{"planes.gate_probe", "planes", "test probe", {}, {}};
+  r.Replace(info, [](const algorithms::Params&) {
+    algorithms::PlanesOptions o;
+    o.distance_threshold_m = g_probe_threshold;
+    o.min_area_m2 = 0.05;
+    return algorithms::GlobalRegistry().Make("planes.ransac",
+                                             {{"distance_threshold_m", o.distance_threshold_m},
+                                              {"min_area_m2", o.min_area_m2}});
+  });
+  return r;
+}
+
+/// Regress with its table captured (gtest's own failure messages also go to stdout).
+int Quiet(const RegressOptions& o, const algorithms::Registry& registry, std::string* table) {
+  ::testing::internal::CaptureStdout();
+  const int code = Regress(o, registry);
+  *table = ::testing::internal::GetCapturedStdout();
+  return code;
+}
+
+TEST(Regress, CatchesADegradedVariantAndPassesAgainstItsOwnBaseline) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
+  RegressOptions o;
+  o.run = Options({dir / "corner.yaml"}, dir / "out", "planes.gate_probe");
+  o.run.seeds = 3;
+  o.baseline = dir / "baseline.json";
+  const algorithms::Registry registry = ProbeRegistry();
+
+  g_probe_threshold = 0.03;
+  o.update = true;
+  std::string out;
+  ASSERT_EQ(Quiet(o, registry, &out), 0) << out;
+  ASSERT_TRUE(fs::exists(o.baseline));
+  EXPECT_FALSE(LoadBaseline(o.baseline).empty());
+
+  o.update = false;
+  std::string table;
+  EXPECT_EQ(Quiet(o, registry, &table), 0) << table;  // the same code against its own baseline
+
+  g_probe_threshold = 0.25;  // a loose threshold: walls swallow the crate and each other
+  EXPECT_EQ(Quiet(o, registry, &table), 1) << table;
+  EXPECT_THAT(table, ::testing::ContainsRegex("corner +planes.gate_probe +[a-z_]+ .*REGRESSED"));
+  const std::string junit = ReadFile(dir / "out" / "junit.xml");
+  EXPECT_THAT(junit, ::testing::HasSubstr("<failure message=\"REGRESSED"));
+  EXPECT_THAT(ReadFile(dir / "out" / "regress.md"), ::testing::HasSubstr("**REGRESSED**"));
+
+  o.update = true;  // accept the new behaviour
+  ASSERT_EQ(Quiet(o, registry, &table), 0);
+  o.update = false;
+  EXPECT_EQ(Quiet(o, registry, &table), 0) << table;
+
+  g_probe_threshold = 0.03;  // better than the degraded baseline: improvements are reported
+  Quiet(o, registry, &table);
+  EXPECT_THAT(table, ::testing::ContainsRegex("normal_error_deg .* improved"));
+}
+
+TEST(Regress, MalformedBaselinesAreInputErrors) {
+  TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"not json", "not valid JSON"},
+      {"{}", "a JSON list"},
+      {"[{\"scenario\": \"a\"}]", "[0].algorithm: expected a non-empty string"},
+      {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": \"x\", \"direction\": \"higher\", "
+       "\"tolerance\": 0}]",
+       "[0].value: expected a finite number"},
+      {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": 1, \"direction\": \"up\", "
+       "\"tolerance\": 0}]",
+       "[0].direction: 'up' must be lower or higher"},
+      {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": 1, \"direction\": \"higher\", "
+       "\"tolerance\": -1}]",
+       "[0].tolerance: -1 must be >= 0"},
+  };
+  for (const auto& [text, message] : cases) {
+    WriteText(dir / "b.json", text);
+    try {
+      LoadBaseline(dir / "b.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(message)) << text;
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("b.json"));
+    }
+  }
+}
+
+// ------------------------------------------------------------------ report files
+
+/// A small JSON-schema check: type, required, properties, additionalProperties, items.
+void Validate(const json& value, const json& schema, const std::string& where, std::vector<std::string>* errors) {
+  if (schema.contains("type")) {
+    std::vector<std::string> types;
+    if (schema["type"].is_array()) for (const auto& t : schema["type"]) types.push_back(t);
+    else types.push_back(schema["type"]);
+    bool ok = false;
+    for (const auto& t : types)
+      ok |= (t == "object" && value.is_object()) || (t == "array" && value.is_array()) ||
+            (t == "string" && value.is_string()) || (t == "number" && value.is_number()) ||
+            (t == "integer" && value.is_number_integer()) || (t == "null" && value.is_null()) ||
+            (t == "boolean" && value.is_boolean());
+    if (!ok) {
+      errors->push_back(where + ": type " + value.type_name() + " not in " + schema["type"].dump());
+      return;
+    }
+  }
+  if (value.is_object()) {
+    if (schema.contains("required"))
+      for (const auto& k : schema["required"])
+        if (!value.contains(k.get<std::string>())) errors->push_back(where + ": missing " + k.get<std::string>());
+    for (const auto& [k, v] : value.items()) {
+      if (schema.contains("properties") && schema["properties"].contains(k)) {
+        Validate(v, schema["properties"][k], where + "." + k, errors);
+      } else if (schema.contains("additionalProperties")) {
+        const json& extra = schema["additionalProperties"];
+        if (extra.is_boolean() && !extra.get<bool>()) errors->push_back(where + ": unexpected key " + k);
+        else if (extra.is_object()) Validate(v, extra, where + "." + k, errors);
+      }
+    }
+  }
+  if (value.is_array() && schema.contains("items"))
+    for (size_t i = 0; i < value.size(); ++i) Validate(value[i], schema["items"], where + "[" + std::to_string(i) + "]", errors);
+}
+
+/// Well-formed XML as far as tags go: every element closed in order, attributes quoted.
+bool WellFormedXml(const std::string& xml, std::string* error) {
+  std::vector<std::string> stack;
+  const std::regex tag(R"(<(/?)([A-Za-z_][\w.-]*)((?:\s+[\w:.-]+="[^"<]*")*)\s*(/?)>)");
+  std::string rest = xml.substr(xml.find("?>") + 2);
+  size_t pos = 0;
+  for (std::sregex_iterator it(rest.begin(), rest.end(), tag), end; it != end; ++it) {
+    const std::string between = rest.substr(pos, it->position() - pos);
+    if (between.find('<') != std::string::npos) return *error = "stray '<' before " + it->str(), false;
+    pos = it->position() + it->length();
+    if ((*it)[1] == "/") {
+      if (stack.empty() || stack.back() != (*it)[2]) return *error = "unbalanced " + it->str(), false;
+      stack.pop_back();
+    } else if ((*it)[4] != "/") {
+      stack.push_back((*it)[2]);
+    }
+  }
+  if (!stack.empty()) return *error = "unclosed <" + stack.back() + ">", false;
+  return true;
+}
+
+TEST(Reports, JsonFollowsItsSchemaJunitParsesAndHtmlLinksExist) {
+  TempDir dir;
+  WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
+  RunOptions o = Options({dir / "corner.yaml"}, dir / "out", "*");
+  o.seeds = 2;
+  const auto report = RunAndWrite(o, algorithms::GlobalRegistry());
+  const json schema = json::parse(ReadFile(kinsim::testing::SourceDir() / "reports" / "report.schema.json"));
+  const json doc = json::parse(ReadFile(dir / "out" / "report.json"));
+  std::vector<std::string> errors;
+  Validate(doc, schema, "report", &errors);
+  EXPECT_TRUE(errors.empty()) << ::testing::PrintToString(errors);
+  ASSERT_FALSE(doc["results"].empty());
+  EXPECT_EQ(doc["results"][0]["metrics"].size(), report.results[0].metrics.size());
+
+  std::string error;
+  const std::string junit = ReadFile(dir / "out" / "junit.xml");
+  EXPECT_TRUE(WellFormedXml(junit, &error)) << error;
+  EXPECT_THAT(junit, ::testing::HasSubstr("classname=\"corner.planes.ransac\" name=\"normal_error_deg\""));
+
+  const std::string html = ReadFile(dir / "out" / "report.html");
+  const std::regex src("src=\"([^\"]+)\"");
+  int images = 0;
+  for (std::sregex_iterator it(html.begin(), html.end(), src), end; it != end; ++it, ++images)
+    EXPECT_TRUE(fs::is_regular_file(dir / "out" / (*it)[1].str())) << (*it)[1];
+  EXPECT_GE(images, 3 + 3);  // RGB, depth, error map and one overlay per variant
+  EXPECT_THAT(ReadFile(dir / "out" / "report.md"), ::testing::HasSubstr("| corner | planes.ransac |"));
+}
+
+}  // namespace
+}  // namespace kinsim::harness
