@@ -34,7 +34,7 @@ struct TrackOptions {
   double min_backprojection = 0.08;  // mean back-projection in the window below which the target is lost, [0, 1]
   double min_point_weight = 0.25;    // 3D: depth pixels whose hue scores below are ignored, [0, 1]
   int smoothing = 0;              // 0 none, 1 constant-velocity Kalman on the 3D position (set by variant)
-  double process_noise = 4.0;     // Kalman: acceleration spectral density (m^2/s^3), > 0
+  double process_noise = 400.0;     // Kalman: acceleration spectral density (m^2/s^3), > 0
   double measurement_noise_m = 0.01;  // Kalman: 3D measurement sigma (m), > 0
 
   std::vector<ParamField> Fields();

@@ -60,5 +60,67 @@ TEST_P(BadInput, ExitsTwoWithOneLineNamingWhereAndWritesNothing) {
 INSTANTIATE_TEST_SUITE_P(Corpus, BadInput, ::testing::ValuesIn(Corpus()),
                          [](const ::testing::TestParamInfo<fs::path>& info) { return info.param.stem().string(); });
 
+// Broken invocations of run, regress and merge: exit 2, one line naming what, nothing written.
+struct CliCase {
+  const char* name;
+  std::string args;  // {dir} is the case's temporary directory, {out} its --out
+  std::string expect;
+};
+
+std::vector<CliCase> CliCases() {
+  return {
+      {"run_unknown_algorithm", "run wall --algorithms 'nothing.*' --out {out}", "--algorithms 'nothing.*' matches no registered algorithm"},
+      {"run_unknown_scenario", "run no_such_scenario --out {out}", "no_such_scenario"},
+      {"run_bad_suite_yaml", "run --suite {dir}/suites/broken.yaml --out {out}", "broken.yaml: YAML error"},
+      {"run_suite_unknown_scenario", "run --suite {dir}/suites/missing.yaml --out {out}", "missing.yaml: scenarios[0]: no scenario 'nope'"},
+      {"run_suite_not_a_list", "run --suite {dir}/suites/map.yaml --out {out}", "map.yaml: scenarios: expected a list"},
+      {"run_unknown_suite", "run --suite no_such_suite --out {out}", "unknown suite 'no_such_suite'"},
+      {"run_zero_seeds", "run wall --seeds 0 --out {out}", "--seeds 0 must be in [1, 1000]"},
+      {"run_bad_shard", "run wall --shard 3/2 --out {out}", "--shard '3/2' must be i/N"},
+      {"run_shard_not_a_fraction", "run wall --shard two --out {out}", "--shard 'two' must be i/N"},
+      {"run_unwritable_out", "run wall --out {dir}/a_file/out", "a_file/out': cannot create the directory"},
+      {"regress_missing_baseline", "regress --suite ci --baseline {dir}/none.json --out {out}", "none.json': no such file"},
+      {"regress_malformed_baseline", "regress --suite ci --baseline {dir}/broken.json --out {out}", "broken.json: not valid JSON"},
+      {"regress_baseline_wrong_type", "regress --suite ci --baseline {dir}/wrong.json --out {out}", "wrong.json: [0].value: expected a finite number"},
+      {"merge_missing_shard_dir", "merge {dir}/no_shard --out {out}", "no_shard/report.json"},
+      {"merge_malformed_report", "merge {dir}/bad_shard --out {out}", "bad_shard/report.json: not valid JSON"},
+  };
+}
+
+class BadCli : public ::testing::TestWithParam<CliCase> {};
+
+std::string Replace(std::string s, const std::string& key, const std::string& value) {
+  for (size_t at; (at = s.find(key)) != std::string::npos;) s.replace(at, key.size(), value);
+  return s;
+}
+
+TEST_P(BadCli, ExitsTwoWithOneLineAndWritesNothing) {
+  const CliCase& c = GetParam();
+  testing::TempDir dir;
+  testing::WriteText(dir / "suites/broken.yaml", "scenarios: [wall\n");
+  testing::WriteText(dir / "suites/missing.yaml", "scenarios: [nope]\n");
+  testing::WriteText(dir / "suites/map.yaml", "scenarios: {a: 1}\n");
+  testing::WriteText(dir / "a_file", "not a directory\n");
+  testing::WriteText(dir / "broken.json", "[{\"scenario\": ");
+  testing::WriteText(dir / "wrong.json",
+                     "[{\"scenario\": \"wall\", \"algorithm\": \"planes.ransac\", \"metric\": \"iou\", "
+                     "\"value\": \"high\", \"direction\": \"higher\", \"tolerance\": 0}]");
+  testing::WriteText(dir / "bad_shard/report.json", "{\"results\": [");
+  const std::string args = Replace(Replace(c.args, "{out}", (dir / "out").string()), "{dir}", dir.path().string());
+  const std::string cmd = std::string(KINSIM_BINARY) + " " + args + " >" + (dir / "stdout").string() + " 2>" +
+                          (dir / "stderr").string();
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal: " << cmd;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << cmd;
+  const std::string err = ReadFile(dir / "stderr");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_EQ(err.rfind("kinsim: error: ", 0), 0u) << err;
+  EXPECT_NE(err.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in " << err;
+  EXPECT_FALSE(fs::exists(dir / "out")) << cmd;
+}
+
+INSTANTIATE_TEST_SUITE_P(Invocations, BadCli, ::testing::ValuesIn(CliCases()),
+                         [](const ::testing::TestParamInfo<CliCase>& info) { return std::string(info.param.name); });
+
 }  // namespace
 }  // namespace kinsim

@@ -1,0 +1,176 @@
+// Conformance of every registered variant to its task interface (STYLE.md: one TEST_P over
+// all of them), and the registry itself.
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "algorithms/dynamic.h"
+#include "algorithms/objects.h"
+#include "algorithms/planes.h"
+#include "algorithms/registry.h"
+#include "algorithms/track.h"
+#include "sim/simulator.h"
+#include "tests/test_util.h"
+
+namespace kinsim::algorithms {
+namespace {
+
+/// Three frames of a small room with a crate and an orange ball rolling across.
+const std::vector<RgbdFrame>& Frames() {
+  static const std::vector<RgbdFrame> frames = [] {
+    const std::string yaml =
+        "name: t\nseed: 4\nframes: 3\nsensors:\n  - name: k0\n    noise: statistical\n"
+        "    pose: {position: [0, 0, 1.0], look_at: [0, 3, 0.7]}\nobjects:\n"
+        "  - {name: wall, class: background, shape: {box: {size: [6, 0.1, 3]}}, pose: {position: [0, 3.05, 1.5]}}\n"
+        "  - {name: floor, class: background, shape: {plane: {size: [6, 6]}}, pose: {position: [0, 2, 0]}}\n"
+        "  - {name: crate, class: stationary, shape: {box: {size: [0.5, 0.5, 0.6]}}, pose: {position: [0.6, 2.0, 0.3]}}\n"
+        "  - name: ball\n    class: dynamic\n    shape: {sphere: {radius: 0.12}}\n"
+        "    material: {color: [1.0, 0.35, 0.0]}\n"
+        "    motion: {keyframes: [{t: 0, position: [-0.6, 1.8, 0.5]}, {t: 1, position: [0.6, 1.8, 0.5]}]}\n";
+    static const sim::Scenario scenario = testing::Parse(yaml);
+    sim::Simulator simulator(scenario);
+    std::vector<RgbdFrame> out;
+    std::vector<sim::SensorFrame> sensor_frames;
+    sim::FrameTruth truth;
+    const auto& k = scenario.sensors[0].params;
+    for (int i = 0; i < 3; ++i) {
+      simulator.Render(i * 4, scenario.seed, &truth, &sensor_frames);
+      RgbdFrame f;
+      f.index = i;
+      f.time_s = truth.time_s;
+      f.depth_m = sensor_frames[0].noisy.depth_m;
+      f.rgb = sensor_frames[0].rgb.rgb;
+      f.depth_camera = {k.depth.width, k.depth.height, k.depth.fx, k.depth.fy, k.depth.cx, k.depth.cy};
+      f.rgb_camera = {k.rgb.width, k.rgb.height, k.rgb.fx, k.rgb.fy, k.rgb.cx, k.rgb.cy};
+      f.rgb_from_depth = k.WorldFromRgb(scenario.sensors[0].world_from_depth).inverse() *
+                         scenario.sensors[0].world_from_depth;
+      out.push_back(std::move(f));
+    }
+    return out;
+  }();
+  return frames;
+}
+
+std::string Digest(const PixelBox& b) {
+  return std::to_string(b.x) + "," + std::to_string(b.y) + "," + std::to_string(b.width) + "," +
+         std::to_string(b.height);
+}
+
+/// Runs a variant over the frames through its task interface; the digest of all it returned.
+std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+  const Registry& r = GlobalRegistry();
+  std::ostringstream out;
+  out.precision(17);
+  if (info.task == "planes") {
+    auto a = r.MakeAs<PlaneSegmenter>(info.name);
+    for (const auto& f : frames)
+      for (const auto& p : a->Segment(f).planes) out << p.coefficients.transpose() << ' ' << p.pixels.size() << ';';
+  } else if (info.task == "objects") {
+    auto a = r.MakeAs<ObjectSegmenter>(info.name);
+    for (const auto& f : frames)
+      for (const auto& o : a->Segment(f).objects) out << o.centroid_m.transpose() << ' ' << o.pixels.size() << ';';
+  } else if (info.task == "dynamic") {
+    auto a = r.MakeAs<DynamicDetector>(info.name);
+    for (const auto& f : frames) {
+      for (const auto& b : a->Detect(f).boxes) out << Digest(b) << ';';
+      out << '|';
+    }
+  } else if (info.task == "track") {
+    auto a = r.MakeAs<Tracker>(info.name);
+    for (size_t i = 0; i < frames.size(); ++i) {
+      const TrackState s = i == 0 ? a->Start(frames[0], PixelBox{120, 150, 120, 120}) : a->Update(frames[i]);
+      out << s.valid << ' ' << Digest(s.box) << ' ' << s.has_position << ' ' << s.position_m.transpose() << ';';
+    }
+  } else {
+    ADD_FAILURE() << "no conformance driver for task " << info.task;
+  }
+  return out.str();
+}
+
+class Conformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  const VariantInfo& info() const { return *GlobalRegistry().Find(GetParam()); }
+};
+
+TEST_P(Conformance, NameStartsWithItsTaskAndParamsAreDocumented) {
+  EXPECT_EQ(info().name.rfind(info().task + ".", 0), 0u);
+  EXPECT_FALSE(info().description.empty());
+  EXPECT_FALSE(info().params.empty());
+  for (const auto& [k, v] : info().params) EXPECT_FALSE(info().param_docs.at(k).empty()) << k;
+}
+
+TEST_P(Conformance, UnknownAndInvalidParametersAreInputErrors) {
+  try {
+    GlobalRegistry().Make(GetParam(), {{"no_such_parameter", 1}});
+    ADD_FAILURE() << "accepted an unknown parameter";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(GetParam() + ": unknown parameter 'no_such_parameter'"));
+  }
+  // Every variant rejects a negative value of its first parameter or accepts it knowingly;
+  // none crashes.
+  const auto& first = *info().params.begin();
+  try {
+    GlobalRegistry().Make(GetParam(), {{first.first, -1e9}});
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(first.first));
+  }
+}
+
+TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
+  const std::vector<RgbdFrame> empty(2);  // no images at all
+  RunVariant(info(), empty);
+  std::vector<RgbdFrame> blank(2);
+  for (auto& f : blank) {
+    f.depth_m = Image<float>(640, 480, 0.f);
+    f.rgb = Image<Rgb8>(640, 480);
+  }
+  const std::string digest = RunVariant(info(), blank);
+  if (info().task == "planes" || info().task == "objects") {
+    EXPECT_EQ(digest, "");
+  } else if (info().task == "dynamic") {
+    EXPECT_EQ(digest, "||");
+  } else if (info().task == "track") {
+    EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // lost: no hue to follow
+  }
+}
+
+TEST_P(Conformance, DeterministicAcrossInstances) {
+  const std::string a = RunVariant(info(), Frames());
+  const std::string b = RunVariant(info(), Frames());
+  EXPECT_EQ(a, b);
+  EXPECT_FALSE(a.empty());
+}
+
+std::vector<std::string> AllVariants() {
+  std::vector<std::string> names;
+  for (const auto* v : GlobalRegistry().All()) names.push_back(v->name);
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllVariants()),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           std::string s = p.param;
+                           for (char& c : s)
+                             if (c == '.') c = '_';
+                           return s;
+                         });
+
+TEST(Registry, GlobMatchesNames) {
+  EXPECT_TRUE(GlobMatch("planes.*", "planes.ransac"));
+  EXPECT_TRUE(GlobMatch("*ransac", "planes.ransac"));
+  EXPECT_TRUE(GlobMatch("track.mean?hift*", "track.meanshift.kalman"));
+  EXPECT_FALSE(GlobMatch("planes.*", "objects.euclidean"));
+  EXPECT_FALSE(GlobMatch("planes", "planes.ransac"));
+  EXPECT_GE(GlobalRegistry().Match("planes.*").size(), 2u);
+}
+
+TEST(Registry, MakeAsChecksTheTask) {
+  EXPECT_THROW(GlobalRegistry().MakeAs<Tracker>("planes.ransac"), InputError);
+  EXPECT_THROW(GlobalRegistry().Make("planes.no_such"), InputError);
+  EXPECT_THROW(GlobalRegistry().Make("planes.ransac", {{"max_iterations", 2.5}}), InputError);
+  EXPECT_THROW(GlobalRegistry().Make("planes.ransac", {{"distance_threshold_m", 0}}), InputError);
+}
+
+}  // namespace
+}  // namespace kinsim::algorithms
