@@ -1,6 +1,6 @@
 # The seed algorithms: one library per family, and kinsim_algorithms, the registry of them all.
 kinsim_add_library(kinsim_algorithms_core
-  SRCS frame.cc registry.cc
+  SRCS frame.cc registry.cc templates.cc
   PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen)
 
 kinsim_add_library(kinsim_segmentation
@@ -10,6 +10,13 @@ kinsim_add_library(kinsim_segmentation
 target_include_directories(kinsim_segmentation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(kinsim_segmentation PRIVATE ${PCL_DEFINITIONS})
 
+kinsim_add_library(kinsim_registration
+  SRCS registration.cc
+  PUBLIC_LINK_LIBS kinsim_algorithms_core
+  PRIVATE_LINK_LIBS ${PCL_LIBRARIES})
+target_include_directories(kinsim_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(kinsim_registration PRIVATE ${PCL_DEFINITIONS})
+
 kinsim_add_library(kinsim_tracking
   SRCS tracking.cc
   PUBLIC_LINK_LIBS kinsim_algorithms_core
@@ -17,4 +24,4 @@ kinsim_add_library(kinsim_tracking
 
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
-  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_tracking)
+  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking)

@@ -1,6 +1,7 @@
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
 
@@ -11,6 +12,7 @@ Registry& GlobalRegistry() {
     auto* r = new Registry;
     RegisterPlanes(*r);
     RegisterObjects(*r);
+    RegisterRegistration(*r);
     RegisterDynamic(*r);
     RegisterTrack(*r);
     return r;

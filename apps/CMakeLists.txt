@@ -1,5 +1,5 @@
 kinsim_add_library(kinsim_harness
-  SRCS paths.cc bench.cc progress.cc report_noise.cc soak.cc evaluate.cc runner.cc regress.cc
+  SRCS paths.cc bench.cc progress.cc report_noise.cc soak.cc evaluate.cc runner.cc regress.cc templates.cc
   PUBLIC_LINK_LIBS kinsim_sim kinsim_algorithms kinsim_metrics kinsim_reports opencv_core
   PRIVATE_LINK_LIBS yaml-cpp nlohmann_json::nlohmann_json TBB::tbb opencv_imgproc opencv_imgcodecs)
 target_compile_definitions(kinsim_harness PRIVATE

@@ -4,13 +4,16 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include <opencv2/imgproc.hpp>
 
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/register.h"
 #include "algorithms/track.h"
+#include "apps/templates.h"
 #include "metrics/metrics.h"
 
 namespace kinsim::harness {
@@ -432,6 +435,128 @@ class TrackEvaluator final : public TaskEvaluator {
   int lost_ = 0;
 };
 
+
+// ------------------------------------------------------------------------------------ register
+
+/// Registration once at start-up (seed 000): each stationary object that is an instance of a
+/// template, as the ground-truth segment of the first frame's measured depth, against the
+/// whole database. Scored on its own, independent of the clustering stage.
+class RegisterEvaluator final : public TaskEvaluator {
+ public:
+  RegisterEvaluator(std::unique_ptr<algorithms::Registrar> algorithm, const algorithms::TemplateDatabase& db,
+                    const sim::Scenario& scenario)
+      : algorithm_(std::move(algorithm)), db_(db), scenario_(scenario) {
+    algorithm_->SetTemplates(db_);
+  }
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    if (frames_++ > 0) return;
+    camera_ = input.depth_camera;
+    const auto& ideal = truth.frame().ideal;
+    const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
+    for (size_t o = 0; o < scenario_.objects.size(); ++o) {
+      if (scenario_.objects[o].object_class != sim::ObjectClass::kStationary) continue;
+      const std::string expected = TemplateOf(scenario_, static_cast<int>(o));
+      const algorithms::Template* model = db_.Find(expected);
+      if (!model) continue;
+      std::vector<Eigen::Vector3f> cluster;
+      for (int v = 0; v < ideal.label.height(); ++v)
+        for (int u = 0; u < ideal.label.width(); ++u)
+          if (ideal.label(u, v) == o + 1 && input.depth_m(u, v) > 0)
+            cluster.push_back(input.depth_camera.Unproject(u, v, input.depth_m(u, v)));
+      if (cluster.size() < 50) continue;
+      algorithms::RegistrationResult r;
+      frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster); }));
+      const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
+      const bool right_template = r.success && db_.templates[r.template_index].name == expected;
+      // A template symmetric about its z axis (a lamp) has no yaw: only the tilt of z counts.
+      const Eigen::Vector3d z_est = r.camera_from_object.linear().col(2), z_gt = gt.linear().col(2);
+      const double rot = SymmetricAboutZ(*model)
+                             ? std::acos(std::clamp(z_est.dot(z_gt), -1.0, 1.0)) * 180.0 / M_PI
+                             : metrics::RotationErrorDeg(r.camera_from_object.linear(), gt.linear());
+      const double trans = metrics::TranslationError(r.camera_from_object.translation(), gt.translation());
+      std::vector<Eigen::Vector3d> points;
+      const size_t stride = std::max<size_t>(1, model->points.size() / 500);
+      for (size_t i = 0; i < model->points.size(); i += stride) points.push_back(model->points[i].cast<double>());
+      const double add = metrics::Add(points, r.camera_from_object, gt);
+      const double adds = metrics::Adds(points, r.camera_from_object, gt);
+      rotation_.push_back(rot);
+      translation_.push_back(trans);
+      add_.push_back(add);
+      adds_.push_back(adds);
+      recall_.push_back(right_template && add < 0.1 * model->diameter_m);
+      success_.push_back(right_template && rot <= 5.0 && trans <= 0.05);
+      template_ok_.push_back(right_template);
+      fitness_.push_back(r.fitness);
+      rmse_.push_back(r.success ? r.inlier_rmse_m : kNaN);
+      last_.push_back({o, r});
+    }
+  }
+
+  void Draw(cv::Mat* canvas) const override {
+    // The registered template, projected into the depth image.
+    const algorithms::PinholeCamera& k = camera_;
+    for (const auto& [o, r] : last_) {
+      if (!r.success) continue;
+      const auto& t = db_.templates[r.template_index];
+      const cv::Scalar colour = kPalette[o % 8];
+      for (size_t i = 0; i < t.points.size(); i += 3) {
+        const Eigen::Vector3d p = r.camera_from_object * t.points[i].cast<double>();
+        if (p.z() <= 0.1) continue;
+        const int u = static_cast<int>(std::lround(k.fx * p.x() / p.z() + k.cx));
+        const int v = static_cast<int>(std::lround(k.fy * p.y() / p.z() + k.cy));
+        if (u >= 0 && v >= 0 && u < canvas->cols && v < canvas->rows) canvas->at<cv::Vec3b>(v, u) = {uint8_t(colour[0]), uint8_t(colour[1]), uint8_t(colour[2])};
+      }
+    }
+  }
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    r->metrics["rotation_error_deg"] = Mean(rotation_);
+    r->metrics["translation_error_m"] = Mean(translation_);
+    r->metrics["add_m"] = Mean(add_);
+    r->metrics["adds_m"] = Mean(adds_);
+    r->metrics["add_recall"] = Mean(recall_);
+    r->metrics["success_rate"] = Mean(success_);
+    r->metrics["template_accuracy"] = Mean(template_ok_);
+    r->metrics["fitness"] = Mean(fitness_);
+    r->metrics["inlier_rmse_m"] = Mean(rmse_);
+  }
+
+ private:
+  /// Whether turning the template about its z axis by 45 or 90 degrees maps it onto itself
+  /// (mean nearest distance under 5 mm): then yaw is unobservable and not an error.
+  bool SymmetricAboutZ(const algorithms::Template& t) {
+    const auto it = symmetric_.find(t.name);
+    if (it != symmetric_.end()) return it->second;
+    // Mean distance from turned sample points to the nearest point of the whole template.
+    const size_t stride = std::max<size_t>(1, t.points.size() / 300);
+    bool symmetric = true;
+    for (double deg : {45.0, 90.0}) {
+      const Eigen::Matrix3f turn = Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+      double sum = 0;
+      int n = 0;
+      for (size_t i = 0; i < t.points.size(); i += stride, ++n) {
+        const Eigen::Vector3f q = turn * t.points[i];
+        float best = std::numeric_limits<float>::infinity();
+        for (const auto& p : t.points) best = std::min(best, (p - q).squaredNorm());
+        sum += std::sqrt(best);
+      }
+      symmetric = symmetric && n > 0 && sum / n < 0.005;
+    }
+    return symmetric_[t.name] = symmetric;
+  }
+
+  algorithms::PinholeCamera camera_;
+  std::map<std::string, bool> symmetric_;
+  std::unique_ptr<algorithms::Registrar> algorithm_;
+  const algorithms::TemplateDatabase& db_;
+  const sim::Scenario& scenario_;
+  int frames_ = 0;
+  std::vector<double> rotation_, translation_, add_, adds_, recall_, success_, template_ok_, fitness_, rmse_;
+  std::vector<std::pair<size_t, algorithms::RegistrationResult>> last_;
+};
+
 }  // namespace
 
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
@@ -440,12 +565,20 @@ bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
   if (task == "objects")
     return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary; });
   if (task == "dynamic" || task == "track") return scenario.frames >= 2 && any(IsMoving);
+  if (task == "register") {
+    for (size_t o = 0; o < scenario.objects.size(); ++o)
+      if (scenario.objects[o].object_class == sim::ObjectClass::kStationary &&
+          !TemplateOf(scenario, static_cast<int>(o)).empty())
+        return true;
+    return false;
+  }
   return false;
 }
 
 std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registry,
                                              const algorithms::VariantInfo& variant,
-                                             const sim::Scenario& scenario) {
+                                             const sim::Scenario& scenario,
+                                             const algorithms::TemplateDatabase& templates) {
   if (!HasTruthFor(variant.task, scenario)) return nullptr;
   if (variant.task == "planes")
     return std::make_unique<PlanesEvaluator>(registry.MakeAs<algorithms::PlaneSegmenter>(variant.name));
@@ -453,6 +586,9 @@ std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registr
     return std::make_unique<ObjectsEvaluator>(registry.MakeAs<algorithms::ObjectSegmenter>(variant.name));
   if (variant.task == "dynamic")
     return std::make_unique<DynamicEvaluator>(registry.MakeAs<algorithms::DynamicDetector>(variant.name));
+  if (variant.task == "register")
+    return std::make_unique<RegisterEvaluator>(registry.MakeAs<algorithms::Registrar>(variant.name), templates,
+                                               scenario);
   if (variant.task == "track") return std::make_unique<TrackEvaluator>(registry, variant.name, scenario);
   return nullptr;
 }

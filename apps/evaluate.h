@@ -13,6 +13,7 @@
 
 #include "algorithms/frame.h"
 #include "algorithms/registry.h"
+#include "algorithms/templates.h"
 #include "reports/report.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
@@ -55,6 +56,7 @@ class TruthFrame {
   const ObjectTruth& objects();
   const std::vector<MovingTruth>& moving();
   const sim::SensorFrame& frame() const { return frame_; }
+  const sim::FrameTruth& truth() const { return truth_; }
 
  private:
   const sim::Scenario& scenario_;
@@ -78,6 +80,7 @@ class TaskEvaluator {
   /// Metrics and per-frame series so far.
   virtual void Finish(reports::Result* result) const = 0;
 
+  /// The variant's time per call (ms): per frame, or per object for start-up stages.
   const std::vector<double>& frame_ms() const { return frame_ms_; }
 
  protected:
@@ -88,8 +91,10 @@ class TaskEvaluator {
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario);
 
 /// An evaluator of the variant on the scenario; nullptr for a task the harness cannot score.
+/// `templates` is the scenario's template database (register needs it).
 std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registry,
                                              const algorithms::VariantInfo& variant,
-                                             const sim::Scenario& scenario);
+                                             const sim::Scenario& scenario,
+                                             const algorithms::TemplateDatabase& templates);
 
 }  // namespace kinsim::harness

@@ -12,6 +12,7 @@
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/progress.h"
+#include "apps/templates.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
 #include "sim/simulator.h"
@@ -205,10 +206,20 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     sim::Scenario& scenario = scenarios[job.scenario];
     if (options.frames) scenario.frames = *options.frames;
     const uint64_t seed = scenario.seed + static_cast<uint64_t>(job.seed_index);
+    // The template database: built once per scenario into --out, loaded by registration.
+    algorithms::TemplateDatabase templates;
+    const bool wants_templates = std::any_of(variants.begin(), variants.end(), [&](const auto* v) {
+      return v->task == "register" && HasTruthFor(v->task, scenario);
+    });
+    if (wants_templates) {
+      const fs::path dir = options.out / "templates" / FileSafe(scenario.name);
+      BuildTemplates(scenario, dir);
+      templates = algorithms::LoadTemplateDatabase(dir);
+    }
     std::vector<std::unique_ptr<TaskEvaluator>> evaluators;
     std::vector<const algorithms::VariantInfo*> used;
     for (const auto* v : variants)
-      if (auto e = MakeEvaluator(registry, *v, scenario)) evaluators.push_back(std::move(e)), used.push_back(v);
+      if (auto e = MakeEvaluator(registry, *v, scenario, templates)) evaluators.push_back(std::move(e)), used.push_back(v);
     if (evaluators.empty()) continue;
 
     sim::Simulator simulator(scenario);
@@ -232,10 +243,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       std::swap(input.depth_m, f.noisy.depth_m);
       std::swap(input.rgb, f.rgb.rgb);
       TruthFrame truth_frame(scenario, truth, f, input);
-      for (auto& e : evaluators) {
-        e->Frame(input, truth_frame);
-        algorithms_ms += e->frame_ms().back();
-      }
+      for (auto& e : evaluators) e->Frame(input, truth_frame);
       if (options.images && job.seed_index == 0 && i == snapshot) {
         const fs::path dir = options.out / "images" / FileSafe(scenario.name);
         fs::create_directories(dir);
@@ -260,6 +268,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       if (progress) progress->Update(i + 1);
     }
     for (size_t k = 0; k < evaluators.size(); ++k) {
+      for (double ms : evaluators[k]->frame_ms()) algorithms_ms += ms;
       reports::Result r;
       r.scenario = scenario.name;
       r.seed_index = job.seed_index;

@@ -409,7 +409,7 @@ constexpr KeyInfo kKeys[] = {
     {"f_us", Direction::kLower, true},            {"centroid_error_m", Direction::kLower, true},
     {"rotation_error_deg", Direction::kLower, true}, {"translation_error_m", Direction::kLower, true},
     {"add_m", Direction::kLower, true},           {"adds_m", Direction::kLower, true},
-    {"add_recall", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
+    {"add_recall", Direction::kHigher, true},     {"template_accuracy", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
     {"fitness", Direction::kHigher, true},        {"inlier_rmse_m", Direction::kLower, true},
     {"precision", Direction::kHigher, true},      {"recall", Direction::kHigher, true},
     {"rmse_m", Direction::kLower, true},          {"center_error_px", Direction::kLower, true},

@@ -1,0 +1,53 @@
+#pragma once
+/// Task `register`: which template a cluster of points is, and its 6-DOF pose (seed 000,
+/// Sec. IV): normals, PFH/FPFH features, initial alignment, ICP refinement.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "algorithms/registry.h"
+#include "algorithms/templates.h"
+
+namespace kinsim::algorithms {
+
+struct RegistrationResult {
+  bool success = false;          // false: no template could be aligned
+  std::string message;           // why not, when not
+  int template_index = -1;       // into the database
+  Eigen::Isometry3d camera_from_object = Eigen::Isometry3d::Identity();
+  double fitness = 0;            // fraction of cluster points within the inlier distance of the template
+  double inlier_rmse_m = 0;      // RMS distance of those points
+};
+
+class Registrar : public Algorithm {
+ public:
+  static constexpr const char* kTask = "register";
+  /// The database every later cluster is matched against (features are computed here).
+  virtual void SetTemplates(const TemplateDatabase& database) = 0;
+  /// Registers a cluster (depth camera frame, m) against every template; picks the best.
+  virtual RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster) = 0;
+};
+
+struct RegisterOptions {
+  double voxel_size_m = 0.02;            // grid of features and initial alignment (m), > 0; ICP on half of it
+  double normal_radius_m = 0.04;         // neighbours of the least-squares normal (m), > 0
+  double feature_radius_m = 0.08;        // PFH/FPFH support (m), > normal_radius_m
+  int ia_iterations = 400;               // initial-alignment iterations, >= 1
+  double ia_max_distance_m = 0.05;       // initial-alignment correspondence distance (m), > 0
+  double icp_max_distance_m = 0.05;      // ICP correspondence distance (m), > 0
+  int icp_iterations = 80;               // ICP iterations, >= 1
+  double inlier_distance_m = 0.01;       // fitness / inlier RMSE distance (m), > 0
+  int seed = 1;                          // seeds the sample-consensus draws
+  int feature = 0;                       // 0 FPFH, 1 PFH (set by the variant)
+  int alignment = 0;                     // 0 SAC-IA, 1 SampleConsensusPrerejective (set by the variant)
+  int icp = 0;                           // 0 point-to-point, 1 point-to-plane (set by the variant)
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+void RegisterRegistration(Registry& registry);
+
+}  // namespace kinsim::algorithms

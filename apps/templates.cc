@@ -1,0 +1,119 @@
+#include "apps/templates.h"
+
+#include <cmath>
+
+#include "algorithms/frame.h"
+#include "core/check.h"
+#include "sim/simulator.h"
+
+namespace kinsim::harness {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool SameShape(const sim::ShapeSpec& a, const sim::ShapeSpec& b) {
+  if (a.kind != b.kind) return false;
+  if (a.kind == sim::ShapeSpec::Kind::kMesh) return a.mesh_file == b.mesh_file && a.scale == b.scale;
+  return a.size.isApprox(b.size) && a.radius == b.radius && a.height == b.height;
+}
+
+/// OpenCV camera at `eye` looking at `target`, world z up.
+Eigen::Isometry3d LookFrom(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d f = (target - eye).normalized();
+  Eigen::Vector3d r = f.cross(Eigen::Vector3d::UnitZ());
+  if (r.norm() < 1e-6) r = Eigen::Vector3d::UnitX();
+  r.normalize();
+  const Eigen::Vector3d d = f.cross(r);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() << r, d, f;
+  pose.translation() = eye;
+  return pose;
+}
+
+}  // namespace
+
+std::string TemplateOf(const sim::Scenario& scenario, int object_index) {
+  const auto& o = scenario.objects[object_index];
+  for (const auto& t : scenario.objects)
+    if (t.is_template && SameShape(t.shape, o.shape)) return t.name;
+  return "";
+}
+
+algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const fs::path& dir) {
+  fs::create_directories(dir);
+  algorithms::TemplateDatabase db;
+  for (const auto& object : scenario.objects) {
+    if (!object.is_template) continue;
+    const fs::path file = dir / (object.name + ".pcd");
+    std::error_code ec;
+    if (fs::is_regular_file(file, ec)) {
+      db.templates.push_back(algorithms::LoadPcd(file));
+      continue;
+    }
+    // The object alone at the origin.
+    sim::Scenario alone;
+    alone.name = "template_" + object.name;
+    alone.frames = 1;
+    alone.objects.push_back(object);
+    alone.objects[0].pose = Eigen::Isometry3d::Identity();
+    alone.objects[0].motion = sim::Motion{};
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(1e9), hi = -lo;
+    for (const auto& part : object.mesh->parts)
+      for (const auto& p : part.positions) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    const Eigen::Vector3d centre = ((lo + hi) / 2).cast<double>();
+    const double radius = ((hi - lo) / 2).norm();
+    const double distance = std::max(1.3, 2.2 * radius + 0.6);
+    for (int v = 0; v < 10; ++v) {
+      const double azimuth = v < 8 ? v * M_PI / 4 : (v - 8) * M_PI + M_PI / 4;
+      const double elevation = (v < 8 ? 25.0 : 60.0) * M_PI / 180;
+      const Eigen::Vector3d eye =
+          centre + distance * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                              std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      sim::SensorSpec s;
+      s.name = "view" + std::to_string(v);
+      s.noise = "ideal";
+      s.world_from_depth = LookFrom(eye, centre);
+      s.params.depth_min_m = 0.3;
+      s.params.depth_max_m = distance + 2 * radius + 1;
+      alone.sensors.push_back(s);
+    }
+    sim::SimOptions options;
+    options.render_rgb = false;
+    sim::Simulator simulator(alone, options);
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> frames;
+    simulator.Render(0, 0, &truth, &frames);
+    algorithms::PixelCloud cloud;
+    std::vector<Eigen::Vector3f> normals;
+    for (size_t v = 0; v < frames.size(); ++v) {
+      const auto& ideal = frames[v].ideal;
+      const auto& k = alone.sensors[v].params.depth;
+      const Eigen::Isometry3f world_from_camera = alone.sensors[v].world_from_depth.cast<float>();
+      for (int y = 0; y < ideal.depth_m.height(); ++y)
+        for (int x = 0; x < ideal.depth_m.width(); ++x) {
+          const float z = ideal.depth_m(x, y);
+          if (!(z > 0) || ideal.label(x, y) != 1) continue;
+          const Eigen::Vector3f p(static_cast<float>((x - k.cx) / k.fx) * z, static_cast<float>((y - k.cy) / k.fy) * z, z);
+          cloud.points.push_back(world_from_camera * p);
+          cloud.pixels.push_back(0);
+          normals.push_back(world_from_camera.linear() * ideal.normal_camera(x, y));
+        }
+    }
+    KINSIM_THROW_UNLESS(cloud.points.size() >= 100, "template '", object.name, "': only ", cloud.points.size(),
+                        " points seen from 10 views");
+    const algorithms::VoxelCloud voxels = algorithms::VoxelGridFilter(cloud, 0.005f);
+    algorithms::Template t;
+    t.name = object.name;
+    t.points = voxels.centroids;
+    t.normals.assign(t.points.size(), Eigen::Vector3f::Zero());
+    for (size_t i = 0; i < normals.size(); ++i) t.normals[voxels.voxel_of_point[i]] += normals[i];
+    for (auto& n : t.normals) n.normalize();
+    t.diameter_m = algorithms::Diameter(t.points);
+    algorithms::SavePcd(t, file);
+    db.templates.push_back(std::move(t));
+  }
+  return db;
+}
+
+}  // namespace kinsim::harness
