@@ -68,6 +68,10 @@ else()
 endif()
 if(KINSIM_MARCH_FLAG)
   add_compile_options(-march=${KINSIM_MARCH_FLAG})
+  # PCL's Debian libraries are built for baseline x86-64, where Eigen aligns to 16 bytes; AVX
+  # would make it 32 and change the layout of every Eigen member shared with them (heap
+  # corruption in PCL code). Keep Eigen's alignment at 16 while using AVX instructions.
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
 endif()
 
 add_subdirectory(core)

@@ -25,3 +25,10 @@ kinsim_add_library(kinsim_tracking
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
   PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking)
+
+# The PCL code is compiled for baseline x86-64, as Debian's PCL libraries are: inline PCL and
+# Eigen code instantiated here interposes on the libraries' own and must match it.
+if(KINSIM_MARCH_FLAG)
+  target_compile_options(kinsim_segmentation PRIVATE -march=x86-64 -mtune=generic)
+  target_compile_options(kinsim_registration PRIVATE -march=x86-64 -mtune=generic)
+endif()

@@ -202,6 +202,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       if (j % options.shard_count == options.shard_index - 1) jobs.push_back({s, k});
 
   double render_ms = 0, algorithms_ms = 0;
+  std::set<std::string> templates_built;
   for (const Job& job : jobs) {
     sim::Scenario& scenario = scenarios[job.scenario];
     if (options.frames) scenario.frames = *options.frames;
@@ -213,6 +214,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     });
     if (wants_templates) {
       const fs::path dir = options.out / "templates" / FileSafe(scenario.name);
+      if (templates_built.insert(scenario.name).second) fs::remove_all(dir);  // never a stale one
       BuildTemplates(scenario, dir);
       templates = algorithms::LoadTemplateDatabase(dir);
     }

@@ -8,6 +8,7 @@
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
 #include "sim/simulator.h"
@@ -82,6 +83,33 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
       const TrackState s = i == 0 ? a->Start(frames[0], PixelBox{120, 150, 120, 120}) : a->Update(frames[i]);
       out << s.valid << ' ' << Digest(s.box) << ' ' << s.has_position << ' ' << s.position_m.transpose() << ';';
     }
+  } else if (info.task == "register") {
+    // A box template (the crate's size) against the frame's points right of centre.
+    Template crate{"crate", {}, {}, 0};
+    for (int i = 0; i <= 20; ++i)
+      for (int j = 0; j <= 20; ++j)
+        for (int axis = 0; axis < 3; ++axis)
+          for (int side : {-1, 1}) {
+            const Eigen::Vector3f half(0.25f, 0.25f, 0.3f);
+            Eigen::Vector3f p, n = Eigen::Vector3f::Zero();
+            p[axis] = side * half[axis];
+            p[(axis + 1) % 3] = (i / 10.0f - 1) * half[(axis + 1) % 3];
+            p[(axis + 2) % 3] = (j / 10.0f - 1) * half[(axis + 2) % 3];
+            n[axis] = static_cast<float>(side);
+            crate.points.push_back(p);
+            crate.normals.push_back(n);
+          }
+    crate.diameter_m = Diameter(crate.points);
+    auto a = r.MakeAs<Registrar>(info.name);
+    a->SetTemplates(TemplateDatabase{{crate}});
+    for (const auto& f : frames) {
+      std::vector<Eigen::Vector3f> cluster;
+      for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
+        if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) cluster.push_back(p);
+      const RegistrationResult res = a->Register(cluster);
+      out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' ' << res.fitness
+          << ';';
+    }
   } else {
     ADD_FAILURE() << "no conformance driver for task " << info.task;
   }
@@ -126,7 +154,9 @@ TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
     f.rgb = Image<Rgb8>(640, 480);
   }
   const std::string digest = RunVariant(info(), blank);
-  if (info().task == "planes" || info().task == "objects") {
+  if (info().task == "register") {
+    EXPECT_THAT(digest, ::testing::StartsWith("0 -1 "));  // no points: no registration
+  } else if (info().task == "planes" || info().task == "objects") {
     EXPECT_EQ(digest, "");
   } else if (info().task == "dynamic") {
     EXPECT_EQ(digest, "||");
