@@ -22,9 +22,13 @@ kinsim_add_library(kinsim_tracking
   PUBLIC_LINK_LIBS kinsim_algorithms_core
   PRIVATE_LINK_LIBS opencv_core opencv_imgproc opencv_video)
 
+kinsim_add_library(kinsim_pose
+  SRCS pose.cc
+  PUBLIC_LINK_LIBS kinsim_algorithms_core)
+
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
-  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking)
+  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking kinsim_pose)
 
 # The PCL code is compiled for baseline x86-64, as Debian's PCL libraries are: inline PCL and
 # Eigen code instantiated here interposes on the libraries' own and must match it.

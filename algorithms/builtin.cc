@@ -1,6 +1,7 @@
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/pose.h"
 #include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
@@ -15,6 +16,7 @@ Registry& GlobalRegistry() {
     RegisterRegistration(*r);
     RegisterDynamic(*r);
     RegisterTrack(*r);
+    RegisterPose(*r);
     return r;
   }();
   return *registry;

@@ -55,3 +55,9 @@ kinsim_add_test(algorithms_test
   LINK_LIBS kinsim_algorithms kinsim_sim GTest::gmock
   LABELS quick)
 target_compile_definitions(algorithms_test PRIVATE ${KINSIM_TEST_DEFS})
+
+# Scaling Series pose estimation on synthetic clouds.
+kinsim_add_test(pose_test
+  SRCS pose_test.cc
+  LINK_LIBS kinsim_algorithms kinsim_metrics
+  LABELS quick)

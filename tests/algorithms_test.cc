@@ -8,6 +8,7 @@
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/pose.h"
 #include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
@@ -110,6 +111,19 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
       out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' ' << res.fitness
           << ';';
     }
+  } else if (info.task == "pose") {
+    // The crate as a box model, searched around a rough guess of its pose.
+    auto a = r.MakeAs<PoseEstimator>(info.name);
+    const PoseModel crate = PoseModel::Box({0.5, 0.5, 0.6});
+    for (const auto& f : frames) {
+      std::vector<Eigen::Vector3f> points;
+      for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
+        if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) points.push_back(p);
+      PoseRegion region;
+      region.center.translation() = Eigen::Vector3d(0.6, 0.4, 2.2);
+      const PoseEstimate e = a->Estimate(points, crate, region, /*seed=*/5);
+      out << e.success << ' ' << e.camera_from_object.matrix() << ' ' << e.evaluations << ';';
+    }
   } else {
     ADD_FAILURE() << "no conformance driver for task " << info.task;
   }
@@ -154,7 +168,9 @@ TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
     f.rgb = Image<Rgb8>(640, 480);
   }
   const std::string digest = RunVariant(info(), blank);
-  if (info().task == "register") {
+  if (info().task == "pose") {
+    EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // no points: no estimate
+  } else if (info().task == "register") {
     EXPECT_THAT(digest, ::testing::StartsWith("0 -1 "));  // no points: no registration
   } else if (info().task == "planes" || info().task == "objects") {
     EXPECT_EQ(digest, "");

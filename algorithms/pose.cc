@@ -1,0 +1,273 @@
+// Scaling Series pose estimation (Petrovskaya and Khatib; seed 003, Sec. III-B).
+#include "algorithms/pose.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+
+#include "core/check.h"
+#include "core/rng.h"
+
+namespace kinsim::algorithms {
+
+PoseModel PoseModel::Polytope(const std::vector<Eigen::Vector4d>& half_spaces) {
+  KINSIM_THROW_UNLESS(half_spaces.size() >= 4, "pose model: a polytope needs >= 4 half-spaces, got ",
+                      half_spaces.size());
+  PoseModel m;
+  for (const auto& h : half_spaces) {
+    KINSIM_THROW_UNLESS(std::abs(h.head<3>().norm() - 1.0) < 1e-6, "pose model: half-space normal of length ",
+                        h.head<3>().norm(), " is not unit");
+    m.half_spaces_.push_back(h.cast<float>());
+  }
+  return m;
+}
+
+PoseModel PoseModel::Box(const Eigen::Vector3d& size) {
+  std::vector<Eigen::Vector4d> h;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {-1, 1}) {
+      Eigen::Vector4d p = Eigen::Vector4d::Zero();
+      p[axis] = side;
+      p[3] = -size[axis] / 2;
+      h.push_back(p);
+    }
+  return Polytope(h);
+}
+
+PoseModel PoseModel::Triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                              double thickness) {
+  std::vector<Eigen::Vector4d> h;
+  const Eigen::Vector2d v[3] = {a, b, c};
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector2d e = v[(i + 1) % 3] - v[i];
+    const Eigen::Vector2d n = Eigen::Vector2d(e.y(), -e.x()).normalized();  // outward for CCW
+    h.emplace_back(n.x(), n.y(), 0, -n.dot(v[i]));
+  }
+  h.emplace_back(0, 0, 1, -thickness / 2);
+  h.emplace_back(0, 0, -1, -thickness / 2);
+  return Polytope(h);
+}
+
+PoseModel PoseModel::Surface(const std::vector<Eigen::Vector3f>& points, double cell_m, double truncation_m) {
+  KINSIM_THROW_UNLESS(points.size() >= 4, "pose model: a surface needs >= 4 points, got ", points.size());
+  KINSIM_THROW_UNLESS(cell_m > 0 && truncation_m > cell_m, "pose model: cell ", cell_m, " and truncation ", truncation_m,
+                      " must satisfy 0 < cell < truncation");
+  PoseModel m;
+  m.cell_ = static_cast<float>(cell_m);
+  m.truncation_ = static_cast<float>(truncation_m);
+  Eigen::Vector3f lo = points[0], hi = points[0];
+  for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  m.origin_ = lo - Eigen::Vector3f::Constant(m.truncation_);
+  const Eigen::Vector3f extent = hi - lo + Eigen::Vector3f::Constant(2 * m.truncation_);
+  m.dims_ = (extent / m.cell_).array().ceil().cast<int>().max(1);
+  KINSIM_THROW_UNLESS(static_cast<double>(m.dims_.prod()) < 64e6, "pose model: the surface's distance grid (",
+                      m.dims_.transpose(), " cells) is too large; use a coarser cell");
+  m.grid_.assign(static_cast<size_t>(m.dims_.prod()), m.truncation_);
+  const int reach = static_cast<int>(std::ceil(m.truncation_ / m.cell_));
+  for (const auto& p : points) {
+    const Eigen::Vector3i c = ((p - m.origin_) / m.cell_).cast<int>();
+    for (int z = std::max(0, c.z() - reach); z <= std::min(m.dims_.z() - 1, c.z() + reach); ++z)
+      for (int y = std::max(0, c.y() - reach); y <= std::min(m.dims_.y() - 1, c.y() + reach); ++y)
+        for (int x = std::max(0, c.x() - reach); x <= std::min(m.dims_.x() - 1, c.x() + reach); ++x) {
+          const Eigen::Vector3f centre = m.origin_ + (Eigen::Vector3f(x, y, z) + Eigen::Vector3f::Constant(0.5f)) * m.cell_;
+          float& g = m.grid_[(static_cast<size_t>(z) * m.dims_.y() + y) * m.dims_.x() + x];
+          g = std::min(g, (centre - p).norm());
+        }
+  }
+  return m;
+}
+
+float PoseModel::Distance(const Eigen::Vector3f& p) const {
+  if (!half_spaces_.empty()) {
+    float worst = -std::numeric_limits<float>::infinity();
+    for (const auto& h : half_spaces_) worst = std::max(worst, h.head<3>().dot(p) + h[3]);
+    return std::abs(worst);
+  }
+  const Eigen::Vector3f q = (p - origin_) / cell_;
+  const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
+            z = static_cast<int>(std::floor(q.z()));
+  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) return truncation_;
+  return grid_[(static_cast<size_t>(z) * dims_.y() + y) * dims_.x() + x];
+}
+
+std::vector<ParamField> ScalingSeriesOptions::Fields() {
+  return {{"particles_per_region", &particles_per_region, "samples around each surviving particle, >= 1"},
+          {"max_particles", &max_particles, "particles per round at most, >= 1"},
+          {"zoom", &zoom, "radius factor per round, (0, 1)"},
+          {"final_translation_m", &final_translation_m, "final translation resolution (m), > 0"},
+          {"final_rotation_rad", &final_rotation_rad, "final rotation resolution (rad), > 0"},
+          {"sigma_m", &sigma_m, "measurement noise at the final resolution (m), > 0"},
+          {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
+          {"max_points", &max_points, "measured points used (even subsample), >= 3"}};
+}
+
+void ScalingSeriesOptions::Check() const {
+  KINSIM_THROW_UNLESS(particles_per_region >= 1, "pose: particles_per_region = ", particles_per_region, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_particles >= 1, "pose: max_particles = ", max_particles, " must be >= 1");
+  KINSIM_THROW_UNLESS(zoom > 0 && zoom < 1, "pose: zoom = ", zoom, " must be in (0, 1)");
+  KINSIM_THROW_UNLESS(final_translation_m > 0, "pose: final_translation_m = ", final_translation_m, " must be > 0");
+  KINSIM_THROW_UNLESS(final_rotation_rad > 0, "pose: final_rotation_rad = ", final_rotation_rad, " must be > 0");
+  KINSIM_THROW_UNLESS(sigma_m > 0, "pose: sigma_m = ", sigma_m, " must be > 0");
+  KINSIM_THROW_UNLESS(prune_fraction > 0 && prune_fraction <= 1, "pose: prune_fraction = ", prune_fraction,
+                      " must be in (0, 1]");
+  KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
+}
+
+namespace {
+
+using State = Eigen::Matrix<double, 6, 1>;  // translation offset (3), rotation vector (3)
+
+/// camera_from_object of a state offset from the region's centre.
+Eigen::Isometry3d PoseOf(const State& s, const PoseRegion& region) {
+  const Eigen::Matrix3d& A = region.plane_axes;
+  Eigen::Isometry3d pose = region.center;
+  pose.translation() += A * s.head<3>();
+  const Eigen::Vector3d w = A * s.tail<3>();
+  const double angle = w.norm();
+  if (angle > 0) pose.linear() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix() * region.center.linear();
+  return pose;
+}
+
+class ScalingSeries final : public PoseEstimator {
+ public:
+  explicit ScalingSeries(const ScalingSeriesOptions& o) : o_(o) {}
+
+  PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
+                        uint64_t seed) override {
+    PoseEstimate out;
+    if (model.empty()) return out.message = "empty model", out;
+    // Free dimensions and their radii.
+    std::vector<int> free;
+    State radius = State::Zero();
+    const bool six = region.dof == PoseRegion::Dof::k6;
+    for (int i = 0; i < 3; ++i)
+      if (six || i < 2) free.push_back(i), radius[i] = region.translation_radius_m[i];
+    if (six) {
+      for (int i = 3; i < 6; ++i) free.push_back(i), radius[i] = region.rotation_radius_rad;
+    } else if (region.dof == PoseRegion::Dof::k3) {
+      free.push_back(5), radius[5] = region.rotation_radius_rad;
+    }
+    for (int i : free)
+      if (!(radius[i] > 0)) return out.message = "a free parameter has no search radius", out;
+    // An even subsample of the points, and whether they span more than a line.
+    pts_.clear();
+    const size_t stride = std::max<size_t>(1, (points.size() + o_.max_points - 1) / o_.max_points);
+    for (size_t i = 0; i < points.size(); i += stride) pts_.push_back(points[i]);
+    if (pts_.size() < 3) return out.message = "too few points", out;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& p : pts_) mean += p.cast<double>();
+    mean /= pts_.size();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    double extent = 0;
+    for (const auto& p : pts_) {
+      const Eigen::Vector3d q = p.cast<double>() - mean;
+      cov += q * q.transpose();
+      extent = std::max(extent, q.norm());
+    }
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / pts_.size()).eigenvalues();
+    if (ev[1] < 1e-8) return out.message = "degenerate points (collinear)", out;
+
+    Rng rng(seed);
+    std::normal_distribution<double> normal;
+    std::uniform_real_distribution<double> uniform;
+    const int dims = static_cast<int>(free.size());
+    const auto sample_in_ball = [&](const State& around, const State& r) {
+      State u = State::Zero();
+      double norm = 0;
+      for (int i : free) u[i] = normal(rng), norm += u[i] * u[i];
+      const double scale = std::pow(uniform(rng), 1.0 / dims) / std::sqrt(std::max(norm, 1e-300));
+      State s = around;
+      for (int i : free) s[i] += u[i] * scale * r[i];
+      return s;
+    };
+
+    std::vector<State> particles(static_cast<size_t>(o_.max_particles));
+    for (auto& p : particles) p = sample_in_ball(State::Zero(), radius);
+    particles[0].setZero();
+    State r = radius;
+    std::vector<double> log_weight;
+    std::vector<State> survivors;
+    std::vector<double> survivor_lw;
+    for (int round = 0;; ++round) {
+      // The likelihood is smoothed to the current resolution (annealing).
+      const double t_res = std::max({r[0], r[1], six ? r[2] : 0.0});
+      const double r_res = std::max({r[3], r[4], r[5]}) * extent;
+      const double sigma2 = o_.sigma_m * o_.sigma_m + std::pow(std::max(t_res, r_res), 2);
+      log_weight.resize(particles.size());
+      for (size_t k = 0; k < particles.size(); ++k) log_weight[k] = LogLikelihood(PoseOf(particles[k], region), model, sigma2);
+      out.evaluations += static_cast<int>(particles.size());
+      const double best = *std::max_element(log_weight.begin(), log_weight.end());
+      const double keep = best + std::log(o_.prune_fraction);
+      survivors.clear();
+      survivor_lw.clear();
+      std::vector<size_t> order(particles.size());
+      std::iota(order.begin(), order.end(), 0);
+      std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return log_weight[a] > log_weight[b]; });
+      for (size_t k : order) {
+        if (log_weight[k] < keep) break;
+        survivors.push_back(particles[k]);
+        survivor_lw.push_back(log_weight[k]);
+      }
+      const bool done = std::all_of(free.begin(), free.end(), [&](int i) {
+        return r[i] <= (i < 3 ? o_.final_translation_m : o_.final_rotation_rad);
+      });
+      if (done || round > 60) break;
+      r *= o_.zoom;
+      // Resample around the survivors, the best first, up to the cap.
+      particles.clear();
+      const size_t per = static_cast<size_t>(o_.particles_per_region);
+      for (size_t s = 0; s < survivors.size() && particles.size() < static_cast<size_t>(o_.max_particles); ++s) {
+        particles.push_back(survivors[s]);
+        for (size_t j = 1; j < per && particles.size() < static_cast<size_t>(o_.max_particles); ++j)
+          particles.push_back(sample_in_ball(survivors[s], r));
+      }
+    }
+    // The best state and the weighted spread of the survivors.
+    const State& best = survivors.front();
+    double wsum = 0;
+    State m = State::Zero(), var = State::Zero();
+    for (size_t k = 0; k < survivors.size(); ++k) {
+      const double w = std::exp(survivor_lw[k] - survivor_lw.front());
+      wsum += w, m += w * survivors[k];
+    }
+    m /= wsum;
+    for (size_t k = 0; k < survivors.size(); ++k)
+      var += std::exp(survivor_lw[k] - survivor_lw.front()) * (survivors[k] - m).cwiseAbs2();
+    out.spread = (var / wsum).cwiseSqrt();
+    out.camera_from_object = PoseOf(best, region);
+    double dist = 0;
+    const Eigen::Isometry3f object_from_camera = out.camera_from_object.inverse().cast<float>();
+    for (const auto& p : pts_) dist += model.Distance(object_from_camera * p);
+    out.mean_distance_m = dist / pts_.size();
+    out.success = true;
+    return out;
+  }
+
+ private:
+  double LogLikelihood(const Eigen::Isometry3d& camera_from_object, const PoseModel& model, double sigma2) const {
+    const Eigen::Isometry3f object_from_camera = camera_from_object.inverse().cast<float>();
+    double sum = 0;
+    for (const auto& p : pts_) {
+      const float d = model.Distance(object_from_camera * p);
+      sum += static_cast<double>(d) * d;
+    }
+    return -sum / (2 * sigma2);
+  }
+
+  ScalingSeriesOptions o_;
+  std::vector<Eigen::Vector3f> pts_;
+};
+
+}  // namespace
+
+void RegisterPose(Registry& registry) {
+  AddVariant<PoseEstimator, ScalingSeries>(registry, "pose.scaling_series",
+                                           "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
+                                           "region, 2/3/6 DOF (seed 003)",
+                                           ScalingSeriesOptions{});
+}
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,94 @@
+#pragma once
+/// Task `pose`: the pose of a known object from its measured points and an initial search
+/// region (seed 003): Scaling Series after Petrovskaya, in 2, 3 or 6 degrees of freedom.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "algorithms/registry.h"
+
+namespace kinsim::algorithms {
+
+/// The object as the measurement model sees it, in its own frame: a convex polytope given by
+/// half-spaces n . x + d <= 0 (n unit; the distance of a point to the surface is then
+/// |max_k n_k . x + d_k|), or surface samples turned into a distance grid.
+class PoseModel {
+ public:
+  /// A convex polytope; throws InputError for fewer than 4 half-spaces or a non-unit normal.
+  static PoseModel Polytope(const std::vector<Eigen::Vector4d>& half_spaces);
+  /// A box of full extents `size` centred on the origin.
+  static PoseModel Box(const Eigen::Vector3d& size);
+  /// A flat triangle (vertices in z = 0, counter-clockwise seen from +z) `thickness` thick.
+  static PoseModel Triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
+                            double thickness);
+  /// Surface samples; distances are looked up in a grid of `cell_m` cells around them,
+  /// truncated at `truncation_m`.
+  static PoseModel Surface(const std::vector<Eigen::Vector3f>& points, double cell_m = 0.004,
+                           double truncation_m = 0.05);
+
+  /// Distance (m) of an object-frame point to the surface.
+  float Distance(const Eigen::Vector3f& p) const;
+  bool empty() const { return half_spaces_.empty() && grid_.empty(); }
+
+ private:
+  std::vector<Eigen::Vector4f> half_spaces_;
+  // Distance grid (surface models).
+  std::vector<float> grid_;
+  Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  float cell_ = 0, truncation_ = 0;
+};
+
+/// The search: which parameters are free and how far from `center` the pose may be.
+/// State: translation (x, y, z) in the camera frame and a rotation vector (roll, pitch, yaw
+/// axes of the camera frame) applied on the left of center's rotation.
+struct PoseRegion {
+  enum class Dof { k2 = 2, k3 = 3, k6 = 6 };
+  Dof dof = Dof::k6;
+  Eigen::Isometry3d center = Eigen::Isometry3d::Identity();  // camera_from_object
+  Eigen::Vector3d translation_radius_m{0.1, 0.1, 0.1};     // per axis, > 0 where free
+  double rotation_radius_rad = 0.5;                        // > 0 where free
+  /// 2 and 3 DOF: translation along the camera frame's x and y of `plane_axes` (columns), and
+  /// rotation about its z; default: the camera's own x, y and z.
+  Eigen::Matrix3d plane_axes = Eigen::Matrix3d::Identity();
+};
+
+struct PoseEstimate {
+  bool success = false;
+  std::string message;  // why not, when not
+  Eigen::Isometry3d camera_from_object = Eigen::Isometry3d::Identity();
+  Eigen::Matrix<double, 6, 1> spread = Eigen::Matrix<double, 6, 1>::Zero();  // posterior std: x y z (m), rotation vector (rad)
+  double mean_distance_m = 0;  // of the measured points to the model at the estimate
+  int evaluations = 0;         // likelihood evaluations (particles)
+};
+
+class PoseEstimator : public Algorithm {
+ public:
+  static constexpr const char* kTask = "pose";
+  /// Estimates camera_from_object from `points` (camera frame, m). Deterministic for a seed.
+  virtual PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points,
+                                const PoseModel& model,
+                                const PoseRegion& region,
+                                uint64_t seed) = 0;
+};
+
+struct ScalingSeriesOptions {
+  int particles_per_region = 30;     // samples drawn around each surviving particle, >= 1
+  int max_particles = 600;           // cap on particles per round (the best are kept), >= 1
+  double zoom = 0.6;                 // radius factor per round, in (0, 1)
+  double final_translation_m = 0.0015;  // stop when translation radii are below (m), > 0
+  double final_rotation_rad = 0.003;    // ... and the rotation radius (rad), > 0
+  double sigma_m = 0.004;            // measurement noise of the likelihood at the final resolution (m), > 0
+  double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
+  int max_points = 300;              // measured points used (even subsample), >= 3
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+void RegisterPose(Registry& registry);
+
+}  // namespace kinsim::algorithms

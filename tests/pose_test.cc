@@ -1,0 +1,156 @@
+// Scaling Series on noise-free synthetic clouds: exact recovery in 2, 3 and 6 DOF over many
+// seeds (failure count bounded), and clear failures on degenerate input.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "algorithms/pose.h"
+#include "algorithms/registry.h"
+#include "core/check.h"
+#include "metrics/metrics.h"
+
+namespace kinsim::algorithms {
+namespace {
+
+/// A camera 1.2 m above a table looking straight down: the table is z = 1.2 in the camera.
+Eigen::Isometry3d TablePose(double x, double y, double theta) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(x, y, 1.2);
+  return pose;
+}
+
+/// Points filling the triangle (object frame, z = 0), as the segmented green paper gives.
+std::vector<Eigen::Vector3f> TrianglePoints(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                            const Eigen::Vector2d& c, const Eigen::Isometry3d& camera_from_object) {
+  std::vector<Eigen::Vector3f> out;
+  for (int i = 0; i <= 30; ++i)
+    for (int j = 0; j <= 30 - i; ++j) {
+      const Eigen::Vector2d p = a + (b - a) * (i / 30.0) + (c - a) * (j / 30.0);
+      out.push_back((camera_from_object * Eigen::Vector3d(p.x(), p.y(), 0)).cast<float>());
+    }
+  return out;
+}
+
+/// The faces of a box that a camera at the origin sees, sampled every 1 cm.
+std::vector<Eigen::Vector3f> BoxPoints(const Eigen::Vector3d& size, const Eigen::Isometry3d& camera_from_object) {
+  std::vector<Eigen::Vector3f> out;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side : {-1, 1}) {
+      Eigen::Vector3d n = Eigen::Vector3d::Zero();
+      n[axis] = side;
+      const Eigen::Vector3d centre = camera_from_object * (n * size[axis] / 2);
+      if ((camera_from_object.linear() * n).dot(centre) >= 0) continue;  // faces away
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (double u = -size[a] / 2; u <= size[a] / 2 + 1e-9; u += 0.01)
+        for (double v = -size[b] / 2; v <= size[b] / 2 + 1e-9; v += 0.01) {
+          Eigen::Vector3d p = n * size[axis] / 2;
+          p[a] = u, p[b] = v;
+          out.push_back((camera_from_object * p).cast<float>());
+        }
+    }
+  return out;
+}
+
+std::unique_ptr<PoseEstimator> Estimator() { return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series"); }
+
+const Eigen::Vector2d kA(-0.1, -0.06), kB(0.12, -0.06), kC(0.0, 0.11);
+
+TEST(ScalingSeries, RecoversPlanarPoseIn2And3DofOverManySeeds) {
+  const PoseModel model = PoseModel::Triangle(kA, kB, kC, /*thickness=*/0.002);
+  auto estimator = Estimator();
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int failures_2 = 0, failures_3 = 0;
+  for (int k = 0; k < 20; ++k) {
+    const Eigen::Isometry3d truth = TablePose(0.2 * u(rng), 0.2 * u(rng), 0.4 * u(rng));
+    const auto points = TrianglePoints(kA, kB, kC, truth);
+    PoseRegion region;
+    region.translation_radius_m = {0.08, 0.08, 0};
+    region.rotation_radius_rad = 0.5;
+    // 3 DOF: the initial state within 70 % of the radii of the truth.
+    region.dof = PoseRegion::Dof::k3;
+    region.center = TablePose(truth.translation().x() + 0.05 * u(rng), truth.translation().y() + 0.05 * u(rng),
+                              std::atan2(truth.linear()(1, 0), truth.linear()(0, 0)) + 0.3 * u(rng));
+    PoseEstimate e = estimator->Estimate(points, model, region, /*seed=*/k);
+    ASSERT_TRUE(e.success) << e.message;
+    failures_3 += !(metrics::TranslationError(e.camera_from_object.translation(), truth.translation()) < 0.003 &&
+                    metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear()) < 1.0);
+    // 2 DOF: rotation known.
+    region.dof = PoseRegion::Dof::k2;
+    region.center.linear() = truth.linear();
+    e = estimator->Estimate(points, model, region, /*seed=*/k);
+    ASSERT_TRUE(e.success) << e.message;
+    failures_2 += !(metrics::TranslationError(e.camera_from_object.translation(), truth.translation()) < 0.002);
+    EXPECT_LT(e.spread.head<2>().maxCoeff(), 0.01);
+  }
+  EXPECT_LE(failures_2, 1) << "of 20";
+  EXPECT_LE(failures_3, 2) << "of 20";
+}
+
+TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
+  const Eigen::Vector3d size(0.3, 0.2, 0.15);
+  const PoseModel model = PoseModel::Box(size);
+  auto estimator = Estimator();
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int failures = 0;
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
+                      Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(0.8 * u(rng), Eigen::Vector3d::UnitZ()))
+                         .toRotationMatrix();
+    truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3 + 0.2 * u(rng));
+    const auto points = BoxPoints(size, truth);
+    PoseRegion region;
+    region.dof = PoseRegion::Dof::k6;
+    region.center = truth;
+    region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
+    region.center.linear() =
+        Eigen::AngleAxisd(0.2, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix() * truth.linear();
+    region.translation_radius_m = {0.06, 0.06, 0.06};
+    region.rotation_radius_rad = 0.35;
+    const PoseEstimate e = estimator->Estimate(points, model, region, /*seed=*/k);
+    ASSERT_TRUE(e.success) << e.message;
+    const double rot = metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear());
+    const double trans = metrics::TranslationError(e.camera_from_object.translation(), truth.translation());
+    failures += !(rot < 2.0 && trans < 0.005);
+  }
+  EXPECT_LE(failures, 1) << "of 12";
+}
+
+TEST(ScalingSeries, SurfaceModelMatchesThePolytope) {
+  const Eigen::Vector3d size(0.3, 0.2, 0.15);
+  const auto surface = BoxPoints(size, Eigen::Isometry3d::Identity());  // only faces seen from the origin
+  const PoseModel box = PoseModel::Box(size);
+  // A point on the +z face and one 2 cm above it.
+  EXPECT_NEAR(box.Distance({0.05f, 0.02f, 0.075f}), 0.0, 1e-6);
+  EXPECT_NEAR(box.Distance({0.05f, 0.02f, 0.095f}), 0.02, 1e-6);
+  EXPECT_NEAR(box.Distance({0.0f, 0.0f, 0.0f}), 0.075, 1e-6);  // the nearest face from the centre
+  std::vector<Eigen::Vector3f> all = BoxPoints(size, Eigen::Isometry3d(Eigen::Translation3d(0, 0, 5)));
+  for (auto& p : all) p.z() -= 5;
+  const PoseModel grid = PoseModel::Surface(all, 0.004, 0.05);
+  EXPECT_NEAR(grid.Distance({0.05f, 0.02f, -0.095f}), 0.02, 0.006);
+  EXPECT_NEAR(grid.Distance({1.0f, 1.0f, 1.0f}), 0.05, 1e-6);  // truncated far away
+}
+
+TEST(ScalingSeries, DegenerateInputIsAClearFailure) {
+  const PoseModel model = PoseModel::Box({0.3, 0.2, 0.15});
+  auto estimator = Estimator();
+  PoseRegion region;
+  region.center.translation() = Eigen::Vector3d(0, 0, 1.3);
+  PoseEstimate e = estimator->Estimate({{0, 0, 1.2f}, {0.1f, 0, 1.2f}}, model, region, 1);
+  EXPECT_FALSE(e.success);
+  EXPECT_EQ(e.message, "too few points");
+  std::vector<Eigen::Vector3f> line;
+  for (int i = 0; i < 50; ++i) line.emplace_back(0.01f * i, 0, 1.2f);
+  e = estimator->Estimate(line, model, region, 1);
+  EXPECT_FALSE(e.success);
+  EXPECT_EQ(e.message, "degenerate points (collinear)");
+  EXPECT_THROW(PoseModel::Polytope({{1, 0, 0, 0}}), InputError);
+}
+
+}  // namespace
+}  // namespace kinsim::algorithms
