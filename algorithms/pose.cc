@@ -82,9 +82,16 @@ PoseModel PoseModel::Surface(const std::vector<Eigen::Vector3f>& points, double 
 
 float PoseModel::Distance(const Eigen::Vector3f& p) const {
   if (!half_spaces_.empty()) {
-    float worst = -std::numeric_limits<float>::infinity();
-    for (const auto& h : half_spaces_) worst = std::max(worst, h.head<3>().dot(p) + h[3]);
-    return std::abs(worst);
+    // Outside: the violated half-spaces add in quadrature (exact next to a face or an edge),
+    // so that an offset across one face does not hide an offset across another. Inside: the
+    // distance to the nearest face.
+    float worst = -std::numeric_limits<float>::infinity(), outside = 0;
+    for (const auto& h : half_spaces_) {
+      const float s = h.head<3>().dot(p) + h[3];
+      worst = std::max(worst, s);
+      if (s > 0) outside += s * s;
+    }
+    return worst > 0 ? std::sqrt(outside) : -worst;
   }
   const Eigen::Vector3f q = (p - origin_) / cell_;
   const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
@@ -101,7 +108,8 @@ std::vector<ParamField> ScalingSeriesOptions::Fields() {
           {"final_rotation_rad", &final_rotation_rad, "final rotation resolution (rad), > 0"},
           {"sigma_m", &sigma_m, "measurement noise at the final resolution (m), > 0"},
           {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
-          {"max_points", &max_points, "measured points used (even subsample), >= 3"}};
+          {"max_points", &max_points, "measured points used (even subsample), >= 3"},
+          {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
 void ScalingSeriesOptions::Check() const {
@@ -113,6 +121,7 @@ void ScalingSeriesOptions::Check() const {
   KINSIM_THROW_UNLESS(sigma_m > 0, "pose: sigma_m = ", sigma_m, " must be > 0");
   KINSIM_THROW_UNLESS(prune_fraction > 0 && prune_fraction <= 1, "pose: prune_fraction = ", prune_fraction,
                       " must be in (0, 1]");
+  KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
   KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
 }
 
@@ -184,7 +193,9 @@ class ScalingSeries final : public PoseEstimator {
       return s;
     };
 
-    std::vector<State> particles(static_cast<size_t>(o_.max_particles));
+    // Fewer particles for fewer free parameters: the cap scales with the dimension.
+    const size_t cap = std::max<size_t>(1, static_cast<size_t>(o_.max_particles) * dims / 6);
+    std::vector<State> particles(cap);
     for (auto& p : particles) p = sample_in_ball(State::Zero(), radius);
     particles[0].setZero();
     State r = radius;
@@ -219,9 +230,9 @@ class ScalingSeries final : public PoseEstimator {
       // Resample around the survivors, the best first, up to the cap.
       particles.clear();
       const size_t per = static_cast<size_t>(o_.particles_per_region);
-      for (size_t s = 0; s < survivors.size() && particles.size() < static_cast<size_t>(o_.max_particles); ++s) {
+      for (size_t s = 0; s < survivors.size() && particles.size() < cap; ++s) {
         particles.push_back(survivors[s]);
-        for (size_t j = 1; j < per && particles.size() < static_cast<size_t>(o_.max_particles); ++j)
+        for (size_t j = 1; j < per && particles.size() < cap; ++j)
           particles.push_back(sample_in_ball(survivors[s], r));
       }
     }
@@ -264,10 +275,15 @@ class ScalingSeries final : public PoseEstimator {
 }  // namespace
 
 void RegisterPose(Registry& registry) {
-  AddVariant<PoseEstimator, ScalingSeries>(registry, "pose.scaling_series",
-                                           "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
-                                           "region, 2/3/6 DOF (seed 003)",
-                                           ScalingSeriesOptions{});
+  for (int dof : {2, 3, 6}) {
+    ScalingSeriesOptions o;
+    o.dof = dof;
+    const std::string d = std::to_string(dof);
+    AddVariant<PoseEstimator, ScalingSeries>(registry, "pose.scaling_series." + d + "dof",
+                                             "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
+                                             "region, " + d + " DOF (seed 003)",
+                                             o);
+  }
 }
 
 }  // namespace kinsim::algorithms

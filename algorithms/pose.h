@@ -13,8 +13,9 @@
 namespace kinsim::algorithms {
 
 /// The object as the measurement model sees it, in its own frame: a convex polytope given by
-/// half-spaces n . x + d <= 0 (n unit; the distance of a point to the surface is then
-/// |max_k n_k . x + d_k|), or surface samples turned into a distance grid.
+/// half-spaces n . x + d <= 0 (n unit; a point's distance to the surface is the root sum of
+/// squares of the violated s_k = n_k . x + d_k outside, and -max_k s_k inside), or surface
+/// samples turned into a distance grid.
 class PoseModel {
  public:
   /// A convex polytope; throws InputError for fewer than 4 half-spaces or a non-unit normal.
@@ -77,13 +78,14 @@ class PoseEstimator : public Algorithm {
 
 struct ScalingSeriesOptions {
   int particles_per_region = 30;     // samples drawn around each surviving particle, >= 1
-  int max_particles = 600;           // cap on particles per round (the best are kept), >= 1
+  int max_particles = 600;           // particles per round at 6 DOF (scaled by DOF / 6), >= 1
   double zoom = 0.6;                 // radius factor per round, in (0, 1)
   double final_translation_m = 0.0015;  // stop when translation radii are below (m), > 0
   double final_rotation_rad = 0.003;    // ... and the rotation radius (rad), > 0
   double sigma_m = 0.004;            // measurement noise of the likelihood at the final resolution (m), > 0
   double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
-  int max_points = 300;              // measured points used (even subsample), >= 3
+  int max_points = 400;              // measured points used (even subsample), >= 3
+  int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();
   void Check() const;

@@ -5,15 +5,18 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <random>
 
 #include <opencv2/imgproc.hpp>
 
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
+#include "algorithms/pose.h"
 #include "algorithms/register.h"
 #include "algorithms/track.h"
 #include "apps/templates.h"
+#include "core/rng.h"
 #include "metrics/metrics.h"
 
 namespace kinsim::harness {
@@ -557,6 +560,150 @@ class RegisterEvaluator final : public TaskEvaluator {
   std::vector<std::pair<size_t, algorithms::RegistrationResult>> last_;
 };
 
+// ------------------------------------------------------------------------------------ pose
+
+constexpr int kPoseTrials = 100;  // random initial states per object (seed 003 uses 1000)
+
+/// The measurement model of an object: its face planes when its mesh is convex (the seed's
+/// analytic polytope), else a distance grid over its surface.
+algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
+  if (o.shape.kind == sim::ShapeSpec::Kind::kBox) return algorithms::PoseModel::Box(o.shape.size);
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector4d> planes;
+  for (const auto& part : o.mesh->parts) {
+    vertices.insert(vertices.end(), part.positions.begin(), part.positions.end());
+    for (const auto& t : part.triangles) {
+      const Eigen::Vector3d a = part.positions[t[0]].cast<double>(), b = part.positions[t[1]].cast<double>(),
+                            c = part.positions[t[2]].cast<double>();
+      Eigen::Vector3d n = (b - a).cross(c - a);
+      if (n.norm() < 1e-12) continue;
+      n.normalize();
+      const Eigen::Vector4d plane(n.x(), n.y(), n.z(), -n.dot(a));
+      if (std::none_of(planes.begin(), planes.end(), [&](const Eigen::Vector4d& q) { return (q - plane).norm() < 1e-6; }))
+        planes.push_back(plane);
+    }
+  }
+  const bool convex = planes.size() >= 4 && std::all_of(planes.begin(), planes.end(), [&](const Eigen::Vector4d& q) {
+    return std::all_of(vertices.begin(), vertices.end(),
+                       [&](const Eigen::Vector3f& v) { return q.head<3>().dot(v.cast<double>()) + q[3] < 1e-6; });
+  });
+  if (convex) return algorithms::PoseModel::Polytope(planes);
+  // Surface samples: vertices and points on every triangle every ~5 mm.
+  std::vector<Eigen::Vector3f> samples;
+  for (const auto& part : o.mesh->parts)
+    for (const auto& t : part.triangles) {
+      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
+      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / 0.005f), 1, 400);
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
+    }
+  return algorithms::PoseModel::Surface(samples, 0.005, 0.05);
+}
+
+/// Pose estimation from each template object's measured points (its ground-truth segment of
+/// the first frame) from random initial states around the truth: 2 and 3 DOF in the floor
+/// plane (world x, y, yaw), 6 DOF in full.
+class PoseEvaluator final : public TaskEvaluator {
+ public:
+  PoseEvaluator(std::unique_ptr<algorithms::PoseEstimator> algorithm, int dof, const sim::Scenario& scenario)
+      : algorithm_(std::move(algorithm)), dof_(dof), scenario_(scenario) {}
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    if (frames_++ > 0) return;
+    const auto& ideal = truth.frame().ideal;
+    const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
+    for (size_t o = 0; o < scenario_.objects.size(); ++o) {
+      const auto& object = scenario_.objects[o];
+      if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
+      std::vector<Eigen::Vector3f> points;
+      for (int v = 0; v < ideal.label.height(); ++v)
+        for (int u = 0; u < ideal.label.width(); ++u)
+          if (ideal.label(u, v) == o + 1 && input.depth_m(u, v) > 0)
+            points.push_back(input.depth_camera.Unproject(u, v, input.depth_m(u, v)));
+      if (points.size() < 30) continue;
+      const algorithms::PoseModel model = ModelOf(object);
+      const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
+      algorithms::PoseRegion region;
+      region.dof = static_cast<algorithms::PoseRegion::Dof>(dof_);
+      region.plane_axes = dof_ == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
+      region.translation_radius_m = dof_ == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
+      region.rotation_radius_rad = dof_ == 6 ? 0.35 : 0.6;
+      // Ground truth in the plane: position on the floor axes and yaw.
+      const Eigen::Vector3d gt_plane = region.plane_axes.transpose() * gt.translation();
+      const Eigen::Matrix3d world_rot = truth.truth().world_from_object[o].linear();
+      const double gt_yaw = std::atan2(world_rot(1, 0), world_rot(0, 0));
+      Rng rng(SubSeed(scenario_.seed, object.name, static_cast<uint64_t>(dof_)));
+      std::uniform_real_distribution<double> u(-0.7, 0.7);
+      for (int trial = 0; trial < kPoseTrials; ++trial) {
+        // An initial state inside 70 % of the region around the truth.
+        Eigen::Matrix<double, 6, 1> offset;
+        for (int i = 0; i < 6; ++i) offset[i] = u(rng);
+        region.center = gt;
+        if (dof_ == 6) {
+          region.center.translation() += offset.head<3>().cwiseProduct(region.translation_radius_m);
+          const Eigen::Vector3d w = offset.tail<3>() * region.rotation_radius_rad / std::sqrt(3.0);
+          region.center.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * gt.linear();
+        } else {
+          region.center.translation() +=
+              region.plane_axes * Eigen::Vector3d(offset[0] * region.translation_radius_m[0],
+                                                  offset[1] * region.translation_radius_m[1], 0);
+          if (dof_ == 3)
+            region.center.linear() = Eigen::AngleAxisd(offset[5] * region.rotation_radius_rad, region.plane_axes.col(2))
+                                         .toRotationMatrix() *
+                                     gt.linear();
+        }
+        algorithms::PoseEstimate e;
+        frame_ms_.push_back(TimeMs([&] { e = algorithm_->Estimate(points, model, region, SubSeed(scenario_.seed, "pose", trial)); }));
+        if (!e.success) {
+          success_.push_back(0);
+          continue;
+        }
+        const Eigen::Isometry3d world_from_est = scenario_.sensors[0].world_from_depth * e.camera_from_object;
+        const Eigen::Vector3d est_plane = region.plane_axes.transpose() * e.camera_from_object.translation();
+        const double est_yaw = std::atan2(world_from_est.linear()(1, 0), world_from_est.linear()(0, 0));
+        const double yaw_error = std::remainder(est_yaw - gt_yaw, 2 * M_PI);
+        rel_x_.push_back(metrics::RelativeError(est_plane.x(), gt_plane.x()));
+        rel_y_.push_back(metrics::RelativeError(est_plane.y(), gt_plane.y()));
+        rel_theta_.push_back(std::abs(yaw_error) / std::abs(gt_yaw));
+        abs_x_.push_back(std::abs(est_plane.x() - gt_plane.x()));
+        abs_y_.push_back(std::abs(est_plane.y() - gt_plane.y()));
+        abs_theta_.push_back(std::abs(yaw_error) * 180 / M_PI);
+        const double rot = metrics::RotationErrorDeg(e.camera_from_object.linear(), gt.linear());
+        const double trans = metrics::TranslationError(e.camera_from_object.translation(), gt.translation());
+        rotation_.push_back(rot);
+        translation_.push_back(trans);
+        success_.push_back(rot < 2.0 && trans < 0.005);
+      }
+    }
+  }
+
+  void Draw(cv::Mat*) const override {}
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    r->metrics["rotation_error_deg"] = Mean(rotation_);
+    r->metrics["translation_error_m"] = Mean(translation_);
+    r->metrics["success_rate"] = Mean(success_);
+    if (dof_ <= 3) {
+      r->metrics["relative_error_x"] = Mean(rel_x_);
+      r->metrics["relative_error_y"] = Mean(rel_y_);
+      r->metrics["abs_error_x"] = Mean(abs_x_);
+      r->metrics["abs_error_y"] = Mean(abs_y_);
+    }
+    if (dof_ == 3) {
+      r->metrics["relative_error_theta"] = Mean(rel_theta_);
+      r->metrics["abs_error_theta"] = Mean(abs_theta_);
+    }
+  }
+
+ private:
+  std::unique_ptr<algorithms::PoseEstimator> algorithm_;
+  int dof_;
+  const sim::Scenario& scenario_;
+  int frames_ = 0;
+  std::vector<double> rel_x_, rel_y_, rel_theta_, abs_x_, abs_y_, abs_theta_, rotation_, translation_, success_;
+};
+
 }  // namespace
 
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
@@ -565,6 +712,8 @@ bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
   if (task == "objects")
     return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary; });
   if (task == "dynamic" || task == "track") return scenario.frames >= 2 && any(IsMoving);
+  if (task == "pose")
+    return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary && o.is_template; });
   if (task == "register") {
     for (size_t o = 0; o < scenario.objects.size(); ++o)
       if (scenario.objects[o].object_class == sim::ObjectClass::kStationary &&
@@ -589,6 +738,9 @@ std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registr
   if (variant.task == "register")
     return std::make_unique<RegisterEvaluator>(registry.MakeAs<algorithms::Registrar>(variant.name), templates,
                                                scenario);
+  if (variant.task == "pose")
+    return std::make_unique<PoseEvaluator>(registry.MakeAs<algorithms::PoseEstimator>(variant.name),
+                                           static_cast<int>(variant.params.at("dof")), scenario);
   if (variant.task == "track") return std::make_unique<TrackEvaluator>(registry, variant.name, scenario);
   return nullptr;
 }

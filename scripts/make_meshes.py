@@ -132,6 +132,20 @@ def furniture(out):
     box.box((0, 0, 0.15), (0.4, 0.3, 0.3))
     box.write(os.path.join(out, "box.obj"), "cardboard box 0.4 x 0.3 x 0.3 m")
 
+    # Seed 003's green paper triangle: a flat prism 2 mm thick, base on z = 0.
+    tri = Obj()
+    A, B, C = (-0.10, -0.06), (0.12, -0.06), (0.0, 0.11)
+    h = 0.002
+    for (x0, y0), (x1, y1) in ((A, B), (B, C), (C, A)):
+        tri.quad((x0, y0, 0), (x1, y1, 0), (x1, y1, h), (x0, y0, h))
+    for z, pts in ((h, (A, B, C)), (0, (A, C, B))):
+        base = len(tri.v)
+        tri.v += [(x, y, z) for x, y in pts]
+        tri.vn.append((0, 0, 1 if z > 0 else -1))
+        ni = len(tri.vn)
+        tri.faces.append((tri.group, [(base + 1, ni), (base + 2, ni), (base + 3, ni)]))
+    tri.write(os.path.join(out, "triangle.obj"), "seed 003 paper triangle, 2 mm thick prism")
+
     door = Obj()
     door.group = "posts"
     for x in (-0.5, 0.5):

@@ -53,7 +53,7 @@ std::vector<Eigen::Vector3f> BoxPoints(const Eigen::Vector3d& size, const Eigen:
   return out;
 }
 
-std::unique_ptr<PoseEstimator> Estimator() { return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series"); }
+std::unique_ptr<PoseEstimator> Estimator() { return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof"); }
 
 const Eigen::Vector2d kA(-0.1, -0.06), kB(0.12, -0.06), kC(0.0, 0.11);
 

@@ -1,2 +1,2 @@
 # The default suite (kinsim run, kinsim regress in CI): every scored task, a few minutes on 2 cores.
-scenarios: [wall, shadow, walls, room_ball]
+scenarios: [wall, shadow, walls, room_ball, triangle_planar]
