@@ -66,8 +66,18 @@ PoseModel PoseModel::Surface(const std::vector<Eigen::Vector3f>& points, double 
   KINSIM_THROW_UNLESS(static_cast<double>(m.dims_.prod()) < 64e6, "pose model: the surface's distance grid (",
                       m.dims_.transpose(), " cells) is too large; use a coarser cell");
   m.grid_.assign(static_cast<size_t>(m.dims_.prod()), m.truncation_);
+  // One sample per cell is enough at this resolution: dense meshes have many more.
+  std::vector<Eigen::Vector3f> unique;
+  {
+    std::vector<char> seen(m.grid_.size(), 0);
+    for (const auto& p : points) {
+      const Eigen::Vector3i c = ((p - m.origin_) / m.cell_).cast<int>();
+      char& s = seen[(static_cast<size_t>(c.z()) * m.dims_.y() + c.y()) * m.dims_.x() + c.x()];
+      if (!s) s = 1, unique.push_back(p);
+    }
+  }
   const int reach = static_cast<int>(std::ceil(m.truncation_ / m.cell_));
-  for (const auto& p : points) {
+  for (const auto& p : unique) {
     const Eigen::Vector3i c = ((p - m.origin_) / m.cell_).cast<int>();
     for (int z = std::max(0, c.z() - reach); z <= std::min(m.dims_.z() - 1, c.z() + reach); ++z)
       for (int y = std::max(0, c.y() - reach); y <= std::min(m.dims_.y() - 1, c.y() + reach); ++y)

@@ -2,6 +2,7 @@
 // SampleConsensusPrerejective, then ICP (point-to-point or point-to-plane).
 #include <cstdlib>
 
+#include <pcl/console/print.h>
 #include <pcl/features/fpfh.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/features/pfh.h>
@@ -111,7 +112,11 @@ typename pcl::PointCloud<Feature>::Ptr Features(const Cloud::Ptr& cloud, double 
 template <class Feature>
 class FeatureRegistrar final : public Registrar {
  public:
-  explicit FeatureRegistrar(const RegisterOptions& o) : o_(o) {}
+  explicit FeatureRegistrar(const RegisterOptions& o) : o_(o) {
+    // ICP without enough correspondences is a failed registration, reported in the result;
+    // PCL would also print it on stderr.
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+  }
 
   void SetTemplates(const TemplateDatabase& db) override {
     models_.clear();

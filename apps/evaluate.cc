@@ -597,7 +597,7 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
       for (int i = 0; i <= n; ++i)
         for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
     }
-  return algorithms::PoseModel::Surface(samples, 0.005, 0.05);
+  return algorithms::PoseModel::Surface(samples, 0.005, 0.03);
 }
 
 /// Pose estimation from each template object's measured points (its ground-truth segment of
