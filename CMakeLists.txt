@@ -25,6 +25,10 @@ if(KINSIM_FUZZ)
 endif()
 if(KINSIM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Eigen stops trusting malloc's 16-byte alignment under ASan and allocates with its own
+  # offset scheme, which Debian's (uninstrumented) PCL does not: memory passed between them
+  # would be freed the wrong way. ASan's malloc is 16-byte aligned on x86-64.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -48,6 +52,10 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 set(KINSIM_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Our copies of inline library code (Eigen's aligned_malloc, ...) stay ours. Exported, they
+# interpose on PCL's own copies: under ASan, or with AVX, Eigen allocates differently from how
+# Debian's PCL was built, and PCL freed our allocations (found by ASan in RANSAC).
+add_compile_options(-fvisibility=hidden -fvisibility-inlines-hidden)
 
 # The per-pixel noise loops gain about 20 % from AVX2/FMA. Used when this machine runs them;
 # -DKINSIM_MARCH= (empty) builds for any x86-64.
