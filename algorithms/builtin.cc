@@ -1,3 +1,4 @@
+#include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
@@ -17,6 +18,7 @@ Registry& GlobalRegistry() {
     RegisterDynamic(*r);
     RegisterTrack(*r);
     RegisterPose(*r);
+    RegisterColorSeg(*r);
     return r;
   }();
   return *registry;

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/planes.h"
@@ -111,6 +112,10 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
       out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' ' << res.fitness
           << ';';
     }
+  } else if (info.task == "colorseg") {
+    // The orange ball's colour.
+    auto a = r.MakeAs<ColorSegmenter>(info.name);
+    for (const auto& f : frames) out << a->Segment(f, Rgb8{230, 90, 10}).pixels.size() << ';';
   } else if (info.task == "pose") {
     // The crate as a box model, searched around a rough guess of its pose.
     auto a = r.MakeAs<PoseEstimator>(info.name);
@@ -168,7 +173,9 @@ TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
     f.rgb = Image<Rgb8>(640, 480);
   }
   const std::string digest = RunVariant(info(), blank);
-  if (info().task == "pose") {
+  if (info().task == "colorseg") {
+    EXPECT_EQ(digest, "0;0;");  // black frames match no orange
+  } else if (info().task == "pose") {
     EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // no points: no estimate
   } else if (info().task == "register") {
     EXPECT_THAT(digest, ::testing::StartsWith("0 -1 "));  // no points: no registration

@@ -81,6 +81,20 @@ TEST(Harness, CrateOnTheFloorIsOneObject) {
   EXPECT_EQ(r.metrics.at("recall"), 1.0);
 }
 
+TEST(Harness, GreenTriangleIsSegmentedByColourAndItsPoseFound) {
+  TempDir dir;
+  const auto report = RunSuite(Options({ResolveScenario("triangle_planar")}, dir / "out", "*"),
+                               algorithms::GlobalRegistry());
+  const auto& lab = Find(report, "triangle_planar", "colorseg.lab76");
+  EXPECT_GT(lab.metrics.at("iou"), 0.85);
+  EXPECT_GT(lab.metrics.at("precision"), 0.9);
+  const auto& pose = Find(report, "triangle_planar", "pose.scaling_series.3dof");
+  EXPECT_LT(pose.metrics.at("abs_error_x"), 0.003);  // m
+  EXPECT_LT(pose.metrics.at("abs_error_y"), 0.003);
+  EXPECT_LT(pose.metrics.at("abs_error_theta"), 1.5);  // deg
+  EXPECT_GT(pose.metrics.at("success_rate"), 0.9);
+}
+
 TEST(Harness, RunsOnlyTasksWithGroundTruth) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "ideal", 1));

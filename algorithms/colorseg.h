@@ -1,0 +1,37 @@
+#pragma once
+/// Task `colorseg`: the depth pixels of an object of known colour (seed 003, Sec. III-A):
+/// colour distance in CIE Lab (or a hue window), then isolated points removed.
+
+#include <vector>
+
+#include "algorithms/frame.h"
+#include "algorithms/registry.h"
+
+namespace kinsim::algorithms {
+
+struct ColorSegResult {
+  std::vector<int> pixels;  // depth pixels, v * width + u, ascending
+};
+
+class ColorSegmenter : public Algorithm {
+ public:
+  static constexpr const char* kTask = "colorseg";
+  /// The depth pixels whose colour (through the RGB-to-depth registration) matches `reference`.
+  virtual ColorSegResult Segment(const RgbdFrame& frame, const Rgb8& reference) = 0;
+};
+
+struct ColorSegOptions {
+  double max_delta_e = 18;        // lab: largest CIE76 distance to the reference, > 0
+  double max_hue_deg = 12;        // hsv: largest hue difference (deg), (0, 180]
+  int min_saturation = 50;        // hsv: less saturated pixels never match, 0..255
+  double outlier_radius_m = 0.02; // radius outlier removal: neighbourhood (m), > 0
+  int min_neighbours = 4;         // ... points with fewer matching neighbours are dropped, >= 0
+  int space = 0;                  // 0 CIE Lab, 1 HSV (set by the variant)
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+void RegisterColorSeg(Registry& registry);
+
+}  // namespace kinsim::algorithms
