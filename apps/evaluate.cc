@@ -159,6 +159,16 @@ const ObjectTruth& TruthFrame::objects() {
   return *objects_;
 }
 
+std::vector<Eigen::Vector3f> TruthFrame::MeasuredPoints(int object_index) const {
+  std::vector<Eigen::Vector3f> points;
+  const auto& label = frame_.ideal.label;
+  for (int v = 0; v < label.height(); ++v)
+    for (int u = 0; u < label.width(); ++u)
+      if (label(u, v) == object_index + 1 && input_.depth_m(u, v) > 0)
+        points.push_back(input_.depth_camera.Unproject(u, v, input_.depth_m(u, v)));
+  return points;
+}
+
 const std::vector<MovingTruth>& TruthFrame::moving() {
   if (moving_) return *moving_;
   std::vector<MovingTruth> out;
@@ -206,7 +216,6 @@ class PlanesEvaluator final : public TaskEvaluator {
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     frame_ms_.push_back(TimeMs([&] { last_ = algorithm_->Segment(input); }));
-    width_ = input.depth_m.width();
     const PlaneTruth& gt = truth.planes();
     found_.assign(gt.region.size(), 0);
     for (size_t k = 0; k < last_.planes.size(); ++k)
@@ -246,7 +255,6 @@ class PlanesEvaluator final : public TaskEvaluator {
  private:
   std::unique_ptr<algorithms::PlaneSegmenter> algorithm_;
   algorithms::PlanesResult last_;
-  int width_ = 0;
   std::vector<int> found_;
   std::vector<double> correct_, over_, under_, missed_, noise_, angle_all_, offset_all_, angle_per_frame_;
 };
@@ -456,18 +464,13 @@ class RegisterEvaluator final : public TaskEvaluator {
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     if (frames_++ > 0) return;
     camera_ = input.depth_camera;
-    const auto& ideal = truth.frame().ideal;
     const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       if (scenario_.objects[o].object_class != sim::ObjectClass::kStationary) continue;
       const std::string expected = TemplateOf(scenario_, static_cast<int>(o));
       const algorithms::Template* model = db_.Find(expected);
       if (!model) continue;
-      std::vector<Eigen::Vector3f> cluster;
-      for (int v = 0; v < ideal.label.height(); ++v)
-        for (int u = 0; u < ideal.label.width(); ++u)
-          if (ideal.label(u, v) == o + 1 && input.depth_m(u, v) > 0)
-            cluster.push_back(input.depth_camera.Unproject(u, v, input.depth_m(u, v)));
+      const std::vector<Eigen::Vector3f> cluster = truth.MeasuredPoints(static_cast<int>(o));
       if (cluster.size() < 50) continue;
       algorithms::RegistrationResult r;
       frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster); }));
@@ -611,16 +614,11 @@ class PoseEvaluator final : public TaskEvaluator {
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     if (frames_++ > 0) return;
-    const auto& ideal = truth.frame().ideal;
     const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       const auto& object = scenario_.objects[o];
       if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
-      std::vector<Eigen::Vector3f> points;
-      for (int v = 0; v < ideal.label.height(); ++v)
-        for (int u = 0; u < ideal.label.width(); ++u)
-          if (ideal.label(u, v) == o + 1 && input.depth_m(u, v) > 0)
-            points.push_back(input.depth_camera.Unproject(u, v, input.depth_m(u, v)));
+      const std::vector<Eigen::Vector3f> points = truth.MeasuredPoints(static_cast<int>(o));
       if (points.size() < 30) continue;
       const algorithms::PoseModel model = ModelOf(object);
       const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];

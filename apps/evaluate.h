@@ -55,6 +55,9 @@ class TruthFrame {
   const PlaneTruth& planes();
   const ObjectTruth& objects();
   const std::vector<MovingTruth>& moving();
+  /// The measured depth points (depth camera) on an object's ground-truth pixels: its segment
+  /// as a perfect segmentation stage would give it to registration or pose estimation.
+  std::vector<Eigen::Vector3f> MeasuredPoints(int object_index) const;
   const sim::SensorFrame& frame() const { return frame_; }
   const sim::FrameTruth& truth() const { return truth_; }
 
