@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <random>
 
@@ -110,6 +111,36 @@ float PoseModel::Distance(const Eigen::Vector3f& p) const {
   return grid_[(static_cast<size_t>(z) * dims_.y() + y) * dims_.x() + x];
 }
 
+double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
+                                     Eigen::ArrayX3f* scratch) const {
+  const Eigen::Index n = points.rows();
+  if (half_spaces_.empty()) {
+    const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
+    double sum = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const float d = Distance(object_from_camera * Eigen::Vector3f(points.row(i).transpose()));
+      sum += d * d;
+    }
+    return sum;
+  }
+  if (scratch->rows() != n) scratch->resize(n, 3);
+  auto worst = scratch->col(0), outside = scratch->col(1), s = scratch->col(2);
+  worst.setConstant(-std::numeric_limits<float>::infinity());
+  outside.setZero();
+  const Eigen::Matrix3f& R = camera_from_object.linear();
+  const Eigen::Vector3f& t = camera_from_object.translation();
+  for (const auto& h : half_spaces_) {
+    // n . R^T (p - t) + d = (R n) . p + d - (R n) . t
+    const Eigen::Vector3f nc = R * h.head<3>();
+    const float dc = h[3] - nc.dot(t);
+    s = points.col(0).array() * nc.x() + points.col(1).array() * nc.y() + points.col(2).array() * nc.z() + dc;
+    worst = worst.max(s);
+    outside += s.max(0.f).square();
+  }
+  // Squared distance: the quadrature sum outside, the nearest face's squared depth inside.
+  return (worst > 0.f).select(outside, worst.square()).template cast<double>().sum();
+}
+
 std::vector<ParamField> ScalingSeriesOptions::Fields() {
   return {{"particles_per_region", &particles_per_region, "samples around each surviving particle, >= 1"},
           {"max_particles", &max_particles, "particles per round at most, >= 1"},
@@ -172,21 +203,20 @@ class ScalingSeries final : public PoseEstimator {
     for (int i : free)
       if (!(radius[i] > 0)) return out.message = "a free parameter has no search radius", out;
     // An even subsample of the points, and whether they span more than a line.
-    pts_.clear();
     const size_t stride = std::max<size_t>(1, (points.size() + o_.max_points - 1) / o_.max_points);
-    for (size_t i = 0; i < points.size(); i += stride) pts_.push_back(points[i]);
-    if (pts_.size() < 3) return out.message = "too few points", out;
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& p : pts_) mean += p.cast<double>();
-    mean /= pts_.size();
+    const Eigen::Index count = static_cast<Eigen::Index>((points.size() + stride - 1) / stride);
+    if (count < 3) return out.message = "too few points", out;
+    pts_.resize(count, 3);
+    for (Eigen::Index i = 0; i < count; ++i) pts_.row(i) = points[static_cast<size_t>(i) * stride].transpose();
+    const Eigen::Vector3d mean = pts_.cast<double>().colwise().mean().transpose();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     double extent = 0;
-    for (const auto& p : pts_) {
-      const Eigen::Vector3d q = p.cast<double>() - mean;
+    for (Eigen::Index i = 0; i < count; ++i) {
+      const Eigen::Vector3d q = pts_.row(i).transpose().cast<double>() - mean;
       cov += q * q.transpose();
       extent = std::max(extent, q.norm());
     }
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / pts_.size()).eigenvalues();
+    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov / count).eigenvalues();
     if (ev[1] < 1e-8) return out.message = "degenerate points (collinear)", out;
 
     Rng rng(seed);
@@ -261,25 +291,21 @@ class ScalingSeries final : public PoseEstimator {
     out.camera_from_object = PoseOf(best, region);
     double dist = 0;
     const Eigen::Isometry3f object_from_camera = out.camera_from_object.inverse().cast<float>();
-    for (const auto& p : pts_) dist += model.Distance(object_from_camera * p);
-    out.mean_distance_m = dist / pts_.size();
+    for (Eigen::Index i = 0; i < pts_.rows(); ++i)
+      dist += model.Distance(object_from_camera * Eigen::Vector3f(pts_.row(i).transpose()));
+    out.mean_distance_m = dist / pts_.rows();
     out.success = true;
     return out;
   }
 
  private:
-  double LogLikelihood(const Eigen::Isometry3d& camera_from_object, const PoseModel& model, double sigma2) const {
-    const Eigen::Isometry3f object_from_camera = camera_from_object.inverse().cast<float>();
-    double sum = 0;
-    for (const auto& p : pts_) {
-      const float d = model.Distance(object_from_camera * p);
-      sum += static_cast<double>(d) * d;
-    }
-    return -sum / (2 * sigma2);
+  double LogLikelihood(const Eigen::Isometry3d& camera_from_object, const PoseModel& model, double sigma2) {
+    return -model.SumSquaredDistance(pts_, camera_from_object.cast<float>(), &scratch_) / (2 * sigma2);
   }
 
   ScalingSeriesOptions o_;
-  std::vector<Eigen::Vector3f> pts_;
+  Eigen::MatrixX3f pts_;     // the subsample, one point per row
+  Eigen::ArrayX3f scratch_;  // of the batched distances
 };
 
 }  // namespace

@@ -32,6 +32,12 @@ class PoseModel {
 
   /// Distance (m) of an object-frame point to the surface.
   float Distance(const Eigen::Vector3f& p) const;
+  /// The sum over camera-frame points (the rows of `points`) of their squared distance to the
+  /// surface with the object at `camera_from_object`: Distance in batch, with the half-spaces
+  /// moved into the camera frame once instead of every point into the object's. `scratch`
+  /// is resized on first use and reused.
+  double SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
+                            Eigen::ArrayX3f* scratch) const;
   bool empty() const { return half_spaces_.empty() && grid_.empty(); }
 
  private:
