@@ -10,15 +10,27 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "algorithms/dynamic.h"
+#include "algorithms/objects.h"
+#include "algorithms/planes.h"
+#include "algorithms/pose.h"
+#include "algorithms/register.h"
+#include "algorithms/registry.h"
+#include "algorithms/track.h"
+#include "apps/evaluate.h"
 #include "apps/paths.h"
+#include "apps/templates.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
 #include "sim/noise.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_renderer.h"
+#include "sim/simulator.h"
 
 namespace kinsim::harness {
 namespace {
+
+namespace fs = std::filesystem;
 
 using Clock = std::chrono::steady_clock;
 
@@ -186,6 +198,133 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
       Result(timer, "render.rig10", "render.ideal",
              "room_10k, " + std::to_string(rig.sensors.size()) + " Kinects, " + std::to_string(rig_tris) +
                  " triangles: ideal depth of every sensor per rig-frame (fps = rig-frames/s)"),
+  };
+}
+
+namespace {
+
+/// A scenario's frames of its first sensor as algorithms see them, with the truth of frame 0.
+struct Recording {
+  sim::Scenario scenario;
+  std::vector<algorithms::RgbdFrame> frames;
+  sim::FrameTruth truth0;
+  std::vector<sim::SensorFrame> sensor0;
+  std::unique_ptr<TruthFrame> truth;  // of frame 0
+};
+
+std::unique_ptr<Recording> Record(const std::string& name, int max_frames) {
+  auto r = std::make_unique<Recording>();
+  r->scenario = LoadNamedScenario(name);
+  sim::Simulator simulator(r->scenario);
+  const int n = std::min(r->scenario.frames, max_frames);
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> out;
+  for (int i = 0; i < n; ++i) {
+    simulator.Render(i, r->scenario.seed, i == 0 ? &r->truth0 : &truth, i == 0 ? &r->sensor0 : &out);
+    sim::SensorFrame& f = i == 0 ? r->sensor0[0] : out[0];
+    algorithms::RgbdFrame input = InputFrameOf(r->scenario.sensors[0]);
+    input.index = i;
+    input.time_s = (i == 0 ? r->truth0 : truth).time_s;
+    input.depth_m = f.noisy.depth_m;
+    input.rgb = f.rgb.rgb;
+    r->frames.push_back(std::move(input));
+  }
+  r->truth = std::make_unique<TruthFrame>(r->scenario, r->truth0, r->sensor0[0], r->frames[0]);
+  return r;
+}
+
+}  // namespace
+
+std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
+  options.Check();
+  const algorithms::Registry& registry = algorithms::GlobalRegistry();
+  // Seed 000's system on room_ball with statistical noise.
+  const auto room = Record("room_ball", 60);
+  const int n = static_cast<int>(room->frames.size());
+  const auto frame = [&](int f) -> const algorithms::RgbdFrame& { return room->frames[f % n]; };
+  sim::Simulator simulator(room->scenario);
+  sim::FrameTruth sim_truth;
+  std::vector<sim::SensorFrame> sim_frames;
+
+  const auto planes = registry.MakeAs<algorithms::PlaneSegmenter>("planes.ransac");
+  const auto objects = registry.MakeAs<algorithms::ObjectSegmenter>("objects.euclidean");
+  const auto dynamic = registry.MakeAs<algorithms::DynamicDetector>("dynamic.mog2");
+  const auto tracker = registry.MakeAs<algorithms::Tracker>("track.meanshift");
+  const auto path_dynamic = registry.MakeAs<algorithms::DynamicDetector>("dynamic.mog2");
+  const auto path_tracker = registry.MakeAs<algorithms::Tracker>("track.meanshift");
+  const auto registrar = registry.MakeAs<algorithms::Registrar>("register.fpfh_sacia_icp");
+  // The tracked target: the first moving object's box in frame 0.
+  const auto& moving = room->truth->moving();
+  KINSIM_DEMAND(!moving.empty());
+  const algorithms::PixelBox start_box = moving.front().box;
+  // Templates and the template objects' segments (as a perfect segmentation gives them).
+  const fs::path template_dir = fs::temp_directory_path() / ("kinsim_bench_templates_" + std::to_string(::getpid()));
+  registrar->SetTemplates(BuildTemplates(room->scenario, template_dir));
+  fs::remove_all(template_dir);
+  std::vector<std::vector<Eigen::Vector3f>> clusters;
+  for (size_t o = 0; o < room->scenario.objects.size(); ++o)
+    if (room->scenario.objects[o].is_template) clusters.push_back(room->truth->MeasuredPoints(static_cast<int>(o)));
+  KINSIM_DEMAND(!clusters.empty());
+  // Seed 003's pose problems: triangle_planar in 3 DOF, pose_objects in 6 DOF.
+  const auto triangle = Record("triangle_planar", 1);
+  const auto furniture = Record("pose_objects", 1);
+  const std::vector<PoseProblem> planar = PoseProblems(triangle->scenario, *triangle->truth, 3, PoseTrialsFor(3));
+  const std::vector<PoseProblem> full = PoseProblems(furniture->scenario, *furniture->truth, 6, PoseTrialsFor(6));
+  KINSIM_DEMAND(!planar.empty() && !full.empty());
+  const auto pose3 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series.3dof");
+  const auto pose6 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series.6dof");
+  const auto pose_case = [](algorithms::PoseEstimator& estimator, const std::vector<PoseProblem>& problems) {
+    return [&estimator, &problems](int f) {
+      const PoseProblem& p = problems[f % problems.size()];
+      const auto& region = p.regions[(f / problems.size()) % p.regions.size()];
+      KINSIM_DEMAND(estimator.Estimate(p.points, p.model, region, static_cast<uint64_t>(f)).evaluations > 0);
+    };
+  };
+
+  size_t sink = 0;
+  Interleaved timer;
+  timer.Add("pipeline.sensor_frame", [&](int f) { simulator.Render(f % n, room->scenario.seed, &sim_truth, &sim_frames); });
+  timer.Add("pipeline.cloud", [&](int f) {
+    const algorithms::PixelCloud cloud = algorithms::CloudFromDepth(frame(f).depth_m, frame(f).depth_camera);
+    sink += algorithms::VoxelGridFilter(cloud, 0.01f).centroids.size();
+  });
+  timer.Add("pipeline.planes", [&](int f) { sink += planes->Segment(frame(f)).planes.size(); });
+  timer.Add("pipeline.objects", [&](int f) { sink += objects->Segment(frame(f)).objects.size(); });
+  timer.Add("pipeline.dynamic", [&](int f) { sink += dynamic->Detect(frame(f)).boxes.size(); });
+  timer.Add("pipeline.track", [&](int f) {
+    sink += (f % n == 0 ? tracker->Start(frame(f), start_box) : tracker->Update(frame(f))).has_position;
+  });
+  // The per-frame path of pipeline.envcap: detection, then tracking with 3D from depth.
+  timer.Add("pipeline.envcap.per_frame", [&](int f) {
+    sink += path_dynamic->Detect(frame(f)).boxes.size();
+    sink += (f % n == 0 ? path_tracker->Start(frame(f), start_box) : path_tracker->Update(frame(f))).has_position;
+  });
+  timer.Add("pipeline.envcap.register_per_object",
+            [&](int f) { sink += registrar->Register(clusters[f % clusters.size()]).success; });
+  timer.Add("pose.scaling_series.3dof", pose_case(*pose3, planar));
+  timer.Add("pose.scaling_series.6dof", pose_case(*pose6, full));
+  timer.Run(options.seconds_per_case);
+  if (sink == 0) std::fprintf(stderr, "bench: warning: the pipeline found nothing\n");
+
+  const std::string note = "room_ball, statistical noise, 640x480, " + std::to_string(n) + " frames cycled";
+  const std::string ref = "pipeline.sensor_frame";
+  return {
+      Result(timer, ref, "", note + ": the simulated frame the stages get (depth + noise + colour)"),
+      Result(timer, "pipeline.cloud", ref, note + ": points from depth and a 1 cm voxel grid"),
+      Result(timer, "pipeline.planes", ref, note + ": planes.ransac (cloud, voxels, repeated RANSAC, refit)"),
+      Result(timer, "pipeline.objects", ref, note + ": objects.euclidean (planes removed, 3 cm clusters)"),
+      Result(timer, "pipeline.dynamic", ref, note + ": dynamic.mog2 boxes"),
+      Result(timer, "pipeline.track", ref, note + ": track.meanshift with 3D from depth"),
+      Result(timer, "pipeline.envcap.per_frame", ref,
+             note + ": dynamic.mog2 + track.meanshift + 3D, the per-frame path (seed 000: 15-25 FPS on a laptop)"),
+      Result(timer, "pipeline.envcap.register_per_object", ref,
+             note + ": register.fpfh_sacia_icp per template object segment, against " + std::to_string(clusters.size()) +
+                 " templates (ms per object)"),
+      Result(timer, "pose.scaling_series.3dof", ref,
+             "triangle_planar, ms per estimate from " + std::to_string(PoseTrialsFor(3)) + " initial states"),
+      Result(timer, "pose.scaling_series.6dof", ref,
+             "pose_objects (box polytope, chair distance grid), ms per estimate from " +
+                 std::to_string(PoseTrialsFor(6)) + " initial states per object"),
   };
 }
 

@@ -26,6 +26,10 @@ struct BenchOptions {
 /// Runs the render benchmarks on the bundled room_ball and room_10k scenarios.
 std::vector<BenchResult> RunRenderBench(const BenchOptions& options);
 
+/// Runs the algorithm benchmarks: seed 000's stages on room_ball (statistical noise) and seed
+/// 003's pose estimation on triangle_planar (3 DOF) and pose_objects (6 DOF).
+std::vector<BenchResult> RunPipelineBench(const BenchOptions& options);
+
 /// Prints the table to stdout and, when `json` is set, writes the bench JSON there.
 void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json);
 

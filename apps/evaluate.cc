@@ -22,6 +22,17 @@
 
 namespace kinsim::harness {
 
+algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
+  const auto pinhole = [](const sim::Intrinsics& k) {
+    return algorithms::PinholeCamera{k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+  };
+  algorithms::RgbdFrame input;
+  input.depth_camera = pinhole(sensor.params.depth);
+  input.rgb_camera = pinhole(sensor.params.rgb);
+  input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
+  return input;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -566,7 +577,6 @@ class RegisterEvaluator final : public TaskEvaluator {
 
 // ------------------------------------------------------------------------------------ pose
 
-constexpr int kPoseTrials = 100;  // random initial states per object (seed 003 uses 1000)
 
 /// The measurement model of an object: its face planes when its mesh is convex (the seed's
 /// analytic polytope), else a distance grid over its surface.
@@ -604,9 +614,58 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
   return algorithms::PoseModel::Surface(samples, 0.005, 0.03);
 }
 
+}  // namespace
+
+std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials) {
+  std::vector<PoseProblem> problems;
+  const Eigen::Isometry3d camera_from_world = scenario.sensors[0].world_from_depth.inverse();
+  for (size_t o = 0; o < scenario.objects.size(); ++o) {
+    const auto& object = scenario.objects[o];
+    if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
+    PoseProblem p;
+    p.object_index = static_cast<int>(o);
+    p.points = truth.MeasuredPoints(p.object_index);
+    if (p.points.size() < 30) continue;
+    p.model = ModelOf(object);
+    p.truth = camera_from_world * truth.truth().world_from_object[o];
+    algorithms::PoseRegion region;
+    region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
+    region.plane_axes = dof == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
+    region.translation_radius_m = dof == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
+    region.rotation_radius_rad = dof == 6 ? 0.35 : 0.6;
+    const Eigen::Isometry3d& gt = p.truth;
+    Rng rng(SubSeed(scenario.seed, object.name, static_cast<uint64_t>(dof)));
+    std::uniform_real_distribution<double> u(-0.7, 0.7);
+    for (int trial = 0; trial < trials; ++trial) {
+      // An initial state inside 70 % of the region around the truth.
+      Eigen::Matrix<double, 6, 1> offset;
+      for (int i = 0; i < 6; ++i) offset[i] = u(rng);
+      region.center = gt;
+      if (dof == 6) {
+        region.center.translation() += offset.head<3>().cwiseProduct(region.translation_radius_m);
+        const Eigen::Vector3d w = offset.tail<3>() * region.rotation_radius_rad / std::sqrt(3.0);
+        region.center.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * gt.linear();
+      } else {
+        region.center.translation() +=
+            region.plane_axes * Eigen::Vector3d(offset[0] * region.translation_radius_m[0],
+                                                offset[1] * region.translation_radius_m[1], 0);
+        if (dof == 3)
+          region.center.linear() =
+              Eigen::AngleAxisd(offset[5] * region.rotation_radius_rad, region.plane_axes.col(2)).toRotationMatrix() *
+              gt.linear();
+      }
+      p.regions.push_back(region);
+    }
+    problems.push_back(std::move(p));
+  }
+  return problems;
+}
+
+namespace {
+
 /// Pose estimation from each template object's measured points (its ground-truth segment of
 /// the first frame) from random initial states around the truth: 2 and 3 DOF in the floor
-/// plane (world x, y, yaw), 6 DOF in full.
+/// plane (world x, y, yaw), 6 DOF in full. Errors are means over all trials.
 class PoseEvaluator final : public TaskEvaluator {
  public:
   PoseEvaluator(std::unique_ptr<algorithms::PoseEstimator> algorithm, int dof, const sim::Scenario& scenario)
@@ -614,43 +673,17 @@ class PoseEvaluator final : public TaskEvaluator {
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     if (frames_++ > 0) return;
-    const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
-    for (size_t o = 0; o < scenario_.objects.size(); ++o) {
-      const auto& object = scenario_.objects[o];
-      if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
-      const std::vector<Eigen::Vector3f> points = truth.MeasuredPoints(static_cast<int>(o));
-      if (points.size() < 30) continue;
-      const algorithms::PoseModel model = ModelOf(object);
-      const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
-      algorithms::PoseRegion region;
-      region.dof = static_cast<algorithms::PoseRegion::Dof>(dof_);
-      region.plane_axes = dof_ == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
-      region.translation_radius_m = dof_ == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
-      region.rotation_radius_rad = dof_ == 6 ? 0.35 : 0.6;
+    for (const PoseProblem& p : PoseProblems(scenario_, truth, dof_, PoseTrialsFor(dof_))) {
+      const Eigen::Isometry3d& gt = p.truth;
+      const algorithms::PoseRegion& first = p.regions.front();
       // Ground truth in the plane: position on the floor axes and yaw.
-      const Eigen::Vector3d gt_plane = region.plane_axes.transpose() * gt.translation();
-      const Eigen::Matrix3d world_rot = truth.truth().world_from_object[o].linear();
+      const Eigen::Vector3d gt_plane = first.plane_axes.transpose() * gt.translation();
+      const Eigen::Matrix3d world_rot = truth.truth().world_from_object[p.object_index].linear();
       const double gt_yaw = std::atan2(world_rot(1, 0), world_rot(0, 0));
-      Rng rng(SubSeed(scenario_.seed, object.name, static_cast<uint64_t>(dof_)));
-      std::uniform_real_distribution<double> u(-0.7, 0.7);
-      for (int trial = 0; trial < kPoseTrials; ++trial) {
-        // An initial state inside 70 % of the region around the truth.
-        Eigen::Matrix<double, 6, 1> offset;
-        for (int i = 0; i < 6; ++i) offset[i] = u(rng);
-        region.center = gt;
-        if (dof_ == 6) {
-          region.center.translation() += offset.head<3>().cwiseProduct(region.translation_radius_m);
-          const Eigen::Vector3d w = offset.tail<3>() * region.rotation_radius_rad / std::sqrt(3.0);
-          region.center.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * gt.linear();
-        } else {
-          region.center.translation() +=
-              region.plane_axes * Eigen::Vector3d(offset[0] * region.translation_radius_m[0],
-                                                  offset[1] * region.translation_radius_m[1], 0);
-          if (dof_ == 3)
-            region.center.linear() = Eigen::AngleAxisd(offset[5] * region.rotation_radius_rad, region.plane_axes.col(2))
-                                         .toRotationMatrix() *
-                                     gt.linear();
-        }
+      for (size_t trial = 0; trial < p.regions.size(); ++trial) {
+        const algorithms::PoseRegion& region = p.regions[trial];
+        const auto& points = p.points;
+        const auto& model = p.model;
         algorithms::PoseEstimate e;
         frame_ms_.push_back(TimeMs([&] { e = algorithm_->Estimate(points, model, region, SubSeed(scenario_.seed, "pose", trial)); }));
         if (!e.success) {

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "algorithms/frame.h"
+#include "algorithms/pose.h"
 #include "algorithms/registry.h"
 #include "algorithms/templates.h"
 #include "reports/report.h"
@@ -19,6 +20,10 @@
 #include "sim/simulator.h"
 
 namespace kinsim::harness {
+
+/// The calibration of an algorithm's input from `sensor`: both intrinsics and
+/// rgb_from_depth; the images are left empty.
+algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor);
 
 /// Background planes visible in a frame: a region id per depth pixel (0 = none) and each
 /// region's plane (n, d) in the depth camera frame, d > 0.
@@ -89,6 +94,24 @@ class TaskEvaluator {
  protected:
   std::vector<double> frame_ms_;
 };
+
+/// Pose estimation as the harness poses it: an object's measured points (its ground-truth
+/// segment), its measurement model, the true camera_from_object and one initial search region
+/// per trial, centred at a random offset within 70 % of the region from the truth.
+struct PoseProblem {
+  int object_index = 0;
+  std::vector<Eigen::Vector3f> points;
+  algorithms::PoseModel model;
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  std::vector<algorithms::PoseRegion> regions;
+};
+
+/// Random initial states per object: 1000 in the plane (seed 003's table), 200 in 6 DOF.
+inline int PoseTrialsFor(int dof) { return dof == 6 ? 200 : 1000; }
+
+/// The problems of a frame: each stationary template object with >= 30 measured points.
+/// 2 and 3 DOF search the world floor plane (x, y, yaw); 6 DOF everything.
+std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials);
 
 /// Whether the scenario has ground truth for the task (and the frames it needs).
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario);

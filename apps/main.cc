@@ -121,7 +121,8 @@ int Main(int argc, char** argv) {
   std::string bench_what = "render";
   std::optional<std::string> bench_json;
   harness::BenchOptions bench_options;
-  bench->add_option("what", bench_what, "render | soak | all")->check(CLI::IsMember({"render", "soak", "all"}));
+  bench->add_option("what", bench_what, "render | pipeline | soak | all")
+      ->check(CLI::IsMember({"render", "pipeline", "soak", "all"}));
   harness::SoakOptions soak_options;
   bench->add_option("--frames", soak_options.frames, "soak: frames to render");
   bench->add_option("--every", soak_options.sample_every, "soak: frames between memory samples");
@@ -236,6 +237,7 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (*bench) {
+    bench_options.Check();
     int status = 0;
     if (bench_what == "soak" || bench_what == "all") {
       const auto soak = harness::RunSoak(soak_options);
@@ -246,11 +248,14 @@ int Main(int argc, char** argv) {
                   soak.flat ? "flat" : "GROWING");
       if (!soak.flat) status = 1;
     }
-    if (bench_what == "render" || bench_what == "all") {
-      bench_options.Check();
-      const auto results = harness::RunRenderBench(bench_options);
-      harness::ReportBench(results, bench_json ? std::optional<fs::path>(*bench_json) : std::nullopt);
+    std::vector<harness::BenchResult> results;
+    if (bench_what == "render" || bench_what == "all") results = harness::RunRenderBench(bench_options);
+    if (bench_what == "pipeline" || bench_what == "all") {
+      const auto pipeline = harness::RunPipelineBench(bench_options);
+      results.insert(results.end(), pipeline.begin(), pipeline.end());
     }
+    if (!results.empty())
+      harness::ReportBench(results, bench_json ? std::optional<fs::path>(*bench_json) : std::nullopt);
     return status;
   }
   return 2;

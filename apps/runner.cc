@@ -108,7 +108,6 @@ double Percentile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (pos - lo);
 }
 
-algorithms::PinholeCamera ToPinhole(const sim::Intrinsics& k) { return {k.width, k.height, k.fx, k.fy, k.cx, k.cy}; }
 
 cv::Mat DepthColour(const Image<float>& depth, float max_m) {
   cv::Mat grey(depth.height(), depth.width(), CV_8UC1);
@@ -231,10 +230,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     sim::FrameTruth truth;
     std::optional<Progress> progress;
     if (!options.quiet) progress.emplace(scenario.name + " seed " + std::to_string(seed), scenario.frames);
-    algorithms::RgbdFrame input;  // its buffers are swapped with the simulator's, frame by frame
-    input.depth_camera = ToPinhole(sensor.params.depth);
-    input.rgb_camera = ToPinhole(sensor.params.rgb);
-    input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
+    algorithms::RgbdFrame input = InputFrameOf(sensor);  // buffers swapped with the simulator's, frame by frame
     for (int i = 0; i < scenario.frames; ++i) {
       const auto r0 = Clock::now();
       simulator.Render(i, seed, &truth, &frames);
