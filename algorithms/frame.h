@@ -35,6 +35,8 @@ struct RgbdFrame {
   PinholeCamera depth_camera;    // intrinsics of depth_m
   PinholeCamera rgb_camera;      // intrinsics of rgb
   Eigen::Isometry3d rgb_from_depth = Eigen::Isometry3d::Identity();  // extrinsics
+  /// The accelerometer's reading: the direction of gravity (unit) in the depth camera frame.
+  Eigen::Vector3f down = Eigen::Vector3f::UnitY();
 };
 
 /// An axis-aligned box in pixels: [x, x + width) x [y, y + height).

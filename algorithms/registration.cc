@@ -1,6 +1,9 @@
 // Template registration on PCL (seed 000, Sec. IV): normals, FPFH or PFH, SAC-IA or
 // SampleConsensusPrerejective, then ICP (point-to-point or point-to-plane).
+#include <algorithm>
 #include <cstdlib>
+
+#include <Eigen/Geometry>
 
 #include <pcl/console/print.h>
 #include <pcl/features/fpfh.h>
@@ -23,6 +26,10 @@ std::vector<ParamField> RegisterOptions::Fields() {
           {"normal_radius_m", &normal_radius_m, "neighbourhood of the least-squares normal (m), > 0"},
           {"feature_radius_m", &feature_radius_m, "PFH/FPFH support (m), > normal_radius_m"},
           {"ia_iterations", &ia_iterations, "initial-alignment iterations, >= 1"},
+          {"ia_max_points", &ia_max_points, "source points scored per initial-alignment iteration (even subsample), >= 10"},
+          {"icp_max_points", &icp_max_points, "source points of ICP (even subsample; a third for hypotheses), >= 30"},
+          {"turns", &turns, "hypotheses per template: the alignment turned about the template's z, >= 1"},
+          {"coarse_icp_iterations", &coarse_icp_iterations, "ICP iterations of each hypothesis, >= 1"},
           {"ia_max_distance_m", &ia_max_distance_m, "initial-alignment correspondence distance (m), > 0"},
           {"icp_max_distance_m", &icp_max_distance_m, "ICP correspondence distance (m), > 0"},
           {"icp_iterations", &icp_iterations, "ICP iterations, >= 1"},
@@ -36,9 +43,38 @@ void RegisterOptions::Check() const {
   KINSIM_THROW_UNLESS(feature_radius_m > normal_radius_m, "register: feature_radius_m = ", feature_radius_m,
                       " must be > normal_radius_m");
   KINSIM_THROW_UNLESS(ia_iterations >= 1, "register: ia_iterations = ", ia_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(ia_max_points >= 10, "register: ia_max_points = ", ia_max_points, " must be >= 10");
+  KINSIM_THROW_UNLESS(icp_max_points >= 30, "register: icp_max_points = ", icp_max_points, " must be >= 30");
+  KINSIM_THROW_UNLESS(turns >= 1, "register: turns = ", turns, " must be >= 1");
+  KINSIM_THROW_UNLESS(coarse_icp_iterations >= 1, "register: coarse_icp_iterations = ", coarse_icp_iterations,
+                      " must be >= 1");
   KINSIM_THROW_UNLESS(ia_max_distance_m > 0, "register: ia_max_distance_m = ", ia_max_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(icp_max_distance_m > 0, "register: icp_max_distance_m = ", icp_max_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(icp_iterations >= 1, "register: icp_iterations = ", icp_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(inlier_distance_m > 0, "register: inlier_distance_m = ", inlier_distance_m, " must be > 0");
+}
+
+std::vector<ParamField> UprightOptions::Fields() {
+  return {{"voxel_size_m", &voxel_size_m, "grid of ICP and scoring (m), > 0"},
+          {"yaw_starts", &yaw_starts, "initial yaws per template, >= 1"},
+          {"max_points", &max_points, "source points of the final ICP (a third for the starts), >= 30"},
+          {"coarse_iterations", &coarse_iterations, "ICP iterations of each start, >= 1"},
+          {"refined", &refined, "best starts given the full ICP, >= 1"},
+          {"iterations", &iterations, "ICP iterations of the best start, >= 1"},
+          {"coarse_distance_m", &coarse_distance_m, "correspondence distance of the starts (m), > 0"},
+          {"max_distance_m", &max_distance_m, "correspondence distance of the final ICP (m), > 0"},
+          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m), > 0"}};
+}
+
+void UprightOptions::Check() const {
+  KINSIM_THROW_UNLESS(voxel_size_m > 0, "register: voxel_size_m = ", voxel_size_m, " must be > 0");
+  KINSIM_THROW_UNLESS(yaw_starts >= 1, "register: yaw_starts = ", yaw_starts, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_points >= 30, "register: max_points = ", max_points, " must be >= 30");
+  KINSIM_THROW_UNLESS(coarse_iterations >= 1, "register: coarse_iterations = ", coarse_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(iterations >= 1, "register: iterations = ", iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(refined >= 1, "register: refined = ", refined, " must be >= 1");
+  KINSIM_THROW_UNLESS(coarse_distance_m > 0, "register: coarse_distance_m = ", coarse_distance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(max_distance_m > 0, "register: max_distance_m = ", max_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(inlier_distance_m > 0, "register: inlier_distance_m = ", inlier_distance_m, " must be > 0");
 }
 
@@ -83,24 +119,26 @@ void EstimateNormals(const Cloud::Ptr& cloud, double radius) {
   }
 }
 
+/// Features of `keypoints` over the neighbourhoods of `surface` (which carries the normals).
 template <class Feature>
-typename pcl::PointCloud<Feature>::Ptr Features(const Cloud::Ptr& cloud, double radius) {
+typename pcl::PointCloud<Feature>::Ptr Features(const Cloud::Ptr& keypoints, const Cloud::Ptr& surface,
+                                               double radius) {
   auto features = std::make_shared<pcl::PointCloud<Feature>>();
   auto tree = std::make_shared<pcl::search::KdTree<PointT>>();
+  const auto compute = [&](auto& fe) {
+    fe.setInputCloud(keypoints);
+    fe.setSearchSurface(surface);
+    fe.setInputNormals(surface);
+    fe.setSearchMethod(tree);
+    fe.setRadiusSearch(radius);
+    fe.compute(*features);
+  };
   if constexpr (std::is_same_v<Feature, pcl::FPFHSignature33>) {
     pcl::FPFHEstimation<PointT, PointT, Feature> fe;
-    fe.setInputCloud(cloud);
-    fe.setInputNormals(cloud);
-    fe.setSearchMethod(tree);
-    fe.setRadiusSearch(radius);
-    fe.compute(*features);
+    compute(fe);
   } else {
     pcl::PFHEstimation<PointT, PointT, Feature> fe;
-    fe.setInputCloud(cloud);
-    fe.setInputNormals(cloud);
-    fe.setSearchMethod(tree);
-    fe.setRadiusSearch(radius);
-    fe.compute(*features);
+    compute(fe);
   }
   // Points without neighbours give NaN histograms: zero them (they then match nothing well).
   for (auto& f : *features)
@@ -124,14 +162,14 @@ class FeatureRegistrar final : public Registrar {
       Model m;
       m.cloud = Downsample(t.points, &t.normals, o_.voxel_size_m);
       m.fine = Downsample(t.points, &t.normals, o_.voxel_size_m / 2);
-      m.features = Features<Feature>(m.cloud, o_.feature_radius_m);
+      m.features = Features<Feature>(m.cloud, m.cloud, o_.feature_radius_m);
       m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
       if (!m.fine->empty()) m.tree->setInputCloud(m.fine);
       models_.push_back(std::move(m));
     }
   }
 
-  RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster) override {
+  RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Vector3f&) override {
     RegistrationResult best;
     best.message = models_.empty() ? "no template" : "too few points";
     const Cloud::Ptr source = Downsample(cluster, nullptr, o_.voxel_size_m);
@@ -139,68 +177,46 @@ class FeatureRegistrar final : public Registrar {
     EstimateNormals(source, o_.normal_radius_m);
     const Cloud::Ptr fine = Downsample(cluster, nullptr, o_.voxel_size_m / 2);  // ICP and scoring
     EstimateNormals(fine, o_.normal_radius_m);
-    const auto source_features = Features<Feature>(source, o_.feature_radius_m);
+    // Initial alignment scores every source point at every iteration: it runs on an even
+    // subsample, described over the whole cloud. ICP likewise runs on subsamples.
+    const Cloud::Ptr keypoints = EvenSubsample(source, o_.ia_max_points);
+    const auto features = Features<Feature>(keypoints, source, o_.feature_radius_m);
+    const Cloud::Ptr icp_source = EvenSubsample(fine, o_.icp_max_points);
+    const Cloud::Ptr coarse_source = EvenSubsample(fine, std::max(10, o_.icp_max_points / 3));
+    // Hypotheses: each template's initial alignment, turned about the template's z axis by
+    // k * 360 / turns degrees (partial views of flat parts leave such turns ambiguous), each
+    // refined by a short ICP and ranked by fitness; the best gets the full ICP.
+    int best_model = -1;
+    Eigen::Matrix4f best_guess = Eigen::Matrix4f::Identity();
+    double best_fitness = -1;
     for (size_t k = 0; k < models_.size(); ++k) {
       const Model& m = models_[k];
       if (m.cloud->size() < 20 || m.fine->size() < 20) continue;
-      Cloud aligned;
-      std::srand(static_cast<unsigned>(o_.seed));  // PCL's sample consensus draws from rand()
-      Eigen::Matrix4f guess;
-      if (o_.alignment == 0) {
-        pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> ia;
-        ia.setMinSampleDistance(static_cast<float>(2 * o_.normal_radius_m));
-        ia.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
-        ia.setMaximumIterations(o_.ia_iterations);
-        ia.setInputSource(source);
-        ia.setSourceFeatures(source_features);
-        ia.setInputTarget(m.cloud);
-        ia.setTargetFeatures(m.features);
-        ia.align(aligned);
-        guess = ia.getFinalTransformation();
-      } else {
-        pcl::SampleConsensusPrerejective<PointT, PointT, Feature> pr;
-        pr.setMaximumIterations(20 * o_.ia_iterations);
-        pr.setNumberOfSamples(3);
-        pr.setCorrespondenceRandomness(5);
-        pr.setSimilarityThreshold(0.85f);
-        pr.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
-        pr.setInlierFraction(0.25f);
-        pr.setInputSource(source);
-        pr.setSourceFeatures(source_features);
-        pr.setInputTarget(m.cloud);
-        pr.setTargetFeatures(m.features);
-        pr.align(aligned);
-        guess = pr.getFinalTransformation();
-      }
-      Eigen::Matrix4f refined;
-      if (o_.icp == 0) {
-        pcl::IterativeClosestPoint<PointT, PointT> icp;
-        refined = Icp(icp, fine, m.fine, guess);
-      } else {
-        pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
-        refined = Icp(icp, fine, m.fine, guess);
-      }
-      // Fitness and inlier RMSE of the cluster against the template.
-      int inliers = 0;
-      double sq = 0;
-      pcl::Indices nn(1);
-      std::vector<float> d2(1);
-      for (const auto& p : *fine) {
-        PointT q;
-        q.getVector3fMap() = (refined * p.getVector4fMap()).head<3>();
-        if (m.tree->nearestKSearch(q, 1, nn, d2) == 1 && d2[0] <= o_.inlier_distance_m * o_.inlier_distance_m)
-          ++inliers, sq += d2[0];
-      }
-      const double fitness = static_cast<double>(inliers) / fine->size();
-      if (!best.success || fitness > best.fitness) {
-        best.success = true;
-        best.message.clear();
-        best.template_index = static_cast<int>(k);
-        best.fitness = fitness;
-        best.inlier_rmse_m = inliers ? std::sqrt(sq / inliers) : 0;
-        best.camera_from_object = Eigen::Isometry3d(refined.cast<double>()).inverse();
+      const Eigen::Matrix4f guess = InitialAlignment(keypoints, features, m);
+      // Turns pivot on the aligned cluster's centroid, so that the cluster stays in place.
+      Eigen::Vector4f pivot = Eigen::Vector4f::Zero();
+      for (const auto& p : *coarse_source) pivot += guess * p.getVector4fMap();
+      pivot /= static_cast<float>(coarse_source->size());
+      for (int turn = 0; turn < o_.turns; ++turn) {
+        Eigen::Affine3f about = Eigen::Translation3f(pivot.head<3>()) *
+                                Eigen::AngleAxisf(static_cast<float>(2 * M_PI * turn / o_.turns), Eigen::Vector3f::UnitZ()) *
+                                Eigen::Translation3f(-pivot.head<3>());
+        const Eigen::Matrix4f start = about.matrix() * guess;
+        const Eigen::Matrix4f refined = Icp(coarse_source, m.fine, start, o_.coarse_icp_iterations);
+        const double fitness = Fitness(*coarse_source, m, refined).first;
+        if (fitness > best_fitness) best_fitness = fitness, best_model = static_cast<int>(k), best_guess = refined;
       }
     }
+    if (best_model < 0) return best;
+    const Model& m = models_[best_model];
+    const Eigen::Matrix4f refined = Icp(icp_source, m.fine, best_guess, o_.icp_iterations);
+    const auto [fitness, rmse] = Fitness(*fine, m, refined);
+    best.success = true;
+    best.message.clear();
+    best.template_index = best_model;
+    best.fitness = fitness;
+    best.inlier_rmse_m = rmse;
+    best.camera_from_object = Eigen::Isometry3d(refined.cast<double>()).inverse();
     return best;
   }
 
@@ -209,17 +225,84 @@ class FeatureRegistrar final : public Registrar {
     Cloud::Ptr cloud;  // at voxel_size_m: features and initial alignment
     Cloud::Ptr fine;   // at voxel_size_m / 2: ICP and scoring
     typename pcl::PointCloud<Feature>::Ptr features;
-    std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;
+    std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;  // of fine
   };
 
+  static Cloud::Ptr EvenSubsample(const Cloud::Ptr& cloud, int max_points) {
+    if (cloud->size() <= static_cast<size_t>(max_points)) return cloud;
+    auto out = std::make_shared<Cloud>();
+    const size_t stride = (cloud->size() + max_points - 1) / max_points;
+    for (size_t i = 0; i < cloud->size(); i += stride) out->push_back((*cloud)[i]);
+    return out;
+  }
+
+  /// object_from_camera by SAC-IA or SampleConsensusPrerejective.
+  Eigen::Matrix4f InitialAlignment(const Cloud::Ptr& keypoints,
+                                   const typename pcl::PointCloud<Feature>::Ptr& features, const Model& m) {
+    Cloud aligned;
+    std::srand(static_cast<unsigned>(o_.seed));  // PCL's sample consensus draws from rand()
+    if (o_.alignment == 0) {
+      pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> ia;
+      ia.setMinSampleDistance(static_cast<float>(2 * o_.normal_radius_m));
+      ia.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
+      ia.setMaximumIterations(o_.ia_iterations);
+      ia.setInputSource(keypoints);
+      ia.setSourceFeatures(features);
+      ia.setInputTarget(m.cloud);
+      ia.setTargetFeatures(m.features);
+      ia.align(aligned);
+      return ia.getFinalTransformation();
+    }
+    pcl::SampleConsensusPrerejective<PointT, PointT, Feature> pr;
+    pr.setMaximumIterations(20 * o_.ia_iterations);
+    pr.setNumberOfSamples(3);
+    pr.setCorrespondenceRandomness(5);
+    pr.setSimilarityThreshold(0.85f);
+    pr.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
+    pr.setInlierFraction(0.25f);
+    pr.setInputSource(keypoints);
+    pr.setSourceFeatures(features);
+    pr.setInputTarget(m.cloud);
+    pr.setTargetFeatures(m.features);
+    pr.align(aligned);
+    return pr.getFinalTransformation();
+  }
+
+  Eigen::Matrix4f Icp(const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& guess,
+                      int iterations) {
+    if (o_.icp == 0) {
+      pcl::IterativeClosestPoint<PointT, PointT> icp;
+      return RunIcp(icp, source, target, guess, iterations);
+    }
+    pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
+    return RunIcp(icp, source, target, guess, iterations);
+  }
+
+  /// Fraction of `source` within inlier_distance_m of the template after `object_from_camera`,
+  /// and the RMS distance of those points.
+  std::pair<double, double> Fitness(const Cloud& source, const Model& m, const Eigen::Matrix4f& object_from_camera) const {
+    int inliers = 0;
+    double sq = 0;
+    pcl::Indices nn(1);
+    std::vector<float> d2(1);
+    const float limit = static_cast<float>(o_.inlier_distance_m * o_.inlier_distance_m);
+    for (const auto& p : source) {
+      PointT q;
+      q.getVector3fMap() = (object_from_camera * p.getVector4fMap()).head<3>();
+      if (m.tree->nearestKSearch(q, 1, nn, d2) == 1 && d2[0] <= limit) ++inliers, sq += d2[0];
+    }
+    return {source.empty() ? 0.0 : static_cast<double>(inliers) / source.size(), inliers ? std::sqrt(sq / inliers) : 0.0};
+  }
+
   template <class IcpT>
-  Eigen::Matrix4f Icp(IcpT& icp, const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& guess) {
+  Eigen::Matrix4f RunIcp(IcpT& icp, const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& guess,
+                         int iterations) {
     icp.setInputSource(source);
     icp.setInputTarget(target);
     icp.setMaxCorrespondenceDistance(o_.icp_max_distance_m);
-    icp.setMaximumIterations(o_.icp_iterations);
-    icp.setTransformationEpsilon(1e-9);
-    icp.setEuclideanFitnessEpsilon(1e-9);
+    icp.setMaximumIterations(iterations);
+    icp.setTransformationEpsilon(1e-8);   // (0.1 mm)^2 between iterations: converged
+    icp.setEuclideanFitnessEpsilon(1e-7);
     Cloud out;
     icp.align(out, guess);
     return icp.getFinalTransformation();
@@ -227,6 +310,226 @@ class FeatureRegistrar final : public Registrar {
 
   RegisterOptions o_;
   std::vector<Model> models_;
+};
+
+
+/// Yaw about z and translation taking src[i] onto dst[i] in least squares (closed form).
+Eigen::Isometry3f FitYawTranslation(const std::vector<Eigen::Vector3f>& src, const std::vector<Eigen::Vector3f>& dst) {
+  Eigen::Vector3f ms = Eigen::Vector3f::Zero(), md = Eigen::Vector3f::Zero();
+  for (size_t i = 0; i < src.size(); ++i) ms += src[i], md += dst[i];
+  ms /= src.size(), md /= src.size();
+  double cos_sum = 0, sin_sum = 0;
+  for (size_t i = 0; i < src.size(); ++i) {
+    const Eigen::Vector3f p = src[i] - ms, q = dst[i] - md;
+    cos_sum += p.x() * q.x() + p.y() * q.y();
+    sin_sum += p.x() * q.y() - p.y() * q.x();
+  }
+  Eigen::Isometry3f t = Eigen::Isometry3f::Identity();
+  t.linear() = Eigen::AngleAxisf(static_cast<float>(std::atan2(sin_sum, cos_sum)), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  t.translation() = md - t.linear() * ms;
+  return t;
+}
+
+/// The nearest point of a cloud to each cell centre of a grid around it, out to a margin: an
+/// O(1) approximate nearest neighbour (off by at most a cell's half diagonal) for the many
+/// short ICPs of the starts.
+class NearestGrid {
+ public:
+  void Build(const Cloud& cloud, pcl::KdTreeFLANN<PointT>& tree, float cell, float margin) {
+    cell_ = cell;
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+    for (const auto& p : cloud) lo = lo.cwiseMin(p.getVector3fMap()), hi = hi.cwiseMax(p.getVector3fMap());
+    origin_ = lo - Eigen::Vector3f::Constant(margin);
+    dims_ = ((hi - lo + Eigen::Vector3f::Constant(2 * margin)) / cell).array().ceil().cast<int>().max(1);
+    nearest_.assign(static_cast<size_t>(dims_.prod()), -1);
+    pcl::Indices nn(1);
+    std::vector<float> d2(1);
+    const float reach2 = (margin + cell) * (margin + cell);
+    size_t i = 0;
+    for (int z = 0; z < dims_.z(); ++z)
+      for (int y = 0; y < dims_.y(); ++y)
+        for (int x = 0; x < dims_.x(); ++x, ++i) {
+          PointT q;
+          q.getVector3fMap() = origin_ + (Eigen::Vector3f(x, y, z) + Eigen::Vector3f::Constant(0.5f)) * cell;
+          if (tree.nearestKSearch(q, 1, nn, d2) == 1 && d2[0] <= reach2) nearest_[i] = nn[0];
+        }
+  }
+
+  /// The index of the cloud point nearest to q's cell centre; -1 outside the margin.
+  int Nearest(const Eigen::Vector3f& q) const {
+    const Eigen::Vector3f c = (q - origin_) / cell_;
+    const int x = static_cast<int>(std::floor(c.x())), y = static_cast<int>(std::floor(c.y())),
+              z = static_cast<int>(std::floor(c.z()));
+    if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) return -1;
+    return nearest_[(static_cast<size_t>(z) * dims_.y() + y) * dims_.x() + x];
+  }
+
+ private:
+  float cell_ = 1;
+  Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<int> nearest_;
+};
+
+class UprightRegistrar final : public Registrar {
+ public:
+  explicit UprightRegistrar(const UprightOptions& o) : o_(o) {}
+
+  void SetTemplates(const TemplateDatabase& db) override {
+    models_.clear();
+    for (const auto& t : db.templates) {
+      Model m;
+      m.cloud = Downsample(t.points, &t.normals, o_.voxel_size_m);
+      m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
+      if (m.cloud->empty()) {
+        models_.push_back(std::move(m));
+        continue;
+      }
+      m.tree->setInputCloud(m.cloud);
+      m.grid.Build(*m.cloud, *m.tree, static_cast<float>(2 * o_.voxel_size_m), static_cast<float>(o_.coarse_distance_m));
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+      std::vector<float> z;
+      for (const auto& p : *m.cloud) sum += p.getVector3fMap(), z.push_back(p.z);
+      m.centroid = sum / m.cloud->size();
+      m.low_z = Percentile(z, 0.02);
+      models_.push_back(std::move(m));
+    }
+  }
+
+  RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Vector3f& down) override {
+    RegistrationResult best;
+    best.message = models_.empty() ? "no template" : "too few points";
+    if (models_.empty() || !(down.norm() > 0.5f)) return best;
+    // The cluster in a gravity frame: z up.
+    const Eigen::Matrix3f up_from_camera = Eigen::Quaternionf::FromTwoVectors(-down.normalized(), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+    std::vector<Eigen::Vector3f> up_points;
+    up_points.reserve(cluster.size());
+    for (const auto& p : cluster) up_points.push_back(up_from_camera * p);
+    const Cloud::Ptr fine = Downsample(up_points, nullptr, o_.voxel_size_m);
+    if (fine->size() < 20) return best;
+    const std::vector<Eigen::Vector3f> source = Subsample(*fine, o_.max_points);
+    const std::vector<Eigen::Vector3f> coarse = Subsample(*fine, std::max(10, o_.max_points / 3));
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    std::vector<float> z;
+    for (const auto& p : coarse) centroid += p, z.push_back(p.z());
+    centroid /= coarse.size();
+    const float low_z = Percentile(z, 0.02);
+    // Every start's short ICP, ranked by fitness; the best few get the full ICP.
+    struct Candidate {
+      double fitness;
+      int model;
+      Eigen::Isometry3f pose;  // object_from_up
+    };
+    std::vector<Candidate> candidates;
+    for (size_t k = 0; k < models_.size(); ++k) {
+      const Model& m = models_[k];
+      if (m.cloud->size() < 20) continue;
+      for (int s = 0; s < o_.yaw_starts; ++s) {
+        Eigen::Isometry3f start = Eigen::Isometry3f::Identity();
+        start.linear() = Eigen::AngleAxisf(static_cast<float>(2 * M_PI * s / o_.yaw_starts), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+        const Eigen::Vector3f c = start.linear() * centroid;
+        start.translation() = Eigen::Vector3f(m.centroid.x() - c.x(), m.centroid.y() - c.y(), m.low_z - low_z);
+        const Eigen::Isometry3f pose = Icp(coarse, m, start, o_.coarse_iterations, o_.coarse_distance_m, true);
+        candidates.push_back({Fitness(coarse, m, pose, true).first, static_cast<int>(k), pose});
+      }
+    }
+    if (candidates.empty()) return best;
+    std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.fitness > b.fitness; });
+    std::vector<Eigen::Vector3f> all;
+    for (const auto& p : *fine) all.push_back(p.getVector3fMap());
+    int best_model = -1;
+    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+    double fitness = -1, rmse = 0;
+    for (size_t c = 0; c < candidates.size() && c < static_cast<size_t>(o_.refined); ++c) {
+      const Model& m = models_[candidates[c].model];
+      const Eigen::Isometry3f refined = Icp(source, m, candidates[c].pose, o_.iterations, o_.max_distance_m);
+      const auto [f, r] = Fitness(all, m, refined);
+      if (f > fitness) fitness = f, rmse = r, best_model = candidates[c].model, pose = refined;
+    }
+    best.success = true;
+    best.message.clear();
+    best.template_index = best_model;
+    best.fitness = fitness;
+    best.inlier_rmse_m = rmse;
+    Eigen::Isometry3f object_from_camera = pose;
+    object_from_camera.linear() = pose.linear() * up_from_camera;
+    best.camera_from_object = Eigen::Isometry3d(object_from_camera.cast<double>().matrix()).inverse();
+    return best;
+  }
+
+ private:
+  struct Model {
+    Cloud::Ptr cloud;
+    std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;
+    Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+    float low_z = 0;
+    NearestGrid grid;  // of the starts
+  };
+
+  static float Percentile(std::vector<float> v, double q) {
+    if (v.empty()) return 0;
+    const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * v.size()));
+    std::nth_element(v.begin(), v.begin() + i, v.end());
+    return v[i];
+  }
+
+  static std::vector<Eigen::Vector3f> Subsample(const Cloud& cloud, int max_points) {
+    const size_t stride = std::max<size_t>(1, (cloud.size() + max_points - 1) / max_points);
+    std::vector<Eigen::Vector3f> out;
+    for (size_t i = 0; i < cloud.size(); i += stride) out.push_back(cloud[i].getVector3fMap());
+    return out;
+  }
+
+  /// 4-DOF ICP of `source` (gravity frame) onto the template from `start` (object_from_up).
+  /// `approximate`: nearest neighbours from the grid instead of the KD-tree.
+  Eigen::Isometry3f Icp(const std::vector<Eigen::Vector3f>& source, const Model& m, Eigen::Isometry3f pose,
+                        int iterations, double max_distance, bool approximate = false) const {
+    const float limit = static_cast<float>(max_distance * max_distance);
+    for (int it = 0; it < iterations; ++it) {
+      src_.clear(), dst_.clear();
+      for (const auto& p : source) {
+        const int j = Nearest(m, pose * p, limit, approximate);
+        if (j >= 0) src_.push_back(p), dst_.push_back((*m.cloud)[j].getVector3fMap());
+      }
+      if (src_.size() < 10) break;
+      const Eigen::Isometry3f next = FitYawTranslation(src_, dst_);
+      const float step = (next.translation() - pose.translation()).norm() +
+                         Eigen::AngleAxisf(next.linear() * pose.linear().transpose()).angle() * 0.5f;
+      pose = next;
+      if (step < 1e-4f) break;  // 0.1 mm (or 0.2 mrad x 0.5 m): converged
+    }
+    return pose;
+  }
+
+  /// The template point nearest to q within sqrt(limit), or -1.
+  int Nearest(const Model& m, const Eigen::Vector3f& q, float limit, bool approximate) const {
+    if (approximate) {
+      const int j = m.grid.Nearest(q);
+      return j >= 0 && ((*m.cloud)[j].getVector3fMap() - q).squaredNorm() <= limit ? j : -1;
+    }
+    PointT p;
+    p.getVector3fMap() = q;
+    return m.tree->nearestKSearch(p, 1, nn_, d2_) == 1 && d2_[0] <= limit ? nn_[0] : -1;
+  }
+
+  std::pair<double, double> Fitness(const std::vector<Eigen::Vector3f>& source, const Model& m,
+                                    const Eigen::Isometry3f& pose, bool approximate = false) const {
+    int inliers = 0;
+    double sq = 0;
+    const float limit = static_cast<float>(o_.inlier_distance_m * o_.inlier_distance_m);
+    for (const auto& p : source) {
+      const Eigen::Vector3f q = pose * p;
+      const int j = Nearest(m, q, limit, approximate);
+      if (j >= 0) ++inliers, sq += ((*m.cloud)[j].getVector3fMap() - q).squaredNorm();
+    }
+    return {source.empty() ? 0.0 : static_cast<double>(inliers) / source.size(), inliers ? std::sqrt(sq / inliers) : 0.0};
+  }
+
+  UprightOptions o_;
+  std::vector<Model> models_;
+  mutable std::vector<Eigen::Vector3f> src_, dst_;  // ICP correspondences, reused
+  mutable pcl::Indices nn_ = pcl::Indices(1);
+  mutable std::vector<float> d2_ = std::vector<float>(1);
 };
 
 }  // namespace
@@ -243,6 +546,9 @@ void RegisterRegistration(Registry& registry) {
   pre.alignment = 1;
   AddVariant<Registrar, FeatureRegistrar<pcl::FPFHSignature33>>(
       registry, "register.fpfh_prerejective_icp", "FPFH, SampleConsensusPrerejective, point-to-point ICP", pre);
+  AddVariant<Registrar, UprightRegistrar>(
+      registry, "register.upright_icp",
+      "template upright along the accelerometer's gravity, yaw starts, 4-DOF ICP (x, y, z, yaw)", UprightOptions{});
   RegisterOptions plane = fpfh;
   plane.icp = 1;
   AddVariant<Registrar, FeatureRegistrar<pcl::FPFHSignature33>>(

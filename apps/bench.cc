@@ -300,7 +300,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
     sink += (f % n == 0 ? path_tracker->Start(frame(f), start_box) : path_tracker->Update(frame(f))).has_position;
   });
   timer.Add("pipeline.envcap.register_per_object",
-            [&](int f) { sink += registrar->Register(clusters[f % clusters.size()]).success; });
+            [&](int f) { sink += registrar->Register(clusters[f % clusters.size()], room->frames[0].down).success; });
   timer.Add("pose.scaling_series.3dof", pose_case(*pose3, planar));
   timer.Add("pose.scaling_series.6dof", pose_case(*pose6, full));
   timer.Run(options.seconds_per_case);

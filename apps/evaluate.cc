@@ -30,6 +30,8 @@ algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
   input.depth_camera = pinhole(sensor.params.depth);
   input.rgb_camera = pinhole(sensor.params.rgb);
   input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
+  // The accelerometer, exactly (a Kinect's reads to about a degree).
+  input.down = (sensor.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
   return input;
 }
 
@@ -59,6 +61,13 @@ double Mean(const std::vector<double>& v) {
   return n ? s / n : kNaN;
 }
 
+double Median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return kNaN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
 metrics::Box ToBox(const algorithms::PixelBox& b) { return {double(b.x), double(b.y), double(b.width), double(b.height)}; }
 
 template <class F>
@@ -81,8 +90,8 @@ void PaintPixels(const std::vector<int>& pixels, const cv::Scalar& colour, cv::M
 }  // namespace
 
 TruthFrame::TruthFrame(const sim::Scenario& scenario, const sim::FrameTruth& truth, const sim::SensorFrame& frame,
-                       const algorithms::RgbdFrame& input)
-    : scenario_(scenario), truth_(truth), frame_(frame), input_(input) {}
+                       const algorithms::RgbdFrame& input, uint64_t seed)
+    : scenario_(scenario), truth_(truth), frame_(frame), input_(input), seed_(seed) {}
 
 const PlaneTruth& TruthFrame::planes() {
   if (planes_) return *planes_;
@@ -461,6 +470,109 @@ class TrackEvaluator final : public TaskEvaluator {
 
 // ------------------------------------------------------------------------------------ register
 
+constexpr int kRandomPoses = 50;  // per template: new poses of the object alone
+
+/// A template object in a new pose, as a perfect segmentation gives it.
+struct PoseView {
+  std::vector<Eigen::Vector3f> points;  // measured, depth camera frame
+  Eigen::Isometry3d camera_from_object = Eigen::Isometry3d::Identity();
+};
+
+/// Object `o` of the scenario, alone with the background, moved to `count` random poses: its
+/// resting tilt and height kept, a uniform yaw and a floor position within 0.4 m of its own,
+/// each seen by the first sensor with its noise (seed 000's "different capture sessions").
+/// Poses where fewer than 50 points are measured are left out.
+std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int count, uint64_t seed) {
+  sim::Scenario alone = scenario;
+  alone.name = scenario.name + "_" + scenario.objects[o].name + "_poses";
+  alone.objects.clear();
+  for (const auto& object : scenario.objects)
+    if (object.object_class == sim::ObjectClass::kBackground) alone.objects.push_back(object);
+  alone.objects.push_back(scenario.objects[o]);
+  const int index = static_cast<int>(alone.objects.size()) - 1;
+  sim::ObjectSpec& object = alone.objects.back();
+  object.object_class = sim::ObjectClass::kDynamic;  // it moves between the "sessions"
+  object.motion = sim::Motion{};
+  object.motion.kind = sim::Motion::Kind::kKeyframes;
+  alone.fps = 1;
+  alone.frames = count;
+  alone.sensors.resize(1);
+  Rng rng(SubSeed(seed, "random_poses", static_cast<uint64_t>(o)));
+  std::uniform_real_distribution<double> yaw(0, 2 * M_PI), shift(-0.4, 0.4);
+  const Eigen::Isometry3d& rest = scenario.objects[o].pose;
+  for (int i = 0; i < count; ++i) {
+    sim::Keyframe k;
+    k.t = i;
+    k.position = rest.translation() + Eigen::Vector3d(shift(rng), shift(rng), 0);
+    k.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                                    rest.linear());
+    object.motion.keyframes.push_back(k);
+  }
+  sim::SimOptions options;
+  options.render_rgb = false;
+  sim::Simulator simulator(alone, options);
+  const Eigen::Isometry3d camera_from_world = alone.sensors[0].world_from_depth.inverse();
+  std::vector<PoseView> views;
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  algorithms::RgbdFrame input = InputFrameOf(alone.sensors[0]);
+  for (int i = 0; i < count; ++i) {
+    simulator.Render(i, seed, &truth, &frames);
+    std::swap(input.depth_m, frames[0].noisy.depth_m);
+    PoseView view;
+    view.points = TruthFrame(alone, truth, frames[0], input).MeasuredPoints(index);
+    view.camera_from_object = camera_from_world * truth.world_from_object[index];
+    if (view.points.size() >= 50) views.push_back(std::move(view));
+  }
+  return views;
+}
+
+/// The rotations of a template onto itself (object frame) besides the identity: turns about
+/// its z axis by 360/k degrees (k = 2, 3, 4, 6) and half turns about x and y that map its
+/// points within 5 mm (mean) of itself. `continuous` when it is symmetric about z at 45 and
+/// 90 degrees both (a lamp): then yaw is unobservable altogether.
+struct Symmetry {
+  std::vector<Eigen::Matrix3d> rotations;
+  bool continuous = false;
+};
+
+Symmetry SymmetryOf(const algorithms::Template& t) {
+  const size_t stride = std::max<size_t>(1, t.points.size() / 300);
+  const auto maps_onto_itself = [&](const Eigen::Matrix3f& turn) {
+    double sum = 0;
+    int n = 0;
+    for (size_t i = 0; i < t.points.size(); i += stride, ++n) {
+      const Eigen::Vector3f q = turn * t.points[i];
+      float best = std::numeric_limits<float>::infinity();
+      for (const auto& p : t.points) best = std::min(best, (p - q).squaredNorm());
+      sum += std::sqrt(best);
+    }
+    return n > 0 && sum / n < 0.005;
+  };
+  const auto turn = [](double deg, const Eigen::Vector3d& axis) {
+    return Eigen::AngleAxisd(deg * M_PI / 180, axis).toRotationMatrix();
+  };
+  Symmetry s;
+  s.continuous = maps_onto_itself(turn(45, Eigen::Vector3d::UnitZ()).cast<float>()) &&
+                 maps_onto_itself(turn(90, Eigen::Vector3d::UnitZ()).cast<float>());
+  for (int k : {2, 3, 4, 6}) {
+    if (!maps_onto_itself(turn(360.0 / k, Eigen::Vector3d::UnitZ()).cast<float>())) continue;
+    for (int j = 1; j < k; ++j) s.rotations.push_back(turn(360.0 * j / k, Eigen::Vector3d::UnitZ()));
+  }
+  for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()})
+    if (maps_onto_itself(turn(180, axis).cast<float>())) s.rotations.push_back(turn(180, axis));
+  return s;
+}
+
+/// Rotation error (deg) up to the template's symmetries: the tilt of z alone for a continuous
+/// one, else the least geodesic error over the symmetric rotations.
+double SymmetricRotationErrorDeg(const Eigen::Matrix3d& est, const Eigen::Matrix3d& gt, const Symmetry& s) {
+  if (s.continuous) return std::acos(std::clamp(est.col(2).dot(gt.col(2)), -1.0, 1.0)) * 180.0 / M_PI;
+  double best = metrics::RotationErrorDeg(est, gt);
+  for (const auto& r : s.rotations) best = std::min(best, metrics::RotationErrorDeg(est * r, gt));
+  return best;
+}
+
 /// Registration once at start-up (seed 000): each stationary object that is an instance of a
 /// template, as the ground-truth segment of the first frame's measured depth, against the
 /// whole database. Scored on its own, independent of the clustering stage.
@@ -475,39 +587,26 @@ class RegisterEvaluator final : public TaskEvaluator {
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     if (frames_++ > 0) return;
     camera_ = input.depth_camera;
+    down_ = input.down;
     const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       if (scenario_.objects[o].object_class != sim::ObjectClass::kStationary) continue;
       const std::string expected = TemplateOf(scenario_, static_cast<int>(o));
-      const algorithms::Template* model = db_.Find(expected);
-      if (!model) continue;
+      if (!db_.Find(expected)) continue;
       const std::vector<Eigen::Vector3f> cluster = truth.MeasuredPoints(static_cast<int>(o));
       if (cluster.size() < 50) continue;
-      algorithms::RegistrationResult r;
-      frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster); }));
-      const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
-      const bool right_template = r.success && db_.templates[r.template_index].name == expected;
-      // A template symmetric about its z axis (a lamp) has no yaw: only the tilt of z counts.
-      const Eigen::Vector3d z_est = r.camera_from_object.linear().col(2), z_gt = gt.linear().col(2);
-      const double rot = SymmetricAboutZ(*model)
-                             ? std::acos(std::clamp(z_est.dot(z_gt), -1.0, 1.0)) * 180.0 / M_PI
-                             : metrics::RotationErrorDeg(r.camera_from_object.linear(), gt.linear());
-      const double trans = metrics::TranslationError(r.camera_from_object.translation(), gt.translation());
-      std::vector<Eigen::Vector3d> points;
-      const size_t stride = std::max<size_t>(1, model->points.size() / 500);
-      for (size_t i = 0; i < model->points.size(); i += stride) points.push_back(model->points[i].cast<double>());
-      const double add = metrics::Add(points, r.camera_from_object, gt);
-      const double adds = metrics::Adds(points, r.camera_from_object, gt);
-      rotation_.push_back(rot);
-      translation_.push_back(trans);
-      add_.push_back(add);
-      adds_.push_back(adds);
-      recall_.push_back(right_template && add < 0.1 * model->diameter_m);
-      success_.push_back(right_template && rot <= 5.0 && trans <= 0.05);
-      template_ok_.push_back(right_template);
-      fitness_.push_back(r.fitness);
-      rmse_.push_back(r.success ? r.inlier_rmse_m : kNaN);
+      const algorithms::RegistrationResult r =
+          Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected, &scene_);
       last_.push_back({o, r});
+    }
+    // Each template object again at new random poses, on the scenario's own seed only (the
+    // random poses are the spread already; they cost a registration each).
+    if (truth.seed() != scenario_.seed) return;
+    for (size_t o = 0; o < scenario_.objects.size(); ++o) {
+      const auto& object = scenario_.objects[o];
+      if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
+      for (const PoseView& view : RandomPoseViews(scenario_, static_cast<int>(o), kRandomPoses, truth.seed()))
+        Score(view.points, view.camera_from_object, object.name, &random_);
     }
   }
 
@@ -530,48 +629,65 @@ class RegisterEvaluator final : public TaskEvaluator {
   bool DrawsOnDepth() const override { return true; }
 
   void Finish(reports::Result* r) const override {
-    r->metrics["rotation_error_deg"] = Mean(rotation_);
-    r->metrics["translation_error_m"] = Mean(translation_);
-    r->metrics["add_m"] = Mean(add_);
-    r->metrics["adds_m"] = Mean(adds_);
-    r->metrics["add_recall"] = Mean(recall_);
-    r->metrics["success_rate"] = Mean(success_);
-    r->metrics["template_accuracy"] = Mean(template_ok_);
-    r->metrics["fitness"] = Mean(fitness_);
-    r->metrics["inlier_rmse_m"] = Mean(rmse_);
+    r->metrics["rotation_error_deg"] = Mean(scene_.rotation);
+    r->metrics["translation_error_m"] = Mean(scene_.translation);
+    r->metrics["add_m"] = Mean(scene_.add);
+    r->metrics["adds_m"] = Mean(scene_.adds);
+    r->metrics["add_recall"] = Mean(scene_.recall);
+    r->metrics["success_rate"] = Mean(scene_.success);
+    r->metrics["template_accuracy"] = Mean(scene_.template_ok);
+    r->metrics["fitness"] = Mean(scene_.fitness);
+    r->metrics["inlier_rmse_m"] = Mean(scene_.rmse);
+    if (!random_.success.empty()) {
+      r->metrics["random_success_rate"] = Mean(random_.success);
+      r->metrics["random_template_accuracy"] = Mean(random_.template_ok);
+      r->metrics["random_rotation_error_deg"] = Median(random_.rotation);
+      r->metrics["random_translation_error_m"] = Median(random_.translation);
+    }
   }
 
  private:
-  /// Whether turning the template about its z axis by 45 or 90 degrees maps it onto itself
-  /// (mean nearest distance under 5 mm): then yaw is unobservable and not an error.
-  bool SymmetricAboutZ(const algorithms::Template& t) {
-    const auto it = symmetric_.find(t.name);
-    if (it != symmetric_.end()) return it->second;
-    // Mean distance from turned sample points to the nearest point of the whole template.
-    const size_t stride = std::max<size_t>(1, t.points.size() / 300);
-    bool symmetric = true;
-    for (double deg : {45.0, 90.0}) {
-      const Eigen::Matrix3f turn = Eigen::AngleAxisf(static_cast<float>(deg * M_PI / 180), Eigen::Vector3f::UnitZ()).toRotationMatrix();
-      double sum = 0;
-      int n = 0;
-      for (size_t i = 0; i < t.points.size(); i += stride, ++n) {
-        const Eigen::Vector3f q = turn * t.points[i];
-        float best = std::numeric_limits<float>::infinity();
-        for (const auto& p : t.points) best = std::min(best, (p - q).squaredNorm());
-        sum += std::sqrt(best);
-      }
-      symmetric = symmetric && n > 0 && sum / n < 0.005;
-    }
-    return symmetric_[t.name] = symmetric;
+  /// Per registered cluster.
+  struct Scores {
+    std::vector<double> rotation, translation, add, adds, recall, success, template_ok, fitness, rmse;
+  };
+
+  /// Registers `cluster` (timed), scores it against `gt` and the `expected` template and
+  /// appends the scores to `out`.
+  algorithms::RegistrationResult Score(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Isometry3d& gt,
+                                       const std::string& expected, Scores* out) {
+    algorithms::RegistrationResult r;
+    frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster, down_); }));
+    const algorithms::Template& model = *db_.Find(expected);
+    const bool right_template = r.success && db_.templates[r.template_index].name == expected;
+    auto sym = symmetry_.find(expected);
+    if (sym == symmetry_.end()) sym = symmetry_.emplace(expected, SymmetryOf(model)).first;
+    const double rot = SymmetricRotationErrorDeg(r.camera_from_object.linear(), gt.linear(), sym->second);
+    const double trans = metrics::TranslationError(r.camera_from_object.translation(), gt.translation());
+    std::vector<Eigen::Vector3d> points;
+    const size_t stride = std::max<size_t>(1, model.points.size() / 500);
+    for (size_t i = 0; i < model.points.size(); i += stride) points.push_back(model.points[i].cast<double>());
+    const double add = metrics::Add(points, r.camera_from_object, gt);
+    out->rotation.push_back(rot);
+    out->translation.push_back(trans);
+    out->add.push_back(add);
+    out->adds.push_back(metrics::Adds(points, r.camera_from_object, gt));
+    out->recall.push_back(right_template && add < 0.1 * model.diameter_m);
+    out->success.push_back(right_template && rot <= 5.0 && trans <= 0.05);
+    out->template_ok.push_back(right_template);
+    out->fitness.push_back(r.fitness);
+    out->rmse.push_back(r.success ? r.inlier_rmse_m : kNaN);
+    return r;
   }
 
   algorithms::PinholeCamera camera_;
-  std::map<std::string, bool> symmetric_;
+  Eigen::Vector3f down_ = Eigen::Vector3f::UnitY();
+  std::map<std::string, Symmetry> symmetry_;
   std::unique_ptr<algorithms::Registrar> algorithm_;
   const algorithms::TemplateDatabase& db_;
   const sim::Scenario& scenario_;
   int frames_ = 0;
-  std::vector<double> rotation_, translation_, add_, adds_, recall_, success_, template_ok_, fitness_, rmse_;
+  Scores scene_, random_;  // the scenario's objects; the templates at random poses
   std::vector<std::pair<size_t, algorithms::RegistrationResult>> last_;
 };
 

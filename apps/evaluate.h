@@ -52,10 +52,13 @@ struct MovingTruth {
 /// The ground truth of one frame of a scenario's first sensor, each part derived on first use.
 class TruthFrame {
  public:
+  /// `seed` is the seed the frame was rendered with (evaluators draw their own randomness
+  /// from it, so that every seed of a run tests something new).
   TruthFrame(const sim::Scenario& scenario,
              const sim::FrameTruth& truth,
              const sim::SensorFrame& frame,
-             const algorithms::RgbdFrame& input);
+             const algorithms::RgbdFrame& input,
+             uint64_t seed = 0);
 
   const PlaneTruth& planes();
   const ObjectTruth& objects();
@@ -65,12 +68,14 @@ class TruthFrame {
   std::vector<Eigen::Vector3f> MeasuredPoints(int object_index) const;
   const sim::SensorFrame& frame() const { return frame_; }
   const sim::FrameTruth& truth() const { return truth_; }
+  uint64_t seed() const { return seed_; }
 
  private:
   const sim::Scenario& scenario_;
   const sim::FrameTruth& truth_;
   const sim::SensorFrame& frame_;
   const algorithms::RgbdFrame& input_;
+  uint64_t seed_;
   std::optional<PlaneTruth> planes_;
   std::optional<ObjectTruth> objects_;
   std::optional<std::vector<MovingTruth>> moving_;

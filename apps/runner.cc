@@ -240,7 +240,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       input.time_s = truth.time_s;
       std::swap(input.depth_m, f.noisy.depth_m);
       std::swap(input.rgb, f.rgb.rgb);
-      TruthFrame truth_frame(scenario, truth, f, input);
+      TruthFrame truth_frame(scenario, truth, f, input, seed);
       for (auto& e : evaluators) e->Frame(input, truth_frame);
       if (options.images && job.seed_index == 0 && i == snapshot) {
         const fs::path dir = options.out / "images" / FileSafe(scenario.name);

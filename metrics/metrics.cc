@@ -411,6 +411,8 @@ constexpr KeyInfo kKeys[] = {
     {"add_m", Direction::kLower, true},           {"adds_m", Direction::kLower, true},
     {"add_recall", Direction::kHigher, true},     {"template_accuracy", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
     {"fitness", Direction::kHigher, true},        {"inlier_rmse_m", Direction::kLower, true},
+    {"random_success_rate", Direction::kHigher, true}, {"random_template_accuracy", Direction::kHigher, true},
+    {"random_rotation_error_deg", Direction::kLower, true}, {"random_translation_error_m", Direction::kLower, true},
     {"precision", Direction::kHigher, true},      {"recall", Direction::kHigher, true},
     {"rmse_m", Direction::kLower, true},          {"center_error_px", Direction::kLower, true},
     {"jitter_m", Direction::kLower, true},        {"mota", Direction::kHigher, true},

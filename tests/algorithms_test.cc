@@ -108,7 +108,7 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
       std::vector<Eigen::Vector3f> cluster;
       for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
         if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) cluster.push_back(p);
-      const RegistrationResult res = a->Register(cluster);
+      const RegistrationResult res = a->Register(cluster, f.down);
       out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' ' << res.fitness
           << ';';
     }

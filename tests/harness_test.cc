@@ -176,7 +176,9 @@ TEST(Registration, RecoversAKnownRigidTransformOfItsOwnTemplate) {
   const algorithms::Template& chair = *db.Find("chair");
   EXPECT_GT(chair.diameter_m, 0.8);
 
-  auto registrar = algorithms::GlobalRegistry().MakeAs<algorithms::Registrar>("register.fpfh_sacia_icp");
+  for (const char* variant : {"register.fpfh_sacia_icp", "register.upright_icp"}) {
+  SCOPED_TRACE(variant);
+  auto registrar = algorithms::GlobalRegistry().MakeAs<algorithms::Registrar>(variant);
   registrar->SetTemplates(db);
   int failures = 0;
   for (int k = 0; k < 4; ++k) {
@@ -196,7 +198,8 @@ TEST(Registration, RecoversAKnownRigidTransformOfItsOwnTemplate) {
       const Eigen::Vector3d n = camera_from_object.linear() * chair.normals[i].cast<double>();
       if (n.dot(p) < 0) cluster.push_back(p.cast<float>());
     }
-    const algorithms::RegistrationResult r = registrar->Register(cluster);
+    const Eigen::Vector3f down = (camera_from_world.linear() * -Eigen::Vector3d::UnitZ()).cast<float>();
+    const algorithms::RegistrationResult r = registrar->Register(cluster, down);
     ASSERT_TRUE(r.success) << r.message;
     const double rot = metrics::RotationErrorDeg(r.camera_from_object.linear(), camera_from_object.linear());
     const double trans = (r.camera_from_object.translation() - camera_from_object.translation()).norm();
@@ -204,9 +207,10 @@ TEST(Registration, RecoversAKnownRigidTransformOfItsOwnTemplate) {
   }
   EXPECT_LE(failures, 1) << "of 4 poses";
   // Too few points is a clear failure, not a crash.
-  const auto none = registrar->Register({Eigen::Vector3f(0, 0, 2)});
+  const auto none = registrar->Register({Eigen::Vector3f(0, 0, 2)}, Eigen::Vector3f::UnitY());
   EXPECT_FALSE(none.success);
   EXPECT_EQ(none.message, "too few points");
+  }
 }
 
 // ------------------------------------------------------------------ the regression gate
