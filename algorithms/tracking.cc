@@ -36,7 +36,8 @@ std::vector<ParamField> TrackOptions::Fields() {
           {"max_iterations", &max_iterations, "mean-shift iterations per frame, >= 1"},
           {"min_backprojection", &min_backprojection, "mean window back-projection below which the target is lost, [0, 1]"},
           {"min_point_weight", &min_point_weight, "3D: depth pixels scoring below are ignored, [0, 1]"},
-          {"process_noise", &process_noise, "Kalman: acceleration spectral density (m^2/s^3), > 0"},
+          {"process_noise", &process_noise, "Kalman: jerk spectral density (m^2/s^5), > 0"},
+          {"gate", &gate, "Kalman: normalised innovation (sigmas) beyond which motion restarts, > 0"},
           {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m), > 0"}};
 }
 
@@ -51,6 +52,7 @@ void TrackOptions::Check() const {
   KINSIM_THROW_UNLESS(min_point_weight >= 0 && min_point_weight <= 1, "track: min_point_weight = ", min_point_weight,
                       " must be in [0, 1]");
   KINSIM_THROW_UNLESS(process_noise > 0, "track: process_noise = ", process_noise, " must be > 0");
+  KINSIM_THROW_UNLESS(gate > 0, "track: gate = ", gate, " must be > 0");
   KINSIM_THROW_UNLESS(measurement_noise_m > 0, "track: measurement_noise_m = ", measurement_noise_m, " must be > 0");
 }
 
@@ -121,46 +123,61 @@ class Mog2 final : public DynamicDetector {
   int frames_ = 0;
 };
 
-/// Constant-velocity Kalman filter on a 3D position.
+/// Constant-acceleration Kalman filter on a 3D position (each axis its own position,
+/// velocity, acceleration; white-jerk process noise), with manoeuvre detection: a measurement
+/// whose normalised innovation exceeds the gate (a bounce, a throw) restarts velocity and
+/// acceleration as unknown instead of being averaged away.
 class Kalman3 {
  public:
   void Reset() { started_ = false; }
-  Eigen::Vector3d Step(double t, bool measured, const Eigen::Vector3d& z, double q, double r) {
+  Eigen::Vector3d Step(double t, bool measured, const Eigen::Vector3d& z, double q, double r, double gate) {
     if (!started_) {
-      if (!measured) return x_.head<3>();
-      x_ << z, Eigen::Vector3d::Zero();
-      P_.setZero();
-      P_.topLeftCorner<3, 3>().diagonal().setConstant(r * r);
-      P_.bottomRightCorner<3, 3>().diagonal().setConstant(1.0);  // (m/s)^2: velocity unknown
+      if (!measured) return Eigen::Vector3d::Zero();
+      for (int a = 0; a < 3; ++a) Restart(a, z[a], r);
       t_ = t;
       started_ = true;
       return z;
     }
     const double dt = std::max(1e-6, t - t_);
     t_ = t;
-    Eigen::Matrix<double, 6, 6> F = Eigen::Matrix<double, 6, 6>::Identity();
-    F.topRightCorner<3, 3>().diagonal().setConstant(dt);
-    Eigen::Matrix<double, 6, 6> Q = Eigen::Matrix<double, 6, 6>::Zero();
-    Q.topLeftCorner<3, 3>().diagonal().setConstant(q * dt * dt * dt / 3);
-    Q.topRightCorner<3, 3>().diagonal().setConstant(q * dt * dt / 2);
-    Q.bottomLeftCorner<3, 3>().diagonal().setConstant(q * dt * dt / 2);
-    Q.bottomRightCorner<3, 3>().diagonal().setConstant(q * dt);
-    x_ = F * x_;
-    P_ = F * P_ * F.transpose() + Q;
-    if (measured) {
-      const Eigen::Matrix3d S = P_.topLeftCorner<3, 3>() + Eigen::Matrix3d::Identity() * r * r;
-      const Eigen::Matrix<double, 6, 3> K = P_.leftCols<3>() * S.inverse();
-      x_ += K * (z - x_.head<3>());
-      P_ -= K * P_.topRows<3>();
+    Eigen::Matrix3d F;
+    F << 1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1;
+    const double d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
+    Eigen::Matrix3d Q;
+    Q << d5 / 20, d4 / 8, d3 / 6, d4 / 8, d3 / 3, d2 / 2, d3 / 6, d2 / 2, dt;
+    Q *= q;
+    Eigen::Vector3d out;
+    for (int a = 0; a < 3; ++a) {
+      x_[a] = F * x_[a];
+      P_[a] = F * P_[a] * F.transpose() + Q;
+      if (measured) {
+        const double s = P_[a](0, 0) + r * r;
+        const double innovation = z[a] - x_[a][0];
+        if (innovation * innovation / s > gate * gate) {
+          Restart(a, z[a], r, x_[a][1]);
+        } else {
+          const Eigen::Vector3d K = P_[a].col(0) / s;
+          x_[a] += K * innovation;
+          P_[a] -= K * P_[a].row(0);
+        }
+      }
+      out[a] = x_[a][0];
     }
-    return x_.head<3>();
+    return out;
   }
 
  private:
+  /// Position measured, velocity and acceleration unknown.
+  void Restart(int a, double z, double r, double velocity = 0) {
+    x_[a] << z, velocity, 0;
+    P_[a].setZero();
+    P_[a].diagonal() << r * r, 4.0, 400.0;  // (m/s)^2, (m/s^2)^2
+  }
+
   bool started_ = false;
   double t_ = 0;
-  Eigen::Matrix<double, 6, 1> x_ = Eigen::Matrix<double, 6, 1>::Zero();
-  Eigen::Matrix<double, 6, 6> P_ = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Vector3d x_[3];
+  Eigen::Matrix3d P_[3];
 };
 
 /// Mean shift (or CamShift) on the hue back-projection, low-saturation pixels excluded; 3D from
@@ -231,7 +248,7 @@ class HueTracker final : public Tracker {
     Locate3D(frame, &s);
     if (o_.smoothing == 1) {
       const Eigen::Vector3d p =
-          kalman_.Step(frame.time_s, s.has_position, s.position_m, o_.process_noise, o_.measurement_noise_m);
+          kalman_.Step(frame.time_s, s.has_position, s.position_m, o_.process_noise, o_.measurement_noise_m, o_.gate);
       s.has_position = s.has_position || p != Eigen::Vector3d::Zero();
       s.position_m = p;
     }
@@ -335,7 +352,7 @@ void RegisterTrack(Registry& registry) {
   TrackOptions kalman;
   kalman.smoothing = 1;
   AddVariant<Tracker, MeanShiftImpl>(registry, "track.meanshift.kalman",
-                                     "track.meanshift with a constant-velocity Kalman filter on the 3D position",
+                                     "track.meanshift with a constant-acceleration Kalman filter on the 3D position that restarts on a bounce",
                                      kalman);
 }
 
