@@ -56,7 +56,7 @@ struct RegisterOptions {
 
 /// Registration of objects standing upright (seed 000's chair and lamp on the floor): the
 /// template's z along -down, then yaw and translation only (4 DOF), from `yaw_starts` yaws
-/// with the centroids and lowest points aligned, each refined by a short 4-DOF ICP; the
+/// with the centroids and the lowest (or, for views cut off below, highest) points aligned, each refined by a short 4-DOF ICP; the
 /// `refined` best by fitness over templates and starts get the full ICP, and the best of
 /// those wins.
 struct UprightOptions {
@@ -64,7 +64,7 @@ struct UprightOptions {
   int yaw_starts = 12;               // initial yaws per template, >= 1
   int max_points = 900;              // source points of the final ICP (a third for the starts), >= 30
   int coarse_iterations = 12;        // ICP iterations of each start, >= 1
-  int refined = 3;                   // best starts given the full ICP, >= 1
+  int refined = 5;                   // best starts given the full ICP, >= 1
   int iterations = 40;               // ICP iterations of the best, >= 1
   double coarse_distance_m = 0.15;   // correspondence distance of the starts (m), > 0
   double max_distance_m = 0.05;      // correspondence distance of the final ICP (m), > 0

@@ -392,6 +392,7 @@ class UprightRegistrar final : public Registrar {
       for (const auto& p : *m.cloud) sum += p.getVector3fMap(), z.push_back(p.z);
       m.centroid = sum / m.cloud->size();
       m.low_z = Percentile(z, 0.02);
+      m.high_z = Percentile(z, 0.98);
       models_.push_back(std::move(m));
     }
   }
@@ -413,7 +414,7 @@ class UprightRegistrar final : public Registrar {
     std::vector<float> z;
     for (const auto& p : coarse) centroid += p, z.push_back(p.z());
     centroid /= coarse.size();
-    const float low_z = Percentile(z, 0.02);
+    const float low_z = Percentile(z, 0.02), high_z = Percentile(z, 0.98);
     // Every start's short ICP, ranked by fitness; the best few get the full ICP.
     struct Candidate {
       double fitness;
@@ -424,14 +425,18 @@ class UprightRegistrar final : public Registrar {
     for (size_t k = 0; k < models_.size(); ++k) {
       const Model& m = models_[k];
       if (m.cloud->size() < 20) continue;
-      for (int s = 0; s < o_.yaw_starts; ++s) {
-        Eigen::Isometry3f start = Eigen::Isometry3f::Identity();
-        start.linear() = Eigen::AngleAxisf(static_cast<float>(2 * M_PI * s / o_.yaw_starts), Eigen::Vector3f::UnitZ()).toRotationMatrix();
-        const Eigen::Vector3f c = start.linear() * centroid;
-        start.translation() = Eigen::Vector3f(m.centroid.x() - c.x(), m.centroid.y() - c.y(), m.low_z - low_z);
-        const Eigen::Isometry3f pose = Icp(coarse, m, start, o_.coarse_iterations, o_.coarse_distance_m, true);
-        candidates.push_back({Fitness(coarse, m, pose, true).first, static_cast<int>(k), pose});
-      }
+      // Heights: the lowest points on the template's (the object stands on the floor), and,
+      // when the view is cut off below, the highest.
+      const float dz[2] = {m.low_z - low_z, m.high_z - high_z};
+      for (int s = 0; s < o_.yaw_starts; ++s)
+        for (int h = 0; h < (std::abs(dz[1] - dz[0]) > o_.voxel_size_m ? 2 : 1); ++h) {
+          Eigen::Isometry3f start = Eigen::Isometry3f::Identity();
+          start.linear() = Eigen::AngleAxisf(static_cast<float>(2 * M_PI * s / o_.yaw_starts), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+          const Eigen::Vector3f c = start.linear() * centroid;
+          start.translation() = Eigen::Vector3f(m.centroid.x() - c.x(), m.centroid.y() - c.y(), dz[h]);
+          const Eigen::Isometry3f pose = Icp(coarse, m, start, o_.coarse_iterations, o_.coarse_distance_m, true);
+          candidates.push_back({Fitness(coarse, m, pose, true).first, static_cast<int>(k), pose});
+        }
     }
     if (candidates.empty()) return best;
     std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.fitness > b.fitness; });
@@ -462,7 +467,7 @@ class UprightRegistrar final : public Registrar {
     Cloud::Ptr cloud;
     std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
-    float low_z = 0;
+    float low_z = 0, high_z = 0;  // 2nd and 98th percentile heights
     NearestGrid grid;  // of the starts
   };
 

@@ -470,8 +470,6 @@ class TrackEvaluator final : public TaskEvaluator {
 
 // ------------------------------------------------------------------------------------ register
 
-constexpr int kRandomPoses = 50;  // per template: new poses of the object alone
-
 /// A template object in a new pose, as a perfect segmentation gives it.
 struct PoseView {
   std::vector<Eigen::Vector3f> points;  // measured, depth camera frame
@@ -599,13 +597,13 @@ class RegisterEvaluator final : public TaskEvaluator {
           Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected, &scene_);
       last_.push_back({o, r});
     }
-    // Each template object again at new random poses, on the scenario's own seed only (the
-    // random poses are the spread already; they cost a registration each).
-    if (truth.seed() != scenario_.seed) return;
+    // Each template object again at the scenario's random_poses new poses, on its own seed
+    // only (the random poses are the spread already; they cost a registration each).
+    if (truth.seed() != scenario_.seed || scenario_.random_poses == 0) return;
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       const auto& object = scenario_.objects[o];
       if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
-      for (const PoseView& view : RandomPoseViews(scenario_, static_cast<int>(o), kRandomPoses, truth.seed()))
+      for (const PoseView& view : RandomPoseViews(scenario_, static_cast<int>(o), scenario_.random_poses, truth.seed()))
         Score(view.points, view.camera_from_object, object.name, &random_);
     }
   }
@@ -917,6 +915,8 @@ class ColorSegEvaluator final : public TaskEvaluator {
 }  // namespace
 
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
+  if (!scenario.tasks.empty() && std::find(scenario.tasks.begin(), scenario.tasks.end(), task) == scenario.tasks.end())
+    return false;
   const auto any = [&](auto pred) { return std::any_of(scenario.objects.begin(), scenario.objects.end(), pred); };
   if (task == "planes") return any(IsPlanar);
   if (task == "objects")

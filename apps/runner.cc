@@ -182,6 +182,15 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     for (const auto& s : scenarios)
       KINSIM_THROW_UNLESS(names.insert(s.name).second, "run: scenario '", s.name, "' is listed twice");
   }
+  {
+    std::set<std::string> tasks;
+    for (const auto* v : registry.Match("*")) tasks.insert(v->task);
+    std::string known;
+    for (const auto& t : tasks) known += (known.empty() ? "" : ", ") + t;
+    for (const auto& s : scenarios)
+      for (const auto& t : s.tasks)
+        KINSIM_THROW_UNLESS(tasks.count(t), s.file.string(), ": tasks: unknown task '", t, "' (known: ", known, ")");
+  }
   const auto variants = registry.Match(options.algorithms);
   KINSIM_THROW_UNLESS(!variants.empty(), "--algorithms '", options.algorithms,
                       "' matches no registered algorithm (see kinsim list algorithms)");

@@ -2,6 +2,7 @@ name: triangle_planar
 description: Seed 003's set-up - a green paper triangle on white paper on a table, the Kinect 1.2 m above it looking straight down.
 seed: 21
 frames: 1
+tasks: [colorseg, pose]
 sensors:
   - name: k0
     noise: statistical

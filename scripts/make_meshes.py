@@ -146,6 +146,24 @@ def furniture(out):
         tri.faces.append((tri.group, [(base + 1, ni), (base + 2, ni), (base + 3, ni)]))
     tri.write(os.path.join(out, "triangle.obj"), "seed 003 paper triangle, 2 mm thick prism")
 
+    # Seed 000's actor (Fig. 11) as capsule-like cylinders: legs, torso, head and the left arm
+    # in one body; the right arm apart (origin at the shoulder, hanging along -z) so that a
+    # scenario can swing it.
+    actor = Obj()
+    actor.group = "legs"
+    for x in (-0.1, 0.1):
+        actor.cylinder((x, 0, 0), 0.07, 0.07, 0.85, segments=16)
+    actor.group = "torso"
+    actor.cylinder((0, 0, 0.85), 0.17, 0.15, 0.6, segments=24)
+    actor.group = "head"
+    actor.cylinder((0, 0, 1.47), 0.1, 0.1, 0.22, segments=16)
+    actor.group = "arm"
+    actor.cylinder((-0.23, 0, 0.82), 0.045, 0.05, 0.6, segments=12)
+    actor.write(os.path.join(out, "actor.obj"), "actor: 1.69 m, legs, torso, head and left arm as cylinders")
+    arm = Obj()
+    arm.cylinder((0, 0, -0.6), 0.045, 0.05, 0.6, segments=12)
+    arm.write(os.path.join(out, "actor_arm.obj"), "actor's right arm: 0.6 m, origin at the shoulder")
+
     door = Obj()
     door.group = "posts"
     for x in (-0.5, 0.5):

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -364,7 +365,7 @@ class Loader {
     Node top(root, "", &file_str_);
     if (!root.IsMap()) top.Fail("a scenario must be a YAML map");
     top.ExpectMap({"name", "description", "seed", "frames", "fps", "sensors", "objects", "lights",
-                   "ambient", "version"});
+                   "ambient", "tasks", "random_poses", "version"});
     Scenario s;
     s.file = file_;
     s.yaml = text;
@@ -377,6 +378,15 @@ class Loader {
     if (auto f = top.Find("frames")) s.frames = static_cast<int>(f->Integer(1, 10'000'000));
     if (auto f = top.Find("fps")) s.fps = f->InRange(0.1, 1000);
     if (auto a = top.Find("ambient")) s.ambient = a->InRange(0, 1);
+    if (auto t = top.Find("tasks")) {
+      if (t->SequenceSize() == 0) t->Fail("list at least one task, or leave the key out");
+      for (size_t i = 0; i < t->SequenceSize(); ++i) {
+        const Node task = t->At(i);
+        s.tasks.push_back(task.String());
+        if (std::count(s.tasks.begin(), s.tasks.end(), s.tasks.back()) > 1) task.Fail("task listed twice");
+      }
+    }
+    if (auto r = top.Find("random_poses")) s.random_poses = static_cast<int>(r->Integer(0, 1000));
 
     const Node sensors = top.Get("sensors");
     if (sensors.SequenceSize() == 0) sensors.Fail("a scenario needs at least one sensor");

@@ -96,6 +96,10 @@ struct Scenario {
   std::vector<ObjectSpec> objects;  // label of objects[i] is i + 1
   std::vector<Light> lights;        // empty: a head light along each camera's axis
   double ambient = 0.3;             // ambient light in [0, 1]
+  /// The tasks the harness scores here (empty: every task it has ground truth for).
+  std::vector<std::string> tasks;
+  /// Registration: new random poses per template object, scored besides the scene's objects.
+  int random_poses = 0;
   std::filesystem::path file;       // where it was read from
   std::string yaml;                 // the file's text
 

@@ -74,6 +74,7 @@ std::vector<CliCase> CliCases() {
       {"run_bad_suite_yaml", "run --suite {dir}/suites/broken.yaml --out {out}", "broken.yaml: YAML error"},
       {"run_suite_unknown_scenario", "run --suite {dir}/suites/missing.yaml --out {out}", "missing.yaml: scenarios[0]: no scenario 'nope'"},
       {"run_suite_not_a_list", "run --suite {dir}/suites/map.yaml --out {out}", "map.yaml: scenarios: expected a list"},
+      {"run_unknown_task", "run {dir}/bad_task.yaml --out {out}", "bad_task.yaml: tasks: unknown task 'segment' (known: "},
       {"run_unknown_suite", "run --suite no_such_suite --out {out}", "unknown suite 'no_such_suite'"},
       {"run_zero_seeds", "run wall --seeds 0 --out {out}", "--seeds 0 must be in [1, 1000]"},
       {"run_bad_shard", "run wall --shard 3/2 --out {out}", "--shard '3/2' must be i/N"},
@@ -101,6 +102,8 @@ TEST_P(BadCli, ExitsTwoWithOneLineAndWritesNothing) {
   testing::WriteText(dir / "suites/missing.yaml", "scenarios: [nope]\n");
   testing::WriteText(dir / "suites/map.yaml", "scenarios: {a: 1}\n");
   testing::WriteText(dir / "a_file", "not a directory\n");
+  testing::WriteText(dir / "bad_task.yaml",
+                     "name: bad_task\ntasks: [planes, segment]\nsensors:\n  - {name: k0, pose: {position: [0, 0, 1]}}\n");
   testing::WriteText(dir / "broken.json", "[{\"scenario\": ");
   testing::WriteText(dir / "wrong.json",
                      "[{\"scenario\": \"wall\", \"algorithm\": \"planes.ransac\", \"metric\": \"iou\", "

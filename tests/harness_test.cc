@@ -104,6 +104,33 @@ TEST(Harness, RunsOnlyTasksWithGroundTruth) {
   EXPECT_EQ(tasks, (std::set<std::string>{"planes", "objects"}));  // one frame, nothing moves
 }
 
+TEST(Harness, ScenarioTasksLimitWhatIsScored) {
+  TempDir dir;
+  std::string corner = CornerScenario("corner", "ideal", 1);
+  corner.insert(corner.find("sensors:"), "tasks: [objects]\n");
+  WriteText(dir / "corner.yaml", corner);
+  const auto report = RunSuite(Options({dir / "corner.yaml"}, dir / "out", "*"), algorithms::GlobalRegistry());
+  std::set<std::string> tasks;
+  for (const auto& r : report.results) tasks.insert(r.task);
+  EXPECT_EQ(tasks, (std::set<std::string>{"objects"}));  // planes have truth here but are not listed
+}
+
+TEST(Harness, TemplateAtRandomPosesIsRegisteredUpToItsSymmetry) {
+  TempDir dir;
+  std::string corner = CornerScenario("corner", "ideal", 1);
+  corner.insert(corner.find("sensors:"), "random_poses: 12\n");
+  corner.insert(corner.find("0.3]}}\n", corner.find("name: crate")) + 5, ", template: true");
+  WriteText(dir / "corner.yaml", corner);
+  const auto report =
+      RunSuite(Options({dir / "corner.yaml"}, dir / "out", "register.upright_icp"), algorithms::GlobalRegistry());
+  const auto& r = Find(report, "corner", "register.upright_icp");
+  // A square crate: 90-degree turns are symmetries, so any of its four yaws is right.
+  EXPECT_GE(r.metrics.at("random_success_rate"), 11.0 / 12);
+  EXPECT_EQ(r.metrics.at("random_template_accuracy"), 1.0);
+  EXPECT_LT(r.metrics.at("random_translation_error_m"), 0.01);
+  EXPECT_EQ(r.metrics.at("success_rate"), 1.0);
+}
+
 TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
