@@ -27,7 +27,7 @@ kinsim_add_library(kinsim_pose
   PUBLIC_LINK_LIBS kinsim_algorithms_core)
 
 kinsim_add_library(kinsim_algorithms
-  SRCS builtin.cc
+  SRCS builtin.cc pipeline.cc
   PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking kinsim_pose)
 
 # The PCL code is compiled for baseline x86-64, as Debian's PCL libraries are: inline PCL and

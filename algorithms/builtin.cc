@@ -1,6 +1,7 @@
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
+#include "algorithms/pipeline.h"
 #include "algorithms/planes.h"
 #include "algorithms/pose.h"
 #include "algorithms/register.h"
@@ -19,6 +20,7 @@ Registry& GlobalRegistry() {
     RegisterTrack(*r);
     RegisterPose(*r);
     RegisterColorSeg(*r);
+    RegisterPipeline(*r);
     return r;
   }();
   return *registry;

@@ -33,6 +33,8 @@ struct EuclideanOptions {
   int min_cluster_voxels = 60;         // smaller clusters are noise, >= 1
   int max_cluster_voxels = 200000;     // larger ones are not objects, >= min_cluster_voxels
   double max_range_m = 6.0;            // points beyond are ignored (m), > 0
+  double hug_distance_m = 0.06;        // a cluster with most voxels this close to a background plane ...
+  double max_hug_fraction = 0.8;       // ... (more than this fraction) is a sliver of that plane, not an object, (0, 1]
 
   std::vector<ParamField> Fields();
   void Check() const;

@@ -42,6 +42,8 @@ std::vector<ParamField> EuclideanOptions::Fields() {
       {"min_cluster_voxels", &min_cluster_voxels, "smaller clusters are noise, >= 1"},
       {"max_cluster_voxels", &max_cluster_voxels, "larger clusters are not objects"},
       {"max_range_m", &max_range_m, "points beyond are ignored (m), > 0"},
+      {"hug_distance_m", &hug_distance_m, "distance to a background plane counted as hugging it (m), > 0"},
+      {"max_hug_fraction", &max_hug_fraction, "clusters hugging a plane with more of their voxels are dropped, (0, 1]"},
       {"plane_distance_threshold_m", &planes.distance_threshold_m, "background plane inlier distance (m), > 0"},
       {"plane_min_area_m2", &planes.min_area_m2, "smaller planes are kept as objects (m^2)"},
       {"plane_max_iterations", &planes.max_iterations, "sample-consensus iterations per plane"},
@@ -56,6 +58,9 @@ void EuclideanOptions::Check() const {
   KINSIM_THROW_UNLESS(max_cluster_voxels >= min_cluster_voxels, "objects: max_cluster_voxels = ", max_cluster_voxels,
                       " must be >= min_cluster_voxels");
   KINSIM_THROW_UNLESS(max_range_m > 0, "objects: max_range_m = ", max_range_m, " must be > 0");
+  KINSIM_THROW_UNLESS(hug_distance_m > 0, "objects: hug_distance_m = ", hug_distance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(max_hug_fraction > 0 && max_hug_fraction <= 1, "objects: max_hug_fraction = ", max_hug_fraction,
+                      " must be in (0, 1]");
 }
 
 namespace {
@@ -221,9 +226,23 @@ class EuclideanObjects final : public ObjectSegmenter {
     std::vector<pcl::PointIndices> clusters;
     ec.extract(clusters);
 
+    // Slivers along a plane's border or its noisy far end hug the plane: they are dropped.
     std::vector<int> cluster_of_voxel(n, -1);
-    for (size_t c = 0; c < clusters.size(); ++c)
-      for (int i : clusters[c].indices) cluster_of_voxel[i] = static_cast<int>(c);
+    int kept = 0;
+    for (const auto& cluster : clusters) {
+      size_t hugging = 0;
+      for (int i : cluster.indices) {
+        const Eigen::Vector3d p = ex.voxels.centroids[i].cast<double>();
+        bool near = false;
+        for (const auto& plane : ex.result.planes)
+          near = near || std::abs(plane.coefficients.head<3>().dot(p) + plane.coefficients[3]) < options_.hug_distance_m;
+        hugging += near;
+      }
+      if (hugging > options_.max_hug_fraction * cluster.indices.size()) continue;
+      for (int i : cluster.indices) cluster_of_voxel[i] = kept;
+      ++kept;
+    }
+    clusters.resize(kept);  // only the count is used below
     std::vector<std::vector<int>> pixels = PixelsOfVoxelSets(ex, cluster_of_voxel, static_cast<int>(clusters.size()));
     for (auto& px : pixels) {
       ObjectSegment seg;

@@ -3,6 +3,7 @@
 /// one evaluator per (scenario, variant) that feeds frames to the variant, times it and scores
 /// its results. Only this layer reads both the simulator's truth and the algorithms' results.
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -92,6 +93,9 @@ class TaskEvaluator {
   virtual bool DrawsOnDepth() const = 0;
   /// Metrics and per-frame series so far.
   virtual void Finish(reports::Result* result) const = 0;
+  /// Writes what the variant produced beyond metrics (a scene description) into `dir`, in
+  /// files named after `stem` (the variant's file-safe name).
+  virtual void WriteOutputs(const std::filesystem::path& dir, const std::string& stem) const {}
 
   /// The variant's time per call (ms): per frame, or per object for start-up stages.
   const std::vector<double>& frame_ms() const { return frame_ms_; }

@@ -218,7 +218,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     // The template database: built once per scenario into --out, loaded by registration.
     algorithms::TemplateDatabase templates;
     const bool wants_templates = std::any_of(variants.begin(), variants.end(), [&](const auto* v) {
-      return v->task == "register" && HasTruthFor(v->task, scenario);
+      return (v->task == "register" || v->task == "pipeline") && HasTruthFor(v->task, scenario);
     });
     if (wants_templates) {
       const fs::path dir = options.out / "templates" / FileSafe(scenario.name);
@@ -275,6 +275,9 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       if (progress) progress->Update(i + 1);
     }
     for (size_t k = 0; k < evaluators.size(); ++k) {
+      if (job.seed_index == 0) {
+        evaluators[k]->WriteOutputs(options.out / "scenes" / FileSafe(scenario.name), FileSafe(used[k]->name));
+      }
       for (double ms : evaluators[k]->frame_ms()) algorithms_ms += ms;
       reports::Result r;
       r.scenario = scenario.name;

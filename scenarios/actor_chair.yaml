@@ -2,7 +2,7 @@ name: actor_chair
 description: Seed 000 Fig. 11 - the chair moved to the left and turned, the lamp, and an actor of cylinders beside the chair swinging an arm.
 seed: 41
 frames: 45
-tasks: [planes, objects, register, dynamic, track]
+tasks: [planes, objects, register, dynamic, track, pipeline]
 fps: 30
 sensors:
   - name: k0

@@ -2,7 +2,7 @@ name: box_vertical
 description: Seed 000 Fig. 6 - a box template lying on the floor and the same box standing on end beside it, registered against the lying template.
 seed: 31
 frames: 1
-tasks: [planes, objects, register]
+tasks: [planes, objects, register, pipeline]
 random_poses: 50
 sensors:
   - name: k0

@@ -2,7 +2,7 @@ name: room_ball
 description: Seed 000's capture area - back and side wall, floor, chair, lamp, box, and a ball dropped so it bounces.
 seed: 7
 frames: 60
-tasks: [planes, objects, register, dynamic, track, colorseg]
+tasks: [planes, objects, register, dynamic, track, colorseg, pipeline]
 random_poses: 50
 fps: 30
 sensors:

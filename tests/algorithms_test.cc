@@ -8,6 +8,7 @@
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
+#include "algorithms/pipeline.h"
 #include "algorithms/planes.h"
 #include "algorithms/pose.h"
 #include "algorithms/register.h"
@@ -60,6 +61,26 @@ std::string Digest(const PixelBox& b) {
          std::to_string(b.height);
 }
 
+/// A box template of the crate's size (0.5 x 0.5 x 0.6 m), points and normals on its faces.
+Template CrateTemplate() {
+  Template crate{"crate", {}, {}, 0};
+  for (int i = 0; i <= 20; ++i)
+    for (int j = 0; j <= 20; ++j)
+      for (int axis = 0; axis < 3; ++axis)
+        for (int side : {-1, 1}) {
+          const Eigen::Vector3f half(0.25f, 0.25f, 0.3f);
+          Eigen::Vector3f p, n = Eigen::Vector3f::Zero();
+          p[axis] = side * half[axis];
+          p[(axis + 1) % 3] = (i / 10.0f - 1) * half[(axis + 1) % 3];
+          p[(axis + 2) % 3] = (j / 10.0f - 1) * half[(axis + 2) % 3];
+          n[axis] = static_cast<float>(side);
+          crate.points.push_back(p);
+          crate.normals.push_back(n);
+        }
+  crate.diameter_m = Diameter(crate.points);
+  return crate;
+}
+
 /// Runs a variant over the frames through its task interface; the digest of all it returned.
 std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
   const Registry& r = GlobalRegistry();
@@ -87,21 +108,7 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
     }
   } else if (info.task == "register") {
     // A box template (the crate's size) against the frame's points right of centre.
-    Template crate{"crate", {}, {}, 0};
-    for (int i = 0; i <= 20; ++i)
-      for (int j = 0; j <= 20; ++j)
-        for (int axis = 0; axis < 3; ++axis)
-          for (int side : {-1, 1}) {
-            const Eigen::Vector3f half(0.25f, 0.25f, 0.3f);
-            Eigen::Vector3f p, n = Eigen::Vector3f::Zero();
-            p[axis] = side * half[axis];
-            p[(axis + 1) % 3] = (i / 10.0f - 1) * half[(axis + 1) % 3];
-            p[(axis + 2) % 3] = (j / 10.0f - 1) * half[(axis + 2) % 3];
-            n[axis] = static_cast<float>(side);
-            crate.points.push_back(p);
-            crate.normals.push_back(n);
-          }
-    crate.diameter_m = Diameter(crate.points);
+    const Template crate = CrateTemplate();
     auto a = r.MakeAs<Registrar>(info.name);
     a->SetTemplates(TemplateDatabase{{crate}});
     for (const auto& f : frames) {
@@ -128,6 +135,17 @@ std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& fr
       region.center.translation() = Eigen::Vector3d(0.6, 0.4, 2.2);
       const PoseEstimate e = a->Estimate(points, crate, region, /*seed=*/5);
       out << e.success << ' ' << e.camera_from_object.matrix() << ' ' << e.evaluations << ';';
+    }
+  } else if (info.task == "pipeline") {
+    // The whole system with the crate as its database: planes, objects, tracks per frame.
+    auto a = r.MakeAs<ScenePipeline>(info.name);
+    a->SetTemplates(TemplateDatabase{{CrateTemplate()}});
+    for (const auto& f : frames) {
+      const SceneDescription& scene = a->Frame(f);
+      out << scene.planes.size() << ' ' << scene.objects.size() << ' ' << scene.tracks.size();
+      for (const auto& o : scene.objects) out << ' ' << o.template_index << ' ' << o.camera_from_object.matrix();
+      for (const auto& t : scene.tracks) out << ' ' << t.id << ' ' << t.state.position_m.transpose();
+      out << ';';
     }
   } else {
     ADD_FAILURE() << "no conformance driver for task " << info.task;
@@ -183,6 +201,8 @@ TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
     EXPECT_EQ(digest, "");
   } else if (info().task == "dynamic") {
     EXPECT_EQ(digest, "||");
+  } else if (info().task == "pipeline") {
+    EXPECT_EQ(digest, "0 0 0;0 0 0;");  // nothing in blank frames
   } else if (info().task == "track") {
     EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // lost: no hue to follow
   }
