@@ -141,6 +141,30 @@ double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen
   return (worst > 0.f).select(outside, worst.square()).template cast<double>().sum();
 }
 
+Eigen::Vector3f PoseModel::Closest(const Eigen::Vector3f& p) const {
+  if (!half_spaces_.empty()) {
+    // Outside: back along the violated normals; inside: out through the nearest face.
+    Eigen::Vector3f step = Eigen::Vector3f::Zero();
+    float worst = -std::numeric_limits<float>::infinity();
+    Eigen::Vector3f nearest_face = Eigen::Vector3f::Zero();
+    for (const auto& h : half_spaces_) {
+      const float s = h.head<3>().dot(p) + h[3];
+      if (s > 0) step -= s * h.head<3>();
+      if (s > worst) worst = s, nearest_face = h.head<3>();
+    }
+    return worst > 0 ? Eigen::Vector3f(p + step) : Eigen::Vector3f(p - worst * nearest_face);
+  }
+  // Surface grid: down the distance's central-difference gradient.
+  const float d = Distance(p);
+  Eigen::Vector3f g;
+  for (int a = 0; a < 3; ++a) {
+    Eigen::Vector3f e = Eigen::Vector3f::Zero();
+    e[a] = cell_;
+    g[a] = Distance(p + e) - Distance(p - e);
+  }
+  return g.norm() > 0 ? Eigen::Vector3f(p - d * g.normalized()) : p;
+}
+
 std::vector<ParamField> ScalingSeriesOptions::Fields() {
   return {{"particles_per_region", &particles_per_region, "samples around each surviving particle, >= 1"},
           {"max_particles", &max_particles, "particles per round at most, >= 1"},
@@ -310,6 +334,88 @@ class ScalingSeries final : public PoseEstimator {
 
 }  // namespace
 
+std::vector<ParamField> PoseIcpOptions::Fields() {
+  return {{"iterations", &iterations, "ICP iterations, >= 1"},
+          {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
+          {"max_points", &max_points, "measured points used (even subsample), >= 3"},
+          {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
+}
+
+void PoseIcpOptions::Check() const {
+  KINSIM_THROW_UNLESS(iterations >= 1, "pose: iterations = ", iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(max_distance_m > 0, "pose: max_distance_m = ", max_distance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
+  KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
+}
+
+namespace {
+
+class PoseIcp final : public PoseEstimator {
+ public:
+  explicit PoseIcp(const PoseIcpOptions& o) : o_(o) {}
+
+  PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
+                        uint64_t) override {
+    PoseEstimate out;
+    if (model.empty()) return out.message = "empty model", out;
+    const bool six = region.dof == PoseRegion::Dof::k6;
+    std::vector<int> free = six ? std::vector<int>{0, 1, 2, 3, 4, 5}
+                                : (region.dof == PoseRegion::Dof::k3 ? std::vector<int>{0, 1, 5} : std::vector<int>{0, 1});
+    const size_t stride = std::max<size_t>(1, (points.size() + o_.max_points - 1) / o_.max_points);
+    pts_.clear();
+    for (size_t i = 0; i < points.size(); i += stride) pts_.push_back(points[i]);
+    if (pts_.size() < 3) return out.message = "too few points", out;
+    State s = State::Zero();
+    const float limit = static_cast<float>(o_.max_distance_m);
+    const int n = static_cast<int>(free.size());
+    for (int it = 0; it < o_.iterations; ++it) {
+      // Correspondences on the model surface at the current state, fixed for this step.
+      const Eigen::Isometry3f object_from_camera = PoseOf(s, region).inverse().cast<float>();
+      src_.clear(), dst_.clear();
+      for (const auto& p : pts_) {
+        const Eigen::Vector3f q = object_from_camera * p;
+        const Eigen::Vector3f c = model.Closest(q);
+        if ((c - q).norm() <= limit) src_.push_back(p), dst_.push_back(c);
+      }
+      ++out.evaluations;
+      if (src_.size() < 3) return out.message = "no correspondences", out;
+      // One Gauss-Newton step on the free parameters (numeric Jacobian).
+      const auto residuals = [&](const State& x, Eigen::VectorXd* r) {
+        const Eigen::Isometry3f t = PoseOf(x, region).inverse().cast<float>();
+        r->resize(3 * static_cast<Eigen::Index>(src_.size()));
+        for (size_t i = 0; i < src_.size(); ++i) r->segment<3>(3 * i) = (t * src_[i] - dst_[i]).cast<double>();
+      };
+      Eigen::VectorXd r0, r1;
+      residuals(s, &r0);
+      Eigen::MatrixXd J(r0.size(), n);
+      for (int k = 0; k < n; ++k) {
+        State x = s;
+        const double h = 1e-4;  // m or rad
+        x[free[k]] += h;
+        residuals(x, &r1);
+        J.col(k) = (r1 - r0) / h;
+      }
+      const Eigen::VectorXd delta = (J.transpose() * J).ldlt().solve(-J.transpose() * r0);
+      if (!delta.allFinite()) return out.message = "degenerate points", out;
+      for (int k = 0; k < n; ++k) s[free[k]] += delta[k];
+      if (delta.norm() < 1e-6) break;
+    }
+    out.camera_from_object = PoseOf(s, region);
+    double dist = 0;
+    const Eigen::Isometry3f object_from_camera = out.camera_from_object.inverse().cast<float>();
+    for (const auto& p : pts_) dist += model.Distance(object_from_camera * p);
+    out.mean_distance_m = dist / pts_.size();
+    out.success = true;
+    return out;
+  }
+
+ private:
+  PoseIcpOptions o_;
+  std::vector<Eigen::Vector3f> pts_, src_, dst_;
+};
+
+}  // namespace
+
 void RegisterPose(Registry& registry) {
   for (int dof : {2, 3, 6}) {
     ScalingSeriesOptions o;
@@ -319,6 +425,12 @@ void RegisterPose(Registry& registry) {
                                              "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
                                              "region, " + d + " DOF (seed 003)",
                                              o);
+    PoseIcpOptions icp;
+    icp.dof = dof;
+    AddVariant<PoseEstimator, PoseIcp>(registry, "pose.icp." + d + "dof",
+                                       "ICP from the initial state, point-to-surface, " + d +
+                                           " DOF (the baseline beside Scaling Series)",
+                                       icp);
   }
 }
 

@@ -38,6 +38,9 @@ class PoseModel {
   /// is resized on first use and reused.
   double SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
                             Eigen::ArrayX3f* scratch) const;
+  /// The nearest surface point of an object-frame point: exact next to a polytope's face
+  /// (the point moved along the distance's gradient), to a grid cell for surface models.
+  Eigen::Vector3f Closest(const Eigen::Vector3f& p) const;
   bool empty() const { return half_spaces_.empty() && grid_.empty(); }
 
  private:
@@ -92,6 +95,18 @@ struct ScalingSeriesOptions {
   double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
   int max_points = 400;              // measured points used (even subsample), >= 3
   int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+/// ICP from the region's centre, as a baseline beside Scaling Series (seed 003's table):
+/// point-to-surface correspondences, Gauss-Newton over the free parameters only.
+struct PoseIcpOptions {
+  int iterations = 100;              // >= 1
+  double max_distance_m = 0.05;      // correspondences farther are dropped (m), > 0
+  int max_points = 400;              // measured points used (even subsample), >= 3
+  int dof = 6;                       // 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();
   void Check() const;

@@ -273,6 +273,8 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   KINSIM_DEMAND(!planar.empty() && !full.empty());
   const auto pose3 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series.3dof");
   const auto pose6 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series.6dof");
+  const auto icp3 = registry.MakeAs<algorithms::PoseEstimator>("pose.icp.3dof");
+  const auto icp6 = registry.MakeAs<algorithms::PoseEstimator>("pose.icp.6dof");
   const auto pose_case = [](algorithms::PoseEstimator& estimator, const std::vector<PoseProblem>& problems) {
     return [&estimator, &problems](int f) {
       const PoseProblem& p = problems[f % problems.size()];
@@ -303,6 +305,8 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
             [&](int f) { sink += registrar->Register(clusters[f % clusters.size()], room->frames[0].down).success; });
   timer.Add("pose.scaling_series.3dof", pose_case(*pose3, planar));
   timer.Add("pose.scaling_series.6dof", pose_case(*pose6, full));
+  timer.Add("pose.icp.3dof", pose_case(*icp3, planar));
+  timer.Add("pose.icp.6dof", pose_case(*icp6, full));
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: warning: the pipeline found nothing\n");
 
@@ -320,11 +324,13 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
       Result(timer, "pipeline.envcap.register_per_object", ref,
              note + ": register.fpfh_sacia_icp per template object segment, against " + std::to_string(clusters.size()) +
                  " templates (ms per object)"),
-      Result(timer, "pose.scaling_series.3dof", ref,
+      Result(timer, "pose.scaling_series.3dof", "pose.icp.3dof",
              "triangle_planar, ms per estimate from " + std::to_string(PoseTrialsFor(3)) + " initial states"),
-      Result(timer, "pose.scaling_series.6dof", ref,
+      Result(timer, "pose.scaling_series.6dof", "pose.icp.6dof",
              "pose_objects (box polytope, chair distance grid), ms per estimate from " +
                  std::to_string(PoseTrialsFor(6)) + " initial states per object"),
+      Result(timer, "pose.icp.3dof", ref, "triangle_planar: the ICP baseline from the same initial states"),
+      Result(timer, "pose.icp.6dof", ref, "pose_objects: the ICP baseline from the same initial states"),
   };
 }
 

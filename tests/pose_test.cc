@@ -89,6 +89,44 @@ TEST(ScalingSeries, RecoversPlanarPoseIn2And3DofOverManySeeds) {
   EXPECT_LE(failures_3, 2) << "of 20";
 }
 
+TEST(PoseIcp, RecoversABoxFromNearbyStarts) {
+  // A box seen from the camera, noise-free: ICP from 1 cm / 3 degrees and from 5 cm / 15
+  // degrees off.
+  const Eigen::Vector3d size(0.3, 0.2, 0.15);
+  const PoseModel model = PoseModel::Box(size);
+  auto icp = GlobalRegistry().MakeAs<PoseEstimator>("pose.icp.6dof");
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int near_failures = 0, far_failures = 0;
+  for (int k = 0; k < 10; ++k) {
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.linear() = (Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX())).toRotationMatrix();
+    truth.translation() = Eigen::Vector3d(0.1 * u(rng), 0.1 * u(rng), 1.0);
+    const auto points = BoxPoints(size, truth);
+    const auto ok = [&](const PoseEstimate& e) {
+      return e.success && metrics::TranslationError(e.camera_from_object.translation(), truth.translation()) < 0.002 &&
+             metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear()) < 1.0;
+    };
+    for (double scale : {1.0, 5.0}) {
+      PoseRegion region;
+      region.center = truth;
+      region.center.translation() += Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * 0.01 * scale;
+      region.center.linear() = Eigen::AngleAxisd(scale * 3 * M_PI / 180, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
+                                   .toRotationMatrix() * truth.linear();
+      region.translation_radius_m = Eigen::Vector3d::Constant(0.08);
+      region.rotation_radius_rad = 0.5;
+      if (scale == 1.0) {
+        near_failures += !ok(icp->Estimate(points, model, region, k));
+      } else {
+        far_failures += !ok(icp->Estimate(points, model, region, k));
+      }
+    }
+  }
+  EXPECT_LE(near_failures, 1) << "of 10";
+  EXPECT_LE(far_failures, 3) << "of 10";
+}
+
 TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
