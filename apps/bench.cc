@@ -12,6 +12,7 @@
 
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
+#include "algorithms/pipeline.h"
 #include "algorithms/planes.h"
 #include "algorithms/pose.h"
 #include "algorithms/register.h"
@@ -250,17 +251,22 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   const auto objects = registry.MakeAs<algorithms::ObjectSegmenter>("objects.euclidean");
   const auto dynamic = registry.MakeAs<algorithms::DynamicDetector>("dynamic.mog2");
   const auto tracker = registry.MakeAs<algorithms::Tracker>("track.meanshift");
-  const auto path_dynamic = registry.MakeAs<algorithms::DynamicDetector>("dynamic.mog2");
-  const auto path_tracker = registry.MakeAs<algorithms::Tracker>("track.meanshift");
   const auto registrar = registry.MakeAs<algorithms::Registrar>("register.fpfh_sacia_icp");
+  const auto upright = registry.MakeAs<algorithms::Registrar>("register.upright_icp");
   // The tracked target: the first moving object's box in frame 0.
   const auto& moving = room->truth->moving();
   KINSIM_DEMAND(!moving.empty());
   const algorithms::PixelBox start_box = moving.front().box;
   // Templates and the template objects' segments (as a perfect segmentation gives them).
   const fs::path template_dir = fs::temp_directory_path() / ("kinsim_bench_templates_" + std::to_string(::getpid()));
-  registrar->SetTemplates(BuildTemplates(room->scenario, template_dir));
+  const algorithms::TemplateDatabase templates = BuildTemplates(room->scenario, template_dir);
   fs::remove_all(template_dir);
+  registrar->SetTemplates(templates);
+  upright->SetTemplates(templates);
+  // The whole systems, started up on frame 0 (planes, clusters, registration) before timing.
+  const auto envcap = registry.MakeAs<algorithms::ScenePipeline>("pipeline.envcap");
+  const auto envcap_best = registry.MakeAs<algorithms::ScenePipeline>("pipeline.envcap.best");
+  for (auto* p : {envcap.get(), envcap_best.get()}) p->SetTemplates(templates), p->Frame(room->frames[0]);
   std::vector<std::vector<Eigen::Vector3f>> clusters;
   for (size_t o = 0; o < room->scenario.objects.size(); ++o)
     if (room->scenario.objects[o].is_template) clusters.push_back(room->truth->MeasuredPoints(static_cast<int>(o)));
@@ -296,13 +302,13 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   timer.Add("pipeline.track", [&](int f) {
     sink += (f % n == 0 ? tracker->Start(frame(f), start_box) : tracker->Update(frame(f))).has_position;
   });
-  // The per-frame path of pipeline.envcap: detection, then tracking with 3D from depth.
-  timer.Add("pipeline.envcap.per_frame", [&](int f) {
-    sink += path_dynamic->Detect(frame(f)).boxes.size();
-    sink += (f % n == 0 ? path_tracker->Start(frame(f), start_box) : path_tracker->Update(frame(f))).has_position;
-  });
+  // The per-frame path of the systems after start-up: detection, tracking, 3D from depth.
+  timer.Add("pipeline.envcap.per_frame", [&](int f) { sink += envcap->Frame(frame(f)).tracks.size(); });
+  timer.Add("pipeline.envcap.best.per_frame", [&](int f) { sink += envcap_best->Frame(frame(f)).tracks.size(); });
   timer.Add("pipeline.envcap.register_per_object",
             [&](int f) { sink += registrar->Register(clusters[f % clusters.size()], room->frames[0].down).success; });
+  timer.Add("pipeline.envcap.best.register_per_object",
+            [&](int f) { sink += upright->Register(clusters[f % clusters.size()], room->frames[0].down).success; });
   timer.Add("pose.scaling_series.3dof", pose_case(*pose3, planar));
   timer.Add("pose.scaling_series.6dof", pose_case(*pose6, full));
   timer.Add("pose.icp.3dof", pose_case(*icp3, planar));
@@ -320,10 +326,15 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
       Result(timer, "pipeline.dynamic", ref, note + ": dynamic.mog2 boxes"),
       Result(timer, "pipeline.track", ref, note + ": track.meanshift with 3D from depth"),
       Result(timer, "pipeline.envcap.per_frame", ref,
-             note + ": dynamic.mog2 + track.meanshift + 3D, the per-frame path (seed 000: 15-25 FPS on a laptop)"),
+             note + ": pipeline.envcap after start-up: dynamic.framediff + track.meanshift + 3D (seed 000: 15-25 FPS "
+                    "on a laptop)"),
+      Result(timer, "pipeline.envcap.best.per_frame", ref,
+             note + ": pipeline.envcap.best after start-up: dynamic.mog2 + track.meanshift.kalman + 3D"),
       Result(timer, "pipeline.envcap.register_per_object", ref,
              note + ": register.fpfh_sacia_icp per template object segment, against " + std::to_string(clusters.size()) +
                  " templates (ms per object)"),
+      Result(timer, "pipeline.envcap.best.register_per_object", "pipeline.envcap.register_per_object",
+             note + ": register.upright_icp per template object segment (ms per object)"),
       Result(timer, "pose.scaling_series.3dof", "pose.icp.3dof",
              "triangle_planar, ms per estimate from " + std::to_string(PoseTrialsFor(3)) + " initial states"),
       Result(timer, "pose.scaling_series.6dof", "pose.icp.6dof",
