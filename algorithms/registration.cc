@@ -400,7 +400,8 @@ class UprightRegistrar final : public Registrar {
   RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Vector3f& down) override {
     RegistrationResult best;
     best.message = models_.empty() ? "no template" : "too few points";
-    if (models_.empty() || !(down.norm() > 0.5f)) return best;
+    if (models_.empty()) return best;
+    if (!(down.norm() > 0.5f)) return best.message = "no gravity direction (down)", best;
     // The cluster in a gravity frame: z up.
     const Eigen::Matrix3f up_from_camera = Eigen::Quaternionf::FromTwoVectors(-down.normalized(), Eigen::Vector3f::UnitZ()).toRotationMatrix();
     std::vector<Eigen::Vector3f> up_points;

@@ -131,6 +131,21 @@ TEST(Harness, TemplateAtRandomPosesIsRegisteredUpToItsSymmetry) {
   EXPECT_EQ(r.metrics.at("success_rate"), 1.0);
 }
 
+TEST(Harness, WholePipelineFindsThePlanesAndRegistersTheCrate) {
+  TempDir dir;
+  std::string corner = CornerScenario("corner", "ideal", 1);
+  corner.insert(corner.find("0.3]}}\n", corner.find("name: crate")) + 5, ", template: true");
+  WriteText(dir / "corner.yaml", corner);
+  const auto report =
+      RunSuite(Options({dir / "corner.yaml"}, dir / "out", "pipeline.envcap.best"), algorithms::GlobalRegistry());
+  const auto& r = Find(report, "corner", "pipeline.envcap.best");
+  EXPECT_EQ(r.metrics.at("hoover_correct"), 3.0);  // two walls and the floor
+  EXPECT_EQ(r.metrics.at("success_rate"), 1.0);    // the crate, its template, within 5 deg / 5 cm
+  EXPECT_EQ(r.metrics.at("precision"), 1.0);       // and nothing else registered
+  const json scene = json::parse(ReadFile(dir / "out/scenes/corner/pipeline.envcap.best.scene.json"));
+  EXPECT_EQ(scene.at("planes").size(), 3u);
+}
+
 TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
