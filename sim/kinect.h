@@ -73,6 +73,7 @@ struct KinectParams {
   int speckle_search_px = 64;        // disparity search range, px
   double speckle_min_zncc = 0.6;     // weaker correlation peaks are rejected
   double speckle_min_margin = 0.1;   // the best peak must beat the runner-up outside +-1 px by this
+  double speckle_min_lit = 0.35;     // a pixel's own window column below this share of the brightest column's IR (relative to the reference) is shadow
   uint64_t pattern_seed = 1;         // the dot pattern, the same for every device by default
 
   /// Throws InputError naming the field and value when a value is out of range.

@@ -2,8 +2,14 @@
 // Beling 2016). A fixed pseudo-random dot pattern is cast from the projector; the IR camera's
 // image of it is formed with Landau et al.'s intensity, speckle and detector noise and 10-bit
 // quantization; disparity comes from 9x9 ZNCC block matching along rows against the pattern's
-// image on a reference plane, refined to 1/8 px; weak or ambiguous matches are rejected.
-// Quantization, edge fattening, holes and the shadow band arise from the matching itself.
+// image on a reference plane, refined to 1/8 px; weak or ambiguous matches are rejected, and
+// so are pixels whose own column of the window is dark where the reference has pattern (the
+// projector's shadow). Quantization, edge fattening and holes arise from the matching itself.
+//
+// Speckle is drawn per pixel of the IR sensor's native grid (1280 x 1024 on the device: the
+// 2 x 2 supersampling here) and the image is binned to 640 x 480 for matching, as the device
+// bins. Speckle grains are smaller than a native pixel, so Landau et al.'s Gamma(4.54) is the
+// intensity of one native pixel.
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -21,7 +27,7 @@ namespace {
 using internal::Normal;
 using internal::Uniform;
 
-enum Stream : uint64_t { kSpeckle = 101, kDetector, kGamma };
+enum Stream : uint64_t { kSpeckle = 101, kDetector };
 
 constexpr float kLandauGain = 5.90e8f;       // I = gain * pattern * cos / r^2, r in mm
 constexpr float kSpeckleShape = 4.54f;       // Gamma shape of the speckle
@@ -30,24 +36,47 @@ constexpr float kDetectorMean = -0.126f;     // detector noise N(mean, sigma^2),
 constexpr float kDetectorSigma = 10.4f;
 constexpr float kMaxCount = 1023.f;          // 10-bit IR
 
-/// Gamma(shape, 1) by Marsaglia and Tsang from counter-based draws (shape >= 1).
-float Gamma(float shape, uint64_t key, uint64_t index) {
-  const float d = shape - 1.f / 3.f, c = 1.f / std::sqrt(9.f * d);
-  for (uint64_t attempt = 0; attempt < 64; ++attempt) {
-    const uint64_t i = index * 64 + attempt;
-    const float x = Normal(key, kGamma, i);
-    float v = 1.f + c * x;
-    if (v <= 0.f) continue;
-    v = v * v * v;
-    const float u = Uniform(key, kGamma + 1, i);
-    if (std::log(u) < 0.5f * x * x + d - d * v + d * std::log(v)) return d * v;
+/// The inverse CDF of a distribution on a table of quantiles, so that a draw is one
+/// counter-based uniform and a lookup: no rejection loop or logarithm per native pixel.
+class Quantiles {
+ public:
+  /// From the (unnormalized) density `pdf` over [lo, hi], integrated on a fine grid.
+  template <typename Pdf>
+  Quantiles(double lo, double hi, Pdf pdf) {
+    constexpr int kGrid = 60000;
+    const double step = (hi - lo) / kGrid;
+    std::vector<double> cdf(kGrid + 1, 0.0);
+    for (int i = 1; i <= kGrid; ++i) cdf[i] = cdf[i - 1] + 0.5 * step * (pdf(lo + (i - 1) * step) + pdf(lo + i * step));
+    int j = 0;
+    for (int q = 0; q <= kSize; ++q) {
+      const double target = (q + 0.5) / (kSize + 1) * cdf[kGrid];
+      while (j < kGrid - 1 && cdf[j + 1] < target) ++j;
+      const double t = (target - cdf[j]) / std::max(cdf[j + 1] - cdf[j], 1e-300);
+      table_[q] = static_cast<float>(lo + (j + t) * step);
+    }
   }
-  return d;  // practically unreachable: the acceptance rate is above 95 %
+  /// The quantile at u in (0, 1), linearly interpolated.
+  float operator()(float u) const {
+    const float x = u * kSize;
+    const int i = std::min(static_cast<int>(x), kSize - 1);
+    return table_[i] + (x - i) * (table_[i + 1] - table_[i]);
+  }
+
+ private:
+  static constexpr int kSize = 4096;
+  float table_[kSize + 1];
+};
+
+Quantiles GammaQuantiles(double shape) {
+  return Quantiles(0.0, 60.0, [shape](double x) { return x <= 0 ? 0.0 : std::exp((shape - 1) * std::log(x) - x); });
+}
+Quantiles NormalQuantiles() {
+  return Quantiles(-8.0, 8.0, [](double x) { return std::exp(-0.5 * x * x); });
 }
 
 class SpeckleNoise final : public NoiseModel {
  public:
-  explicit SpeckleNoise(const NoiseContext& c) : c_(c) {
+  explicit SpeckleNoise(const NoiseContext& c) : c_(c), gamma_(GammaQuantiles(kSpeckleShape)), normal_(NormalQuantiles()) {
     KINSIM_DEMAND(c_.scene != nullptr && c_.sensor != nullptr);
     MakePattern();
     MakeReference();
@@ -56,7 +85,6 @@ class SpeckleNoise final : public NoiseModel {
 
   void Apply(const DepthRender& ideal, Rng& rng, NoisyDepth* out) const override {
     const uint64_t key = rng();
-    SpeckledPattern(key);
     FormIr(ideal, key, &out->ir);
     Match(out->ir, &out->depth_m);
     out->interference_dropout = Image<uint8_t>();
@@ -90,8 +118,7 @@ class SpeckleNoise final : public NoiseModel {
           for (int dx = -1; dx <= 1; ++dx)
             if (cx + dx < pattern_w_ && cy + dy < pattern_h_) dots(cx + dx, cy + dy) = 2.f;
       }
-    dots_ = std::move(dots);
-    BlurDots(dots_, &pattern_);
+    BlurDots(dots, &pattern_);
   }
 
   // Blurs dot intensities with a Gaussian of sigma 1 px scaled to 1 at the centre, so that a
@@ -119,8 +146,8 @@ class SpeckleNoise final : public NoiseModel {
   }
 
   // Pattern intensity at projector pixel coordinates (x, y), bilinear; 0 outside it.
-  float PatternAt(float x, float y) const { return Sample(pattern_, x, y); }
-  float Sample(const Image<float>& pattern, float x, float y) const {
+  float PatternAt(float x, float y) const {
+    const Image<float>& pattern = pattern_;
     x += pattern_x0_;
     y += pattern_y0_;
     const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
@@ -159,6 +186,7 @@ class SpeckleNoise final : public NoiseModel {
     delta_lo_ = std::max(delta_lo_, -ref_x0_);
     delta_hi_ = std::min(delta_hi_, ref_x0_);
     BoxStats(reference_, &ref_mean_, &ref_inv_sd_);
+    ColumnSum(reference_, p.window_px / 2, &ref_columns_);
   }
 
   // Window mean and 1 / standard deviation of an image (0 where the window is flat).
@@ -193,34 +221,43 @@ class SpeckleNoise final : public NoiseModel {
         run += src[std::min(u + r + 1, w - 1)] - src[std::max(u - r, 0)];
       }
     });
+    ColumnSum(rows, r, out);
+  }
+
+  // Sums over the 2r+1 rows about each pixel (one column of a window), borders clamped.
+  static void ColumnSum(const Image<float>& in, int r, Image<float>* out) {
+    const int w = in.width(), h = in.height();
     *out = Image<float>(w, h, 0.f);
     tbb::parallel_for(0, h, [&](int v) {
       float* dst = out->row(v);
       for (int i = -r; i <= r; ++i) {
-        const float* src = rows.row(std::clamp(v + i, 0, h - 1));
+        const float* src = in.row(std::clamp(v + i, 0, h - 1));
         for (int u = 0; u < w; ++u) dst[u] += src[u];
       }
     });
   }
 
-  // This frame's pattern: every dot's brightness scaled by its own speckle draw,
-  // Gamma(4.54, 0.196). Speckle grains are taken to be at least a dot's image in size, so a
-  // dot dims or brightens whole and keeps its shape.
-  void SpeckledPattern(uint64_t key) const {
-    Image<float>& speckled = speckled_dots_;
-    if (speckled.width() != dots_.width()) speckled = Image<float>(dots_.width(), dots_.height());
-    tbb::parallel_for(0, dots_.height(), [&](int y) {
-      for (int x = 0; x < dots_.width(); ++x) {
-        const float d = dots_(x, y);
-        const uint64_t index = static_cast<uint64_t>(y) * dots_.width() + x;
-        speckled(x, y) = d > 0.f ? d * kSpeckleScale * Gamma(kSpeckleShape, key, index) : 0.f;
-      }
-    });
-    BlurDots(speckled, &frame_pattern_);
+  // Landau et al.'s intensity without speckle at native pixel (su, sv) of `hits` (intrinsics k),
+  // whose surface lies at depth z: 0 where it faces away from the projector.
+  float Signal(const DepthRender& hits, const Intrinsics& k, int su, int sv, float z) const {
+    const KinectParams& p = c_.params;
+    const float b = static_cast<float>(p.baseline_m);
+    const Eigen::Vector3f pt((su - static_cast<float>(k.cx)) / static_cast<float>(k.fx) * z,
+                             (sv - static_cast<float>(k.cy)) / static_cast<float>(k.fy) * z, z);
+    const Eigen::Vector3f to_proj = Eigen::Vector3f(b, 0, 0) - pt;
+    const float r = to_proj.norm();
+    const float cos_l = hits.normal_camera(su, sv).dot(to_proj) / r;
+    if (cos_l <= 0.f) return 0.f;
+    // Projector pixel coordinates of the point (projector = IR camera moved by +b).
+    const float xp = static_cast<float>(p.depth.fx) * (pt.x() - b) / z + static_cast<float>(p.depth.cx);
+    const float yp = static_cast<float>(p.depth.fy) * pt.y() / z + static_cast<float>(p.depth.cy);
+    const float r_mm = 1000.f * r;
+    return kLandauGain * c_.ir_reflectance[hits.label(su, sv)] * PatternAt(xp, yp) * cos_l / (r_mm * r_mm);
   }
 
-  // IR image formation: subsampled rays, the pattern at each surface point's projector
-  // coordinates, Landau et al.'s intensity, speckle, detector noise, 10 bits.
+  // IR image formation: rays on the sensor's native grid, the pattern at each surface point's
+  // projector coordinates, Landau et al.'s intensity, speckle and detector noise per native
+  // pixel in 10 bits, then binned to the matching grid.
   void FormIr(const DepthRender& ideal, uint64_t key, Image<uint16_t>* ir) const {
     const KinectParams& p = c_.params;
     const int w = p.depth.width, h = p.depth.height, s = p.speckle_supersample;
@@ -239,9 +276,6 @@ class SpeckleNoise final : public NoiseModel {
       c_.scene->Render(fine, &fine_);
       hits = &fine_;
     }
-    const float b = static_cast<float>(p.baseline_m);
-    const float fx = static_cast<float>(p.depth.fx), fy = static_cast<float>(p.depth.fy);
-    const float cx = static_cast<float>(p.depth.cx), cy = static_cast<float>(p.depth.cy);
     *ir = Image<uint16_t>(w, h, 0);
     tbb::parallel_for(tbb::blocked_range<int>(0, h, 4), [&](const tbb::blocked_range<int>& rows) {
       for (int v = rows.begin(); v < rows.end(); ++v)
@@ -250,24 +284,13 @@ class SpeckleNoise final : public NoiseModel {
           for (int j = 0; j < s; ++j)
             for (int i = 0; i < s; ++i) {
               const int su = u * s + i, sv = v * s + j;
+              const uint64_t native = static_cast<uint64_t>(sv) * k.width + su;
+              float value = kDetectorMean + kDetectorSigma * normal_(Uniform(key, kDetector, native));
               const float z = hits->depth_m(su, sv);  // 0 also where the projector is shadowed
-              if (z <= 0.f) continue;
-              const Eigen::Vector3f pt((su - static_cast<float>(k.cx)) / static_cast<float>(k.fx) * z,
-                                       (sv - static_cast<float>(k.cy)) / static_cast<float>(k.fy) * z, z);
-              const Eigen::Vector3f to_proj = Eigen::Vector3f(b, 0, 0) - pt;
-              const float r = to_proj.norm();
-              const float cos_l = hits->normal_camera(su, sv).dot(to_proj) / r;
-              if (cos_l <= 0.f) continue;
-              // Projector pixel coordinates of the point (projector = IR camera moved by +b).
-              const float xp = fx * (pt.x() - b) / pt.z() + cx, yp = fy * pt.y() / pt.z() + cy;
-              const float rho = c_.ir_reflectance[hits->label(su, sv)];
-              const float r_mm = 1000.f * r;
-              sum += kLandauGain * rho * Sample(frame_pattern_, xp, yp) * cos_l / (r_mm * r_mm);
+              if (z > 0.f) value += Signal(*hits, k, su, sv, z) * kSpeckleScale * gamma_(Uniform(key, kSpeckle, native));
+              sum += std::clamp(std::floor(value + 0.5f), 0.f, kMaxCount);  // the native pixel's 10 bits
             }
-          const uint64_t index = static_cast<uint64_t>(v) * w + u;
-          float value = sum / (s * s);
-          value += kDetectorMean + kDetectorSigma * Normal(key, kDetector, index);
-          (*ir)(u, v) = static_cast<uint16_t>(std::clamp(std::floor(value + 0.5f), 0.f, kMaxCount));
+          (*ir)(u, v) = static_cast<uint16_t>(std::floor(sum / (s * s) + 0.5f));
         }
     });
   }
@@ -278,69 +301,79 @@ class SpeckleNoise final : public NoiseModel {
     const int w = ir.width(), h = ir.height(), r = p.window_px / 2;
     Image<float> obs(w, h);
     for (size_t i = 0; i < ir.size(); ++i) obs.data()[i] = ir.data()[i];
-    Image<float> obs_mean, obs_inv_sd;
+    Image<float> obs_mean, obs_inv_sd, obs_columns;
     BoxStats(obs, &obs_mean, &obs_inv_sd);
+    ColumnSum(obs, r, &obs_columns);
+    const float min_lit = static_cast<float>(p.speckle_min_lit);
     const int nd = delta_hi_ - delta_lo_ + 1;
     const float n = static_cast<float>((2 * r + 1) * (2 * r + 1));
     const float fb = static_cast<float>(p.FocalBaseline());
     const float sub = static_cast<float>(p.disparity_subpixel);
     const float min_zncc = static_cast<float>(p.speckle_min_zncc), margin = static_cast<float>(p.speckle_min_margin);
     *depth = Image<float>(w, h, 0.f);
+    // Strips of rows over TBB. Per shift, the products obs x reference are summed down the
+    // window's rows incrementally from row to row, then across its columns; every inner loop
+    // runs along a row with no carried dependency, so it vectorizes.
     constexpr int kStrip = 32;
+    const int pw = w + 2 * r;  // a row with r columns of border on each side
     tbb::parallel_for(0, (h + kStrip - 1) / kStrip, [&](int strip) {
       const int v0 = strip * kStrip, v1 = std::min(h, v0 + kStrip);
-      const int e0 = std::max(0, v0 - r), e1 = std::min(h, v1 + r);  // rows the windows touch
-      const int rows = e1 - e0;
-      std::vector<float> prod(static_cast<size_t>(w) * rows), hsum(static_cast<size_t>(w) * rows);
-      std::vector<float> score(static_cast<size_t>(w) * (v1 - v0) * nd);
-      for (int di = 0; di < nd; ++di) {
-        const int delta = delta_lo_ + di;
-        for (int y = 0; y < rows; ++y) {
-          const float* o = obs.row(e0 + y);
-          const float* ref = reference_.row(e0 + y) + ref_x0_ + delta;
-          float* pr = prod.data() + static_cast<size_t>(y) * w;
-          for (int u = 0; u < w; ++u) pr[u] = o[u] * ref[u];
-          float* hs = hsum.data() + static_cast<size_t>(y) * w;
-          float run = 0;
-          for (int i = -r; i <= r; ++i) run += pr[std::clamp(i, 0, w - 1)];
-          for (int u = 0; u < w; ++u) {
-            hs[u] = run;
-            run += pr[std::min(u + r + 1, w - 1)] - pr[std::max(u - r, 0)];
+      std::vector<float> columns(static_cast<size_t>(nd) * pw);  // per shift: sums over the window's rows
+      std::vector<float> score(static_cast<size_t>(nd) * w);     // this row's ZNCC per shift
+      std::vector<float> best_score(w), second(w);
+      std::vector<int> best(w);
+      auto row = [h](int y) { return std::clamp(y, 0, h - 1); };
+      for (int v = v0; v < v1; ++v) {
+        const float* om = obs_mean.row(v);
+        const float* os = obs_inv_sd.row(v);
+        for (int di = 0; di < nd; ++di) {
+          const int shift = ref_x0_ + delta_lo_ + di;
+          float* col = columns.data() + static_cast<size_t>(di) * pw + r;
+          if (v == v0) {
+            std::fill(col, col + w, 0.f);
+            for (int i = -r; i <= r; ++i) AddProducts(obs.row(row(v + i)), reference_.row(row(v + i)) + shift, 1.f, w, col);
+          } else {
+            AddProducts(obs.row(row(v + r)), reference_.row(row(v + r)) + shift, 1.f, w, col);
+            AddProducts(obs.row(row(v - r - 1)), reference_.row(row(v - r - 1)) + shift, -1.f, w, col);
           }
-        }
-        for (int v = v0; v < v1; ++v) {
-          float* sc = score.data() + (static_cast<size_t>(v - v0) * nd + di) * w;
-          std::fill(sc, sc + w, 0.f);
-          for (int i = -r; i <= r; ++i) {
-            const float* hs = hsum.data() + static_cast<size_t>(std::clamp(v + i, 0, h - 1) - e0) * w;
-            for (int u = 0; u < w; ++u) sc[u] += hs[u];
-          }
-          const float* om = obs_mean.row(v);
-          const float* os = obs_inv_sd.row(v);
-          const float* rm = ref_mean_.row(v) + ref_x0_ + delta;
-          const float* rs = ref_inv_sd_.row(v) + ref_x0_ + delta;
+          for (int i = 1; i <= r; ++i) col[-i] = col[0], col[w - 1 + i] = col[w - 1];  // borders replicated
+          float* __restrict sc = score.data() + static_cast<size_t>(di) * w;
+          const float* rm = ref_mean_.row(v) + shift;
+          const float* rs = ref_inv_sd_.row(v) + shift;
+          for (int u = 0; u < w; ++u) sc[u] = 0.f;
+          for (int i = -r; i <= r; ++i)
+            for (int u = 0; u < w; ++u) sc[u] += col[u + i];
           for (int u = 0; u < w; ++u) sc[u] = (sc[u] / n - om[u] * rm[u]) * os[u] * rs[u];
         }
-      }
-      for (int v = v0; v < v1; ++v) {
-        const float* base = score.data() + static_cast<size_t>(v - v0) * nd * w;
+        // The best shift per pixel, then the best outside +-1 of it.
+        std::fill(best_score.begin(), best_score.end(), -2.f);
+        std::fill(best.begin(), best.end(), 0);
+        for (int di = 0; di < nd; ++di) {
+          const float* sc = score.data() + static_cast<size_t>(di) * w;
+          for (int u = 0; u < w; ++u) {
+            const bool better = sc[u] > best_score[u];
+            best_score[u] = better ? sc[u] : best_score[u];
+            best[u] = better ? di : best[u];
+          }
+        }
+        std::fill(second.begin(), second.end(), -2.f);
+        for (int di = 0; di < nd; ++di) {
+          const float* sc = score.data() + static_cast<size_t>(di) * w;
+          for (int u = 0; u < w; ++u) second[u] = std::abs(di - best[u]) > 1 ? std::max(second[u], sc[u]) : second[u];
+        }
         for (int u = 0; u < w; ++u) {
-          int best = -1;
-          float best_score = -2.f;
-          for (int di = 0; di < nd; ++di)
-            if (base[di * w + u] > best_score) best_score = base[di * w + u], best = di;
-          if (best <= 0 || best >= nd - 1 || best_score < min_zncc) continue;
-          float second = -2.f;
-          for (int di = 0; di < nd; ++di)
-            if (std::abs(di - best) > 1) second = std::max(second, base[di * w + u]);
-          if (best_score - second < margin) continue;  // ambiguous
+          const int b = best[u];
+          if (b <= 0 || b >= nd - 1 || best_score[u] < min_zncc) continue;
+          if (best_score[u] - second[u] < margin) continue;  // ambiguous
+          if (!OwnColumnLit(obs_columns.row(v), ref_columns_.row(v) + ref_x0_ + delta_lo_ + b, u, r, w, min_lit)) continue;
           // Sub-pixel peak: a Gaussian through the three scores around it (a parabola in
           // log score), less locked to whole pixels than a parabola for peaks this narrow.
-          const float sm = std::max(base[(best - 1) * w + u], 1e-3f), sp = std::max(base[(best + 1) * w + u], 1e-3f);
-          const float lm = std::log(sm), l0 = std::log(best_score), lp = std::log(sp);
+          const float sm = std::max(score[static_cast<size_t>(b - 1) * w + u], 1e-3f);
+          const float sp = std::max(score[static_cast<size_t>(b + 1) * w + u], 1e-3f);
+          const float lm = std::log(sm), l0 = std::log(best_score[u]), lp = std::log(sp);
           const float curvature = lm - 2.f * l0 + lp;
           const float offset = curvature < 0.f ? 0.5f * (lm - lp) / curvature : 0.f;
-          const float delta = delta_lo_ + best + std::clamp(offset, -0.5f, 0.5f);
+          const float delta = delta_lo_ + b + std::clamp(offset, -0.5f, 0.5f);
           const float d = std::floor((d_ref_ - delta) * sub + 0.5f) / sub;
           if (d <= 0.f) continue;
           const float z = fb / d;
@@ -350,16 +383,32 @@ class SpeckleNoise final : public NoiseModel {
     });
   }
 
+  // col[u] += sign * obs[u] * ref[u] over a row of w pixels.
+  static void AddProducts(const float* __restrict obs, const float* __restrict ref, float sign, int w, float* __restrict col) {
+    for (int u = 0; u < w; ++u) col[u] += sign * obs[u] * ref[u];
+  }
+
+  // Whether pixel u's own column of its window is lit: its IR over the column, relative to the
+  // matched reference's, is at least `min_lit` of the brightest column's in the window. A
+  // window straddling the projector's shadow matches the pattern beside it; this keeps the
+  // pixels whose own ray lands in the shadow dark, so the band keeps its geometric width.
+  static bool OwnColumnLit(const float* obs, const float* ref, int u, int r, int w, float min_lit) {
+    constexpr float kTiny = 1e-3f;
+    const float own = ref[u] > kTiny ? obs[u] / ref[u] : 0.f;
+    float brightest = own;
+    for (int c = std::max(u - r, 0); c <= std::min(u + r, w - 1); ++c)
+      if (ref[c] > kTiny) brightest = std::max(brightest, obs[c] / ref[c]);
+    return own > 0.f && own >= min_lit * brightest;
+  }
+
   NoiseContext c_;
   Image<float> pattern_;
   int pattern_w_ = 0, pattern_h_ = 0, pattern_x0_ = 0, pattern_y0_ = 0;
-  Image<float> reference_, ref_mean_, ref_inv_sd_;
+  Image<float> reference_, ref_mean_, ref_inv_sd_, ref_columns_;
   int ref_w_ = 0, ref_x0_ = 0;
   float d_ref_ = 0;
   int delta_lo_ = 0, delta_hi_ = 0;
-  Image<float> dots_;                    // dot intensities before blurring
-  mutable Image<float> speckled_dots_;    // this frame's, with speckle
-  mutable Image<float> frame_pattern_;    // this frame's blurred pattern
+  Quantiles gamma_, normal_;  // Gamma(4.54, 1) and N(0, 1)
   mutable DepthRender fine_;  // the subsampled ray cast, reused from frame to frame
 };
 

@@ -264,6 +264,7 @@ const std::vector<ParamField>& ParamFields() {
       {"speckle_search_px", [](const Node& n, KinectParams* p) { p->speckle_search_px = static_cast<int>(n.Integer(4, 256)); }},
       {"speckle_min_zncc", [](const Node& n, KinectParams* p) { p->speckle_min_zncc = n.InRange(0, 1); }},
       {"speckle_min_margin", [](const Node& n, KinectParams* p) { p->speckle_min_margin = n.InRange(0, 1); }},
+      {"speckle_min_lit", [](const Node& n, KinectParams* p) { p->speckle_min_lit = n.InRange(0, 1); }},
       {"pattern_seed", [](const Node& n, KinectParams* p) { p->pattern_seed = n.Unsigned(); }},
   };
   return fields;

@@ -108,20 +108,28 @@ double MedianShadowBand(const Image<float>& depth, const Image<uint16_t>& label)
   return bands[bands.size() / 2];
 }
 
-TEST(StatisticalNoise, ShadowBandKeepsItsDisparityWidth) {
-  for (auto [z1, z2] : {std::pair{1.5, 2.5}, std::pair{1.0, 3.0}}) {
-    const auto s = Parse(Statistical(
+// KINECT.md: a box at z1 before a wall at z2 leaves a band of f b (1 / z1 - 1 / z2) px, +-1 px,
+// in both noisy modes; over several seeds each.
+void ExpectShadowBandWidths(const std::string& noise) {
+  for (auto [z1, z2] : {std::pair{1.5, 2.5}, std::pair{1.0, 3.0}, std::pair{0.9, 1.6}}) {
+    std::string yaml = Statistical(
         WallAt(z2) + "  - {name: box, class: stationary, shape: {box: {size: [0.3, 0.3, 0.3]}}, pose: {position: [0, " +
-        std::to_string(z1 + 0.15) + ", 1]}}\n"));
+        std::to_string(z1 + 0.15) + ", 1]}}\n");
+    yaml.replace(yaml.find("noise: statistical"), 18, "noise: " + noise);
+    const auto s = Parse(yaml);
     for (uint64_t seed = 1; seed <= 3; ++seed) {
       sim::Simulator sim(s, sim::SimOptions{false});
       sim::FrameTruth truth;
       std::vector<sim::SensorFrame> f;
       sim.Render(0, seed, &truth, &f);
-      EXPECT_NEAR(MedianShadowBand(f[0].noisy.depth_m, f[0].ideal.label), 580.0 * 0.075 * (1 / z1 - 1 / z2), 1.0);
+      EXPECT_NEAR(MedianShadowBand(f[0].noisy.depth_m, f[0].ideal.label), 580.0 * 0.075 * (1 / z1 - 1 / z2), 1.0)
+          << noise << " " << z1 << " " << z2 << " seed " << seed;
     }
   }
 }
+
+TEST(StatisticalNoise, ShadowBandKeepsItsDisparityWidth) { ExpectShadowBandWidths("statistical"); }
+TEST(SpeckleNoise, ShadowBandKeepsItsDisparityWidth) { ExpectShadowBandWidths("speckle"); }
 
 TEST(DepthBias, FieldIsSmoothDeterministicAndOfTheConfiguredSize) {
   sim::KinectParams p;
@@ -271,18 +279,18 @@ RobustStats SpeckleWall(double z, uint64_t seed) {
   return st;
 }
 
-// KINECT.md asks for 2x; Landau et al.'s speckle (Gamma shape 4.54) gives this matcher
-// 2.5-3.5x (see the datasheet). The bound here keeps the model from getting worse.
-TEST(SpeckleNoise, BlockMatchedDepthIsUnbiasedWithSigmaWithinFourTimesNguyen) {
-  for (double z : {1.0, 2.0, 3.0}) {
+// KINECT.md: speckle-mode sigma within 2x of Nguyen's sigma_z(z, 0) over 0.8-3.5 m, and
+// unbiased to within a quantization step.
+TEST(SpeckleNoise, BlockMatchedDepthIsUnbiasedWithSigmaWithinTwiceNguyen) {
+  for (double z : {0.8, 1.2, 2.0, 2.8, 3.5}) {
     const double nguyen = sim::AxialSigma(sim::KinectParams{}, z, 0);
-    for (uint64_t seed = 1; seed <= 2; ++seed) {
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
       const RobustStats st = SpeckleWall(z, seed);
-      EXPECT_GT(st.valid_fraction, 0.85) << z;
+      EXPECT_GT(st.valid_fraction, z < 1 ? 0.7 : 0.9) << z;  // at 0.8 m the far half of the noise is out of range
       EXPECT_LT(std::abs(st.median), z * z / (8 * 580.0 * 0.075)) << z;  // within one step
-      EXPECT_LT(st.trimmed_sd, 4.0 * nguyen) << z;
+      EXPECT_LT(st.trimmed_sd, 2.0 * nguyen) << z << " seed " << seed;
       EXPECT_GT(st.trimmed_sd, 0.5 * nguyen) << z;  // it is noisy, not ideal
-      EXPECT_LT(st.mismatch_fraction, 0.03) << z;
+      EXPECT_LT(st.mismatch_fraction, 0.01) << z;
     }
   }
 }
@@ -332,6 +340,7 @@ TEST(NoiseDatasheet, WritesTablesDataAndPlots) {
     EXPECT_NEAR(sd / nguyen, 1.0, 0.15) << z;
     EXPECT_NEAR(step / expected, 1.0, 0.05) << z;
     EXPECT_GT(speckle_sd, 0.0) << z;
+    if (z <= 3.5) EXPECT_LT(speckle_sd / nguyen, 2.0) << z;
   }
   EXPECT_EQ(rows, 17);
 }
