@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "core/check.h"
+#include "sim/quantiles.h"
 
 namespace kinsim::sim {
 
@@ -36,6 +37,126 @@ void AddInto(int* __restrict dst, const int* __restrict src, int n) {
 }
 void OrInto(uint8_t* __restrict dst, const uint8_t* __restrict src, int n) {
   for (int i = 0; i < n; ++i) dst[i] |= src[i];
+}
+
+/// out[i] = table[index[i]] over n elements, vectorized (AVX2 gathers).
+void GatherRow(const float* __restrict table, const uint16_t* __restrict index, int n, float* __restrict out) {
+  for (int i = 0; i < n; ++i) out[i] = table[static_cast<int>(index[i])];
+}
+
+/// dst[i] += src[i] over n elements (bytes into ints), vectorized.
+void AddBytesInto(int* __restrict dst, const uint8_t* __restrict src, int n) {
+  for (int i = 0; i < n; ++i) dst[i] += src[i];
+}
+
+/// Marks the pixels of a row whose valid depth differs from the next pixel's along the row or
+/// below it (other rows' `below`): validity changes, or a step of more than 3 %. Invalid
+/// pixels count as depth 0; the last pixel of the row has no right neighbour.
+void EdgeRow(const float* __restrict depth, const uint8_t* __restrict valid, const float* __restrict below_depth,
+             const uint8_t* __restrict below_valid, int n, uint8_t* __restrict edge) {
+  auto differs = [](float z, float zz) { return ((z > 0.f) != (zz > 0.f)) | (std::abs(z - zz) > 0.03f * std::max(z, zz)); };
+  // Depths are finite, so masking by multiplication is exact and keeps the loads unconditional.
+  auto masked = [](float z, uint8_t ok) { return z * static_cast<float>(ok != 0); };
+  for (int u = 0; u + 1 < n; ++u) {
+    const float z = masked(depth[u], valid[u]);
+    edge[u] = differs(z, masked(depth[u + 1], valid[u + 1])) | differs(z, masked(below_depth[u], below_valid[u]));
+  }
+  if (n > 0) {
+    const float z = masked(depth[n - 1], valid[n - 1]);
+    edge[n - 1] = differs(z, masked(below_depth[n - 1], below_valid[n - 1]));
+  }
+}
+
+/// Unit-variance uniform noise sqrt(12) (U - 1/2) for n consecutive counter indices from
+/// `first`: the same draws as Uniform, in a loop that vectorizes.
+void UniformRow(uint64_t key, uint64_t stream, uint64_t first, int n, float* __restrict out) {
+  for (int u = 0; u < n; ++u) out[u] = 3.4641016f * (Uniform(key, stream, first + static_cast<uint64_t>(u)) - 0.5f);
+}
+
+/// One row's inputs to LitRow.
+struct LitRowIn {
+  const float *depth, *normals, *rho;  // normals: x, y, z per pixel
+  float y, baseline, fx, cx, ir_min, cos_max;  // y: the row's (v - cy) / fy
+};
+
+/// Steps 2 and 3 for a row of n pixels: the cosine of the view angle, the IR return
+/// rho cos(theta_p) / r_p^2 and whether the pixel is lit (a surface, enough IR, not grazing).
+/// Branch-free with restrict pointers, so that it vectorizes: pixels without a surface compute
+/// garbage (their normal is zero, so nothing divides by zero) and are masked out.
+void LitRow(const LitRowIn& in, int n, float* __restrict cos_view, float* __restrict i_own, uint8_t* __restrict lit) {
+  const float* __restrict depth = in.depth;
+  const float* __restrict normals = in.normals;
+  const float* __restrict rho = in.rho;
+  const float y = in.y, b = in.baseline, fx = in.fx, cx = in.cx, ir_min = in.ir_min, cos_max = in.cos_max;
+  for (int u = 0; u < n; ++u) {
+    const float z = depth[u];
+    const float x = (u - cx) / fx;
+    const float nx = normals[3 * u], ny = normals[3 * u + 1], nz = normals[3 * u + 2];
+    const float cv = -(nx * x + ny * y + nz) / std::sqrt(x * x + y * y + 1.f);
+    const float px = b - z * x, py = -z * y, pz = -z;  // surface point to projector
+    const float rp2 = px * px + py * py + pz * pz;
+    const float cp = nx * px + ny * py + nz * pz;
+    const float intensity = rho[u] * std::max(cp, 0.f) / (rp2 * std::sqrt(rp2));
+    cos_view[u] = cv;
+    i_own[u] = intensity;
+    lit[u] = (z > 0.f) & (intensity >= ir_min) & (cv >= cos_max);
+  }
+}
+
+/// acos(x) for x in [0, 1] to about 2e-8 rad (Abramowitz and Stegun 4.4.46): a polynomial, so
+/// that loops calling it vectorize.
+inline float AcosUnit(float x) {
+  const float p = -0.0012624911f;
+  float a = p * x + 0.0066700901f;
+  a = a * x - 0.0170881256f;
+  a = a * x + 0.0308918810f;
+  a = a * x - 0.0501743046f;
+  a = a * x + 0.0889789874f;
+  a = a * x - 0.2145988016f;
+  a = a * x + 1.5707963050f;
+  return std::sqrt(std::max(0.f, 1.f - x)) * a;
+}
+
+/// Nguyen's sigma_z(z, theta) in float from cos(theta), as AxialSigma: s0 + s2 (z - 0.4)^2, plus
+/// s_theta / sqrt(z) theta^2 / (pi/2 - theta)^2 beyond 60 deg.
+inline float SigmaZ(float z, float cos_view, float s0, float s2, float s_theta) {
+  const float dz = z - 0.4f;
+  const float theta = std::min(AcosUnit(std::clamp(cos_view, 0.f, 1.f)), 1.5697963f);  // pi/2 - 1e-3
+  const float rest = 1.5707963f - theta;
+  const float grazing = s_theta / std::sqrt(z) * theta * theta / (rest * rest);
+  return s0 + s2 * dz * dz + (cos_view < 0.5f ? grazing : 0.f);
+}
+
+/// One row's inputs to AxialNoiseRow.
+struct AxialRow {
+  const float *depth, *cos_view, *bias_a, *bias_b, *bias_c, *field;
+  const uint8_t* valid;
+};
+
+/// Steps 7 and 5 for a row of n pixels, vectorized: the depth with the device bias, disparity
+/// noise sigma_n * field (Nguyen's sigma_z, the quantization's share taken out), rounded to
+/// 1/sub px; 0 where not valid. A free function with restrict pointers and no branch, so that
+/// it vectorizes.
+void AxialNoiseRow(const AxialRow& in, int n, float fb, float s0, float s2, float s_theta, float q_var, float sub,
+                   float* __restrict out) {
+  const float* __restrict depth = in.depth;
+  const float* __restrict ba = in.bias_a;
+  const float* __restrict bb = in.bias_b;
+  const float* __restrict bc = in.bias_c;
+  const float* __restrict field = in.field;
+  const float* __restrict cos_view = in.cos_view;
+  const uint8_t* __restrict valid = in.valid;
+  for (int u = 0; u < n; ++u) {
+    const float z = depth[u];
+    const float zb = z + (ba[u] * z + bb[u]) * z + bc[u];
+    const float sigma_d = SigmaZ(z, cos_view[u], s0, s2, s_theta) * fb / (z * z);
+    const float sigma_n = std::sqrt(std::max(0.f, sigma_d * sigma_d - q_var));
+    const float d = fb / zb + sigma_n * field[u];
+    const float dq = std::floor(d * sub + 0.5f) / sub;  // round half up; d > 0
+    const float measured = fb / dq;
+    // Range limits apply to the true depth (the ideal render), not to the noisy one.
+    out[u] = (valid[u] != 0) & (dq > 0.f) ? measured : 0.f;
+  }
 }
 
 /// Sizes `image` to w x h and zeroes it, reusing its memory from the last frame.
@@ -133,7 +254,7 @@ void GaussianBlur(const Image<float>& in, double sigma, Image<float>* tmp_image,
 /// mapping), so that measured depths stay on the 1/8-px disparity grid.
 class StatisticalNoise final : public NoiseModel {
  public:
-  explicit StatisticalNoise(const NoiseContext& c) : c_(c) {
+  explicit StatisticalNoise(const NoiseContext& c) : c_(c), normal_(internal::NormalQuantiles()) {
     if (c_.params.bias) bias_ = DepthBias::Make(c_.params, c_.device_seed);
   }
   const char* name() const override { return "statistical"; }
@@ -162,36 +283,22 @@ class StatisticalNoise final : public NoiseModel {
     // of lit pixels over the correlation window's width.
     const int half = p.window_px / 2;
     const float* reflectance = c_.ir_reflectance.data();
-    ForRows(h, [&, w, b, fx, fy, cx, cy, ir_min, cos_max, half](int v) {
+    ForRows(h, [&, b, fx, fy, cx, cy, ir_min, cos_max, half](int v) {
+      const int w = k.width;  // a local: the stores below through uint8_t* may alias the closure
       const float* depth = ideal.depth_m.row(v);
-      const Eigen::Vector3f* normal = ideal.normal_camera.row(v);
+      const float* normals = ideal.normal_camera.row(v)->data();  // x, y, z per pixel
       const uint16_t* label = ideal.label.row(v);
       uint8_t* lit = t.lit.row(v);
       float* cos_view = t.cos_view.row(v);
       float* i_own = t.i_own.row(v);
-      const float y = (v - cy) / fy;
-      for (int u = 0; u < w; ++u) {
-        const float z = depth[u];
-        lit[u] = 0;
-        if (z <= 0.f) continue;
-        const float x = (u - cx) / fx;
-        const float nx = normal[u].x(), ny = normal[u].y(), nz = normal[u].z();
-        const float cv = -(nx * x + ny * y + nz) / std::sqrt(x * x + y * y + 1.f);
-        const float px = b - z * x, py = -z * y, pz = -z;  // surface point to projector
-        const float rp2 = px * px + py * py + pz * pz;
-        const float cp = nx * px + ny * py + nz * pz;
-        const float intensity = reflectance[label[u]] * std::max(cp, 0.f) / (rp2 * std::sqrt(rp2));
-        cos_view[u] = cv;
-        i_own[u] = intensity;
-        lit[u] = intensity >= ir_min && cv >= cos_max;
-      }
+      float* rho = t.rho.data() + static_cast<size_t>(v) * w;
+      GatherRow(reflectance, label, w, rho);
+      LitRow(LitRowIn{depth, normals, rho, (v - cy) / fy, b, fx, cx, ir_min, cos_max}, w, cos_view, i_own, lit);
       int* row = t.row_count.data() + static_cast<size_t>(v) * w;
-      int run = 0;
-      for (int u = 0; u < std::min(half, w); ++u) run += lit[u];
-      for (int u = 0; u < w; ++u) {
-        if (u + half < w) run += lit[u + half];
-        if (u - half - 1 >= 0) run -= lit[u - half - 1];
-        row[u] = run;
+      std::fill(row, row + w, 0);
+      for (int k = -half; k <= half; ++k) {  // shifted copies added: vectorized, unlike a running sum
+        const int lo = std::max(0, -k), hi = std::min(w, w - k);
+        AddBytesInto(row + lo, lit + lo + k, hi - lo);
       }
     });
 
@@ -199,7 +306,8 @@ class StatisticalNoise final : public NoiseModel {
     // (near the image border, the part of the window inside it).
     const int need = static_cast<int>(std::ceil(p.window_valid_fraction * p.window_px * p.window_px));
     const int full = p.window_px * p.window_px;
-    ForRows(h, [&, w, h, half, need, full](int v) {
+    ForRows(h, [&, h, half, need, full](int v) {
+      const int w = k.width;  // a local, as above
       const int v0 = std::max(0, v - half), v1 = std::min(h, v + half + 1);
       int* __restrict count = t.window_count.data() + static_cast<size_t>(v) * w;
       std::fill(count, count + w, 0);
@@ -212,7 +320,7 @@ class StatisticalNoise final : public NoiseModel {
       const int rows = v1 - v0;
       for (int u = 0; u < w; ++u) {
         const int area = (std::min(w, u + half + 1) - std::max(0, u - half)) * rows;
-        valid[u] = lit[u] && count[u] * full >= need * area;
+        valid[u] = (lit[u] != 0) & (count[u] * full >= need * area);
       }
     });
 
@@ -226,24 +334,13 @@ class StatisticalNoise final : public NoiseModel {
       const uint8_t* valid = t.valid.row(v);
       const uint8_t* valid_below = t.valid.row(std::min(v + 1, h - 1));
       uint8_t* __restrict edge = t.edge.row(v);
-      auto differs = [](float z, float zz) {
-        return (z > 0.f) != (zz > 0.f) || std::abs(z - zz) > 0.03f * std::max(z, zz);
-      };
-      for (int u = 0; u < w; ++u) {
-        const float z = valid[u] ? depth[u] : 0.f;
-        // Past the image border there is no neighbour: compare with itself (no edge).
-        const float right = u + 1 < w ? (valid[u + 1] ? depth[u + 1] : 0.f) : z;
-        const float below = v + 1 < h ? (valid_below[u] ? depth_below[u] : 0.f) : z;
-        edge[u] = differs(z, right) || differs(z, below);
-      }
+      // Past the image border there is no neighbour: a pixel is compared with itself (no edge).
+      EdgeRow(depth, valid, v + 1 < h ? depth_below : depth, v + 1 < h ? valid_below : valid, w, edge);
       uint8_t* __restrict dilated = t.edge_tmp.row(v);
-      for (int u = 0, last = -1000000; u < w; ++u) {
-        if (edge[u]) last = u;
-        dilated[u] = u - last <= reach;
-      }
-      for (int u = w - 1, next = 1000000; u >= 0; --u) {
-        if (edge[u]) next = u;
-        dilated[u] |= next - u <= reach;
+      std::fill(dilated, dilated + w, 0);
+      for (int k = -reach; k <= reach; ++k) {
+        const int lo = std::max(0, -k), hi = std::min(w, w - k);
+        OrInto(dilated + lo, edge + lo + k, hi - lo);
       }
     });
     CorrelatedField(w, h, key, &t);
@@ -257,9 +354,10 @@ class StatisticalNoise final : public NoiseModel {
     const float q_var = 1.f / (12.f * sub * sub);
     const float alpha = static_cast<float>(p.interference_alpha);
     const float s0 = static_cast<float>(p.axial_sigma0_m), s2 = static_cast<float>(p.axial_sigma2_m);
+    const float s_theta = static_cast<float>(p.axial_theta_m);
     const float noise_px = static_cast<float>(p.interference_noise_px);
     const bool has_bias = !bias_.a.empty();
-    ForRows(h, [&, w, h, reach, sub, q_var, alpha, s0, s2, fb, noise_px, interference, has_bias, key](int v) {
+    ForRows(h, [&, w, h, reach, sub, q_var, alpha, s0, s2, s_theta, fb, noise_px, interference, has_bias, key](int v) {
       uint8_t* __restrict near_edge = t.near_edge.row(v);
       std::fill(near_edge, near_edge + w, 0);
       for (int vv = std::max(0, v - reach); vv <= std::min(h - 1, v + reach); ++vv) {
@@ -273,8 +371,15 @@ class StatisticalNoise final : public NoiseModel {
       const float* bb = has_bias ? bias_.b.row(v) : nullptr;
       const float* bc = has_bias ? bias_.c.row(v) : nullptr;
       float* out_depth = out->depth_m.row(v);
+      if (!has_bias) ba = bb = bc = t.zeros.data();
+      // The common pixel in one vectorized pass: away from edges, viewed at up to 60 deg, not
+      // lit by another projector. The rest are done again, one by one, below.
+      AxialNoiseRow(AxialRow{depth, cos_view, ba, bb, bc, field, valid}, w, fb, s0, s2, s_theta, q_var, sub, out_depth);
       for (int u = 0; u < w; ++u) {
         if (!valid[u]) continue;
+        const bool other = interference && ideal.ir_other(u, v) > 0.f;
+        if (!near_edge[u] && !other) continue;
+        out_depth[u] = 0.f;
         const uint64_t index = static_cast<uint64_t>(v) * w + u;
         float z = depth[u];
         if (near_edge[u]) {
@@ -282,26 +387,20 @@ class StatisticalNoise final : public NoiseModel {
           if (z <= 0.f) continue;  // the jitter fell into a hole: its edge moved here
         }
         float extra_sigma = 0.f;
-        if (interference) {
+        if (other) {
           const float ratio = ideal.ir_other(u, v) / std::max(t.i_own(u, v), 1e-12f);
-          if (ratio > 0.f) {
-            if (Uniform(key, kInterference, index) < 1.f - std::exp(-alpha * ratio)) {
-              out->interference_dropout(u, v) = 1;
-              continue;
-            }
-            extra_sigma = noise_px * std::min(ratio, 4.f);
+          if (Uniform(key, kInterference, index) < 1.f - std::exp(-alpha * ratio)) {
+            out->interference_dropout(u, v) = 1;
+            continue;
           }
+          extra_sigma = noise_px * std::min(ratio, 4.f);
         }
         const float zb = has_bias ? z + (ba[u] * z + bb[u]) * z + bc[u] : z;
-        const float cv = cos_view[u];
-        const float sigma_z = cv >= 0.5f ? s0 + s2 * (z - 0.4f) * (z - 0.4f)  // theta <= 60 deg
-                                         : static_cast<float>(AxialSigma(c_.params, z, std::acos(std::max(cv, 0.f))));
-        const float sigma_d = sigma_z * fb / (z * z);
+        const float sigma_d = SigmaZ(z, cos_view[u], s0, s2, s_theta) * fb / (z * z);
         const float sigma_n = std::sqrt(std::max(0.f, sigma_d * sigma_d - q_var));
         float d = fb / zb + sigma_n * field[u];
         if (extra_sigma > 0.f) d += extra_sigma * Normal(key, kInterferenceNoise, index);
-        const float dq = std::floor(d * sub + 0.5f) / sub;  // round half up; d > 0
-        // Range limits apply to the true depth (the ideal render), not to the noisy one.
+        const float dq = std::floor(d * sub + 0.5f) / sub;
         if (dq > 0.f) out_depth[u] = fb / dq;
       }
     });
@@ -331,8 +430,12 @@ class StatisticalNoise final : public NoiseModel {
     Image<uint8_t> lit, valid, edge, edge_tmp, near_edge;
     Image<float> cos_view, i_own, white, blur_tmp, field;
     std::vector<int> row_count, window_count;
+    std::vector<float> zeros;  // a row of zero bias, for devices without one
+    std::vector<float> rho;    // each pixel's IR reflectance
     void Resize(int w, int h) {
       if (lit.width() == w && lit.height() == h) return;
+      zeros.assign(w, 0.f);
+      rho.assign(static_cast<size_t>(w) * h, 0.f);
       for (auto* m : {&lit, &valid, &edge, &edge_tmp, &near_edge}) *m = Image<uint8_t>(w, h);
       for (auto* m : {&cos_view, &i_own, &white, &blur_tmp, &field}) *m = Image<float>(w, h);
       row_count.assign(static_cast<size_t>(w) * h, 0);
@@ -348,21 +451,36 @@ class StatisticalNoise final : public NoiseModel {
                   int reach, const Ray& ray) const {
     const KinectParams& p = c_.params;
     const int w = t.valid.width(), h = t.valid.height();
+    // The nearest valid surface within edge_fatten_px wins when it is more than 3 % nearer than
+    // this pixel's own. Each row's minimum is its own dependency chain, so the rows overlap.
+    const int f = p.edge_fatten_px;
+    const int u0 = std::max(0, u - f), u1 = std::min(w - 1, u + f);
+    const int v0 = std::max(0, v - f), v1 = std::min(h - 1, v + f);
+    constexpr float kFar = std::numeric_limits<float>::infinity();
+    float nearest = kFar;
+    for (int vv = v0; vv <= v1; ++vv) {
+      const uint8_t* valid = t.valid.row(vv);
+      const float* depth = ideal.depth_m.row(vv);
+      float row_min = kFar;
+      for (int uu = u0; uu <= u1; ++uu) row_min = std::min(row_min, valid[uu] ? depth[uu] : kFar);
+      nearest = std::min(nearest, row_min);
+    }
     int best_u = u, best_v = v;
-    for (int dv = -p.edge_fatten_px; dv <= p.edge_fatten_px; ++dv)
-      for (int du = -p.edge_fatten_px; du <= p.edge_fatten_px; ++du) {
-        const int uu = u + du, vv = v + dv;
-        if (uu < 0 || vv < 0 || uu >= w || vv >= h || !t.valid(uu, vv)) continue;
-        if (ideal.depth_m(uu, vv) < 0.97f * ideal.depth_m(best_u, best_v)) best_u = uu, best_v = vv;
-      }
-    const float th = std::acos(std::clamp(t.cos_view(u, v), 0.f, 1.f));
-    const float sigma_l = static_cast<float>(p.lateral_sigma_px + p.lateral_theta_px * th / (M_PI / 2 - std::min(th, 1.55f)));
+    if (nearest < 0.97f * ideal.depth_m(u, v)) {
+      for (int vv = v0; vv <= v1 && best_v == v && best_u == u; ++vv)
+        for (int uu = u0; uu <= u1; ++uu)
+          if (t.valid(uu, vv) && ideal.depth_m(uu, vv) == nearest) {
+            best_u = uu, best_v = vv;
+            break;
+          }
+    }
+    const float th = AcosUnit(std::clamp(t.cos_view(u, v), 0.f, 1.f));
+    const float sigma_l = static_cast<float>(p.lateral_sigma_px) +
+                          static_cast<float>(p.lateral_theta_px) * th / (1.5707963f - std::min(th, 1.55f));
     const float lim = static_cast<float>(reach);
-    // One Box-Muller pair gives both (independent) offsets.
-    const float radius = sigma_l * std::sqrt(-2.0f * std::log(Uniform(key, kLateralU, index)));
-    const float angle = 6.2831853f * Uniform(key, kLateralV, index);
-    const int ju = best_u + static_cast<int>(std::floor(std::clamp(radius * std::cos(angle), -lim, lim) + 0.5f));
-    const int jv = best_v + static_cast<int>(std::floor(std::clamp(radius * std::sin(angle), -lim, lim) + 0.5f));
+    const float du = sigma_l * normal_(Uniform(key, kLateralU, index)), dv = sigma_l * normal_(Uniform(key, kLateralV, index));
+    const int ju = best_u + static_cast<int>(std::floor(std::clamp(du, -lim, lim) + 0.5f));
+    const int jv = best_v + static_cast<int>(std::floor(std::clamp(dv, -lim, lim) + 0.5f));
     if (ju < 0 || jv < 0 || ju >= w || jv >= h || !t.valid(ju, jv)) return 0.f;
     const Eigen::Vector3f& n = ideal.normal_camera(ju, jv);
     const float zj = ideal.depth_m(ju, jv);
@@ -382,10 +500,7 @@ class StatisticalNoise final : public NoiseModel {
       });
       return;
     }
-    ForRows(h, [&](int v) {
-      for (int u = 0; u < w; ++u)
-        t->white(u, v) = 3.4641016f * (Uniform(key, kAxial, static_cast<uint64_t>(v) * w + u) - 0.5f);
-    });
+    ForRows(h, [&](int v) { UniformRow(key, kAxial, static_cast<uint64_t>(v) * w, w, t->white.row(v)); });
     GaussianBlur(t->white, sigma, &t->blur_tmp, &t->field);
     // Blurring with a normalized 1-D kernel g in both directions scales the variance by
     // (sum g^2)^2: divide by sum g^2 for unit variance.
@@ -400,6 +515,7 @@ class StatisticalNoise final : public NoiseModel {
   mutable Scratch scratch_;
   NoiseContext c_;
   DepthBias bias_;
+  internal::Quantiles normal_;  // N(0, 1) by lookup, for the lateral jitter
 };
 
 using Factory = std::function<std::unique_ptr<NoiseModel>(const NoiseContext&)>;

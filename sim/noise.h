@@ -70,7 +70,8 @@ namespace internal {
 inline float Uniform(uint64_t key, uint64_t stream, uint64_t index) {
   // SplitMix64: one finalizer over a Weyl sequence, offset per stream.
   const uint64_t h = Mix64((key ^ (stream * 0xd1b54a32d192ed03ULL)) + index * 0x9e3779b97f4a7c15ULL);
-  return (static_cast<float>(h >> 40) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
+  // The top 24 bits through int32 (exact): AVX2 has no vector conversion from 64-bit integers.
+  return (static_cast<float>(static_cast<int32_t>(h >> 40)) + 0.5f) * (1.0f / 16777216.0f);  // (0, 1)
 }
 /// A standard normal draw by Box-Muller from two counter-based uniforms.
 float Normal(uint64_t key, uint64_t stream, uint64_t index);

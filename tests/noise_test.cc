@@ -175,6 +175,39 @@ TEST(StatisticalNoise, OverridesTakeEffect) {
   EXPECT_EQ(WallStats(Parse(Statistical(tilted, "bias: none, theta_max_deg: 60")), z, 1).centre_valid_fraction, 0.0);
 }
 
+// Beyond 60 deg Nguyen's sigma_z grows with theta^2 / (pi/2 - theta)^2: on a wall turned by
+// 72-76 deg, the error normalized by each pixel's sigma_z(z, theta) has unit spread.
+TEST(StatisticalNoise, AxialSigmaFollowsNguyenAtGrazingIncidence) {
+  for (int deg : {72, 76}) {
+    const auto s = Parse(Statistical("  - {name: p, class: background, shape: {box: {size: [8, 0.05, 8]}}, pose: {position: [0, 2.025, 1], "
+                                     "rotation: {rpy_deg: [0, 0, " + std::to_string(deg) + "]}}, material: {ir_reflectance: 0.9}}\n",
+                                     "bias: none"));
+    const sim::KinectParams& params = s.sensors[0].params;
+    double sum2 = 0, grazing = 0;
+    size_t n = 0;
+    for (uint64_t seed = 1; seed <= 3; ++seed) {
+      sim::Simulator sim(s, sim::SimOptions{false});
+      sim::FrameTruth truth;
+      std::vector<sim::SensorFrame> f;
+      sim.Render(0, seed, &truth, &f);
+      for (int v = 40; v < 440; ++v)
+        for (int u = 40; u < 600; ++u) {
+          const float z = f[0].ideal.depth_m(u, v), m = f[0].noisy.depth_m(u, v);
+          if (z <= 0 || m <= 0) continue;
+          const Eigen::Vector3f ray((u - 319.5f) / 580.f, (v - 239.5f) / 580.f, 1.f);
+          const double theta = std::acos(std::clamp(-f[0].ideal.normal_camera(u, v).dot(ray.normalized()), -1.f, 1.f));
+          const double sigma = sim::AxialSigma(params, z, theta);
+          sum2 += (m - z) * (m - z) / (sigma * sigma);
+          grazing += 1 - sim::AxialSigma(params, z, 0) / sigma;
+          ++n;
+        }
+    }
+    ASSERT_GT(n, 100000u) << deg;
+    EXPECT_GT(grazing / n, 0.05) << deg;  // the grazing term is a real share of sigma here
+    EXPECT_NEAR(std::sqrt(sum2 / n), 1.0, 0.05) << deg;
+  }
+}
+
 TEST(StatisticalNoise, FarDarkAndGrazingFloorDropsOut) {
   // A camera 1 m above a floor sees it at grazing angles far away: the IR return fades.
   const auto s = Parse("name: t\nsensors:\n  - {name: k0, pose: {position: [0, 0, 1], look_at: [0, 3, 0.5]}}\n"
