@@ -40,6 +40,21 @@ struct EuclideanOptions {
   void Check() const;
 };
 
+/// Background planes removed, then PCL region growing on what remains: neighbouring voxels
+/// join a region while their normals turn by less than smoothness_deg, and grow it further
+/// while their curvature stays low. Splits objects that touch where their surfaces fold
+/// (a lamp standing against a wall), which a distance threshold cannot.
+struct RegionGrowingOptions {
+  EuclideanOptions base;             // background removal, cluster sizes, range, plane hugging
+  int normal_neighbours = 20;        // voxels per normal estimate, >= 3
+  int neighbours = 15;               // neighbours a region grows through, >= 3
+  double smoothness_deg = 45.0;      // largest normal turn between neighbours (deg), (0, 90]
+  double curvature_threshold = 0.08; // voxels below this curvature grow the region further, > 0
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
 void RegisterObjects(Registry& registry);
 
 }  // namespace kinsim::algorithms

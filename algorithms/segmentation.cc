@@ -1,6 +1,7 @@
 // Background planes and Euclidean object clusters on PCL (seed 000, Sec. III).
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 #include <pcl/ModelCoefficients.h>
@@ -8,7 +9,9 @@
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/features/normal_3d.h>
 #include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/region_growing.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
 #include "algorithms/objects.h"
@@ -61,6 +64,26 @@ void EuclideanOptions::Check() const {
   KINSIM_THROW_UNLESS(hug_distance_m > 0, "objects: hug_distance_m = ", hug_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(max_hug_fraction > 0 && max_hug_fraction <= 1, "objects: max_hug_fraction = ", max_hug_fraction,
                       " must be in (0, 1]");
+}
+
+std::vector<ParamField> RegionGrowingOptions::Fields() {
+  std::vector<ParamField> f;
+  for (ParamField& field : base.Fields())
+    if (std::string(field.name) != "cluster_tolerance_m") f.push_back(field);  // regions need no radius
+  f.push_back({"normal_neighbours", &normal_neighbours, "voxels per normal estimate, >= 3"});
+  f.push_back({"neighbours", &neighbours, "neighbours a region grows through, >= 3"});
+  f.push_back({"smoothness_deg", &smoothness_deg, "largest normal turn between neighbours (deg), (0, 90]"});
+  f.push_back({"curvature_threshold", &curvature_threshold, "voxels below this curvature grow the region further, > 0"});
+  return f;
+}
+
+void RegionGrowingOptions::Check() const {
+  base.Check();
+  KINSIM_THROW_UNLESS(normal_neighbours >= 3, "objects: normal_neighbours = ", normal_neighbours, " must be >= 3");
+  KINSIM_THROW_UNLESS(neighbours >= 3, "objects: neighbours = ", neighbours, " must be >= 3");
+  KINSIM_THROW_UNLESS(smoothness_deg > 0 && smoothness_deg <= 90, "objects: smoothness_deg = ", smoothness_deg,
+                      " must be in (0, 90]");
+  KINSIM_THROW_UNLESS(curvature_threshold > 0, "objects: curvature_threshold = ", curvature_threshold, " must be > 0");
 }
 
 namespace {
@@ -201,18 +224,59 @@ class SacPlanes final : public PlaneSegmenter {
   PlanesOptions options_;
 };
 
+/// The objects of voxel clusters: clusters that hug a background plane (slivers along its
+/// border or its noisy far end) dropped, the rest as pixel segments with their centroids,
+/// largest first.
+ObjectsResult ObjectsOfClusters(const RgbdFrame& frame, const internal::PlaneExtraction& ex,
+                                const std::vector<pcl::PointIndices>& clusters, const EuclideanOptions& options) {
+  const int n = static_cast<int>(ex.voxels.centroids.size());
+  std::vector<int> cluster_of_voxel(n, -1);
+  int kept = 0;
+  for (const auto& cluster : clusters) {
+    size_t hugging = 0;
+    for (int i : cluster.indices) {
+      const Eigen::Vector3d p = ex.voxels.centroids[i].cast<double>();
+      bool near = false;
+      for (const auto& plane : ex.result.planes)
+        near = near || std::abs(plane.coefficients.head<3>().dot(p) + plane.coefficients[3]) < options.hug_distance_m;
+      hugging += near;
+    }
+    if (hugging > options.max_hug_fraction * cluster.indices.size()) continue;
+    for (int i : cluster.indices) cluster_of_voxel[i] = kept;
+    ++kept;
+  }
+  ObjectsResult result;
+  for (auto& px : PixelsOfVoxelSets(ex, cluster_of_voxel, kept)) {
+    ObjectSegment seg;
+    for (int idx : px) {
+      const int u = idx % frame.depth_m.width(), v = idx / frame.depth_m.width();
+      seg.centroid_m += frame.depth_camera.Unproject(u, v, frame.depth_m.data()[idx]).cast<double>();
+    }
+    seg.centroid_m /= std::max<size_t>(1, px.size());
+    seg.pixels = std::move(px);
+    result.objects.push_back(std::move(seg));
+  }
+  std::stable_sort(result.objects.begin(), result.objects.end(),
+                   [](const ObjectSegment& a, const ObjectSegment& b) { return a.pixels.size() > b.pixels.size(); });
+  return result;
+}
+
+/// The voxels off every background plane and within range, or none when fewer than a cluster.
+std::shared_ptr<pcl::Indices> OffPlaneVoxels(const internal::PlaneExtraction& ex, const EuclideanOptions& options) {
+  auto rest = std::make_shared<pcl::Indices>();
+  for (int i = 0; i < static_cast<int>(ex.voxels.centroids.size()); ++i)
+    if (ex.plane_of_voxel[i] < 0 && ex.voxels.centroids[i].norm() <= options.max_range_m) rest->push_back(i);
+  if (static_cast<int>(rest->size()) < options.min_cluster_voxels) rest->clear();
+  return rest;
+}
+
 class EuclideanObjects final : public ObjectSegmenter {
  public:
   explicit EuclideanObjects(const EuclideanOptions& options) : options_(options) {}
   ObjectsResult Segment(const RgbdFrame& frame) override {
-    ObjectsResult result;
     const internal::PlaneExtraction ex = internal::ExtractPlanes(frame, options_.planes);
-    const int n = static_cast<int>(ex.voxels.centroids.size());
-    auto rest = std::make_shared<pcl::Indices>();
-    for (int i = 0; i < n; ++i)
-      if (ex.plane_of_voxel[i] < 0 && ex.voxels.centroids[i].norm() <= options_.max_range_m) rest->push_back(i);
-    if (static_cast<int>(rest->size()) < options_.min_cluster_voxels) return result;
-
+    const auto rest = OffPlaneVoxels(ex, options_);
+    if (rest->empty()) return {};
     const auto cloud = ToPcl(ex.voxels.centroids);
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
     tree->setInputCloud(cloud, rest);
@@ -225,42 +289,63 @@ class EuclideanObjects final : public ObjectSegmenter {
     ec.setIndices(rest);
     std::vector<pcl::PointIndices> clusters;
     ec.extract(clusters);
-
-    // Slivers along a plane's border or its noisy far end hug the plane: they are dropped.
-    std::vector<int> cluster_of_voxel(n, -1);
-    int kept = 0;
-    for (const auto& cluster : clusters) {
-      size_t hugging = 0;
-      for (int i : cluster.indices) {
-        const Eigen::Vector3d p = ex.voxels.centroids[i].cast<double>();
-        bool near = false;
-        for (const auto& plane : ex.result.planes)
-          near = near || std::abs(plane.coefficients.head<3>().dot(p) + plane.coefficients[3]) < options_.hug_distance_m;
-        hugging += near;
-      }
-      if (hugging > options_.max_hug_fraction * cluster.indices.size()) continue;
-      for (int i : cluster.indices) cluster_of_voxel[i] = kept;
-      ++kept;
-    }
-    clusters.resize(kept);  // only the count is used below
-    std::vector<std::vector<int>> pixels = PixelsOfVoxelSets(ex, cluster_of_voxel, static_cast<int>(clusters.size()));
-    for (auto& px : pixels) {
-      ObjectSegment seg;
-      for (int idx : px) {
-        const int u = idx % frame.depth_m.width(), v = idx / frame.depth_m.width();
-        seg.centroid_m += frame.depth_camera.Unproject(u, v, frame.depth_m.data()[idx]).cast<double>();
-      }
-      seg.centroid_m /= std::max<size_t>(1, px.size());
-      seg.pixels = std::move(px);
-      result.objects.push_back(std::move(seg));
-    }
-    std::stable_sort(result.objects.begin(), result.objects.end(),
-                     [](const ObjectSegment& a, const ObjectSegment& b) { return a.pixels.size() > b.pixels.size(); });
-    return result;
+    return ObjectsOfClusters(frame, ex, clusters, options_);
   }
 
  private:
   EuclideanOptions options_;
+};
+
+class RegionGrowingObjects final : public ObjectSegmenter {
+ public:
+  explicit RegionGrowingObjects(const RegionGrowingOptions& options) : options_(options) {}
+  ObjectsResult Segment(const RgbdFrame& frame) override {
+    const EuclideanOptions& base = options_.base;
+    const internal::PlaneExtraction ex = internal::ExtractPlanes(frame, base.planes);
+    const auto rest = OffPlaneVoxels(ex, base);
+    if (rest->empty()) return {};
+    const auto cloud = ToPcl(ex.voxels.centroids);
+    auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    tree->setInputCloud(cloud, rest);
+    // Normals (least-squares plane of the neighbours), turned toward the camera at the origin.
+    auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+    pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+    ne.setInputCloud(cloud);
+    ne.setIndices(rest);
+    ne.setSearchMethod(tree);
+    ne.setKSearch(options_.normal_neighbours);
+    ne.setViewPoint(0, 0, 0);
+    ne.compute(*normals);  // indexed like `rest`, NaN where a voxel had too few neighbours
+    // Region growing on the off-plane voxels alone, as a cloud of their own.
+    auto sub = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+    auto sub_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
+    std::vector<int> voxel_of;
+    for (size_t k = 0; k < rest->size(); ++k) {
+      if (!std::isfinite((*normals)[k].normal_x) || !std::isfinite((*normals)[k].curvature)) continue;
+      sub->push_back((*cloud)[(*rest)[k]]);
+      sub_normals->push_back((*normals)[k]);
+      voxel_of.push_back((*rest)[k]);
+    }
+    if (static_cast<int>(sub->size()) < base.min_cluster_voxels) return {};
+    auto sub_tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
+    pcl::RegionGrowing<pcl::PointXYZ, pcl::Normal> rg;
+    rg.setMinClusterSize(base.min_cluster_voxels);
+    rg.setMaxClusterSize(base.max_cluster_voxels);
+    rg.setSearchMethod(sub_tree);
+    rg.setNumberOfNeighbours(options_.neighbours);
+    rg.setInputCloud(sub);
+    rg.setInputNormals(sub_normals);
+    rg.setSmoothnessThreshold(static_cast<float>(options_.smoothness_deg * M_PI / 180.0));
+    rg.setCurvatureThreshold(static_cast<float>(options_.curvature_threshold));
+    std::vector<pcl::PointIndices> regions;
+    rg.extract(regions);
+    for (auto& region : regions)
+      for (auto& i : region.indices) i = voxel_of[i];  // back to the voxel grid's indices
+    return ObjectsOfClusters(frame, ex, regions, base);
+  }
+
+ private:
+  RegionGrowingOptions options_;
 };
 
 }  // namespace
@@ -281,6 +366,9 @@ void RegisterObjects(Registry& registry) {
   AddVariant<ObjectSegmenter, EuclideanObjects>(
       registry, "objects.euclidean", "planes removed, Euclidean clusters at 3 cm on a 1 cm voxel grid (seed 000)",
       EuclideanOptions{});
+  AddVariant<ObjectSegmenter, RegionGrowingObjects>(
+      registry, "objects.region_growing",
+      "planes removed, PCL region growing by normal smoothness and curvature on a 1 cm voxel grid", RegionGrowingOptions{});
 }
 
 }  // namespace kinsim::algorithms

@@ -560,7 +560,7 @@ Symmetry SymmetryOf(const algorithms::Template& t) {
     if (!maps_onto_itself(turn(360.0 / k, Eigen::Vector3d::UnitZ()).cast<float>())) continue;
     for (int j = 1; j < k; ++j) s.rotations.push_back(turn(360.0 * j / k, Eigen::Vector3d::UnitZ()));
   }
-  for (const Eigen::Vector3d& axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()})
+  for (const Eigen::Vector3d axis : {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()})
     if (maps_onto_itself(turn(180, axis).cast<float>())) s.rotations.push_back(turn(180, axis));
   return s;
 }
@@ -825,6 +825,20 @@ class PipelineEvaluator final : public TaskEvaluator {
 // ------------------------------------------------------------------------------------ pose
 
 
+/// Points on every triangle of an object's mesh (object frame), about `spacing_m` apart, its
+/// vertices included.
+std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m) {
+  std::vector<Eigen::Vector3f> samples;
+  for (const auto& part : o.mesh->parts)
+    for (const auto& t : part.triangles) {
+      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
+      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
+    }
+  return samples;
+}
+
 /// The measurement model of an object: its face planes when its mesh is convex (the seed's
 /// analytic polytope), else a distance grid over its surface.
 algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
@@ -849,16 +863,7 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
                        [&](const Eigen::Vector3f& v) { return q.head<3>().dot(v.cast<double>()) + q[3] < 1e-6; });
   });
   if (convex) return algorithms::PoseModel::Polytope(planes);
-  // Surface samples: vertices and points on every triangle every ~5 mm.
-  std::vector<Eigen::Vector3f> samples;
-  for (const auto& part : o.mesh->parts)
-    for (const auto& t : part.triangles) {
-      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
-      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / 0.005f), 1, 400);
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
-    }
-  return algorithms::PoseModel::Surface(samples, 0.005, 0.03);
+  return algorithms::PoseModel::Surface(SurfaceSamples(o, 0.005f), 0.005, 0.03);
 }
 
 }  // namespace
@@ -874,6 +879,11 @@ std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame&
     p.points = truth.MeasuredPoints(p.object_index);
     if (p.points.size() < 30) continue;
     p.model = ModelOf(object);
+    // ADD and ADD-S over an even subsample of the surface (BOP's model points).
+    const std::vector<Eigen::Vector3f> surface = SurfaceSamples(object, 0.01f);
+    const size_t stride = std::max<size_t>(1, surface.size() / 300);
+    for (size_t i = 0; i < surface.size(); i += stride) p.model_points.push_back(surface[i].cast<double>());
+    p.diameter_m = object.mesh->Diameter();
     p.truth = camera_from_world * truth.truth().world_from_object[o];
     algorithms::PoseRegion region;
     region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
@@ -912,7 +922,8 @@ namespace {
 
 /// Pose estimation from each template object's measured points (its ground-truth segment of
 /// the first frame) from random initial states around the truth: 2 and 3 DOF in the floor
-/// plane (world x, y, yaw), 6 DOF in full. Errors are means over all trials.
+/// plane (world x, y, yaw), 6 DOF in full. Errors are means over all trials; ADD and ADD-S
+/// over 300 surface points, with their recalls at a tenth of the object's diameter.
 class PoseEvaluator final : public TaskEvaluator {
  public:
   PoseEvaluator(std::unique_ptr<algorithms::PoseEstimator> algorithm, int dof, const sim::Scenario& scenario)
@@ -935,8 +946,17 @@ class PoseEvaluator final : public TaskEvaluator {
         frame_ms_.push_back(TimeMs([&] { e = algorithm_->Estimate(points, model, region, SubSeed(scenario_.seed, "pose", trial)); }));
         if (!e.success) {
           success_.push_back(0);
+          add_recall_.push_back(0);
+          adds_recall_.push_back(0);
           continue;
         }
+        // ADD, and ADD-S for objects with symmetries (its nearest-point distance forgives them).
+        const double add = metrics::Add(p.model_points, e.camera_from_object, gt);
+        const double adds = metrics::Adds(p.model_points, e.camera_from_object, gt);
+        add_.push_back(add);
+        adds_.push_back(adds);
+        add_recall_.push_back(add < 0.1 * p.diameter_m);
+        adds_recall_.push_back(adds < 0.1 * p.diameter_m);
         const Eigen::Isometry3d world_from_est = scenario_.sensors[0].world_from_depth * e.camera_from_object;
         const Eigen::Vector3d est_plane = region.plane_axes.transpose() * e.camera_from_object.translation();
         const double est_yaw = std::atan2(world_from_est.linear()(1, 0), world_from_est.linear()(0, 0));
@@ -963,6 +983,10 @@ class PoseEvaluator final : public TaskEvaluator {
     r->metrics["rotation_error_deg"] = Mean(rotation_);
     r->metrics["translation_error_m"] = Mean(translation_);
     r->metrics["success_rate"] = Mean(success_);
+    r->metrics["add_m"] = Mean(add_);
+    r->metrics["adds_m"] = Mean(adds_);
+    r->metrics["add_recall"] = Mean(add_recall_);
+    r->metrics["adds_recall"] = Mean(adds_recall_);
     if (dof_ <= 3) {
       r->metrics["relative_error_x"] = Mean(rel_x_);
       r->metrics["relative_error_y"] = Mean(rel_y_);
@@ -981,6 +1005,7 @@ class PoseEvaluator final : public TaskEvaluator {
   const sim::Scenario& scenario_;
   int frames_ = 0;
   std::vector<double> rel_x_, rel_y_, rel_theta_, abs_x_, abs_y_, abs_theta_, rotation_, translation_, success_;
+  std::vector<double> add_, adds_, add_recall_, adds_recall_;
 };
 
 // ------------------------------------------------------------------------------------ colorseg

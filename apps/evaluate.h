@@ -113,6 +113,8 @@ struct PoseProblem {
   algorithms::PoseModel model;
   Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
   std::vector<algorithms::PoseRegion> regions;
+  std::vector<Eigen::Vector3d> model_points;  // object frame, for ADD and ADD-S
+  double diameter_m = 0;
 };
 
 /// Random initial states per object: 1000 in the plane (seed 003's table), 200 in 6 DOF.

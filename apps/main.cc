@@ -210,7 +210,7 @@ int Main(int argc, char** argv) {
                             "normal_error_deg", "offset_error_m", "iou", "pq", "f_os", "f_us", "centroid_error_m",
                             "precision", "recall", "rmse_m", "center_error_px", "jitter_m", "mota", "motp_m", "idf1",
                             "hota", "lost_frames", "rotation_error_deg", "translation_error_m", "add_m", "adds_m",
-                            "add_recall", "success_rate"})
+                            "add_recall", "adds_recall", "success_rate"})
         std::printf("  %-22s %s\n", k, metrics::MetricDirection(k) == metrics::Direction::kLower ? "lower is better" : "higher is better");
       return 0;
     }

@@ -185,30 +185,54 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
       if (seen[b] > 0) floor.push_back({{0.9 + 0.2 * b, 1.0 - static_cast<double>(kept[b]) / seen[b]}});
   }
 
-  // Interference: one Kinect on a wall at 3 m, then a second 1.5 m beside it on the same wall.
+  // Interference, in two set-ups: a second Kinect 1.5 m beside the first on a wall at 3 m, and
+  // two Kinects facing each other across a room, both looking down at the floor and a box
+  // between them (seed 001's rig). "Where both project" is where the second projector's light
+  // falls in the first Kinect's image (the ground-truth ir_other of the two-Kinect render).
   std::vector<Row> interference;
   {
-    const std::string second = Sensor("k1", "{position: [1.5, 0, 1], look_at: [1.5, 3, 1]}", "bias: none");
-    for (int kinects = 1; kinects <= 2; ++kinects) {
-      size_t dropped = 0, overlap_dropped = 0, overlap = 0, n = 0;
-      ForFrames(Make(Sensor("k0", front, "bias: none") + (kinects == 2 ? second : ""), Wall(3.0)), options.seeds,
-                [&](const sim::SensorFrame& f) {
-                  for (int v = 0; v < 480; ++v)
-                    for (int u = 0; u < 640; ++u) {
-                      ++n;
-                      const bool drop = f.noisy.depth_m(u, v) <= 0;
-                      dropped += drop;
-                      if (u >= 300) ++overlap, overlap_dropped += drop;  // k1's frustum covers u > 290
+    struct Setup {
+      double id;
+      std::string first, second, objects;
+    };
+    const std::string room = "  - {name: floor, class: background, shape: {plane: {size: [10, 10]}}, pose: {position: [0, 2.5, 0]}, "
+                             "material: {ir_reflectance: 0.8}}\n"
+                             "  - {name: box, class: stationary, shape: {box: {size: [0.5, 0.5, 0.5]}}, pose: {position: [0, 2.5, 0.25]}}\n";
+    const std::vector<Setup> setups = {
+        {1, Sensor("k0", front, "bias: none"), Sensor("k1", "{position: [1.5, 0, 1], look_at: [1.5, 3, 1]}", "bias: none"),
+         Wall(3.0)},
+        {2, Sensor("k0", "{position: [0, 0, 1.2], look_at: [0, 2.5, 0.3]}", "bias: none"),
+         Sensor("k1", "{position: [0, 5, 1.2], look_at: [0, 2.5, 0.3]}", "bias: none"), room},
+    };
+    for (const Setup& setup : setups) {
+      Image<uint8_t> both;  // k0's pixels that k1's projector also lights
+      ForFrames(Make(setup.first + setup.second, setup.objects), 1, [&](const sim::SensorFrame& f) {
+        both = Image<uint8_t>(f.ideal.depth_m.width(), f.ideal.depth_m.height(), 0);
+        for (size_t i = 0; i < both.size(); ++i)
+          both.data()[i] = f.ideal.depth_m.data()[i] > 0 && !f.ideal.ir_other.empty() && f.ideal.ir_other.data()[i] > 0;
+      });
+      for (int kinects = 1; kinects <= 2; ++kinects) {
+        size_t dropped = 0, overlap_dropped = 0, overlap = 0, seen = 0;
+        ForFrames(Make(setup.first + (kinects == 2 ? setup.second : ""), setup.objects), options.seeds,
+                  [&](const sim::SensorFrame& f) {
+                    for (size_t i = 0; i < f.noisy.depth_m.size(); ++i) {
+                      if (f.ideal.depth_m.data()[i] <= 0) continue;  // no surface or shadow: not interference
+                      const bool drop = f.noisy.depth_m.data()[i] <= 0;
+                      ++seen, dropped += drop;
+                      if (both.data()[i]) ++overlap, overlap_dropped += drop;
                     }
-                });
-      interference.push_back({{static_cast<double>(kinects), static_cast<double>(dropped) / n,
-                               static_cast<double>(overlap_dropped) / overlap}});
+                  });
+        interference.push_back({{setup.id, static_cast<double>(kinects), static_cast<double>(dropped) / std::max<size_t>(seen, 1),
+                                 static_cast<double>(overlap_dropped) / std::max<size_t>(overlap, 1),
+                                 static_cast<double>(overlap) / std::max<size_t>(seen, 1)}});
+      }
     }
   }
 
   WriteDat(options.out / "sigma_steps.dat", walls);
   WriteDat(options.out / "incidence.dat", tilt);
   WriteDat(options.out / "floor.dat", floor);
+  WriteDat(options.out / "interference.dat", interference);
   std::ostringstream md;
   md << "# kinsim noise datasheet (`noise: statistical`, " << options.seeds << " seeds per point)\n\n"
      << "## Axial noise and depth steps on fronto-parallel walls (statistical: bias off)\n\n"
@@ -218,8 +242,10 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
      << Table({"theta (deg)", "dropout fraction", "sigma measured (mm)", "Nguyen sigma_z(2 m, theta) (mm)"}, tilt, 3)
      << "\n## Floor seen from 1 m up: dropout against distance\n\n"
      << Table({"z (m)", "dropout fraction"}, floor, 3)
-     << "\n## Interference on a wall at 3 m\n\n"
-     << Table({"Kinects", "dropout (whole image)", "dropout (where both project)"}, interference, 3) << "\n";
+     << "\n## Interference (set-up 1: side by side on a wall at 3 m; 2: facing each other across a floor and a box)\n\n"
+     << Table({"set-up", "Kinects", "dropout (surfaces seen)", "dropout (where both project)", "share where both project"},
+              interference, 3)
+     << "\n";
 
   // Plots, when gnuplot is there.
   const std::string script =
@@ -232,11 +258,15 @@ std::string WriteNoiseReport(const NoiseReportOptions& options) {
       "set output 'incidence.png'\nset title 'Dropout vs incidence (plane at 2 m)'\nset xlabel 'theta (deg)'\n"
       "set ylabel 'dropout fraction'\nplot 'incidence.dat' u 1:2 w lp t 'statistical'\n"
       "set output 'floor.png'\nset title 'Dropout vs distance on a floor (camera 1 m up)'\nset xlabel 'z (m)'\n"
-      "plot 'floor.dat' u 1:2 w lp t 'statistical'\n";
+      "plot 'floor.dat' u 1:2 w lp t 'statistical'\n"
+      "set output 'interference.png'\nset title 'Interference: dropout where both projectors light'\nset style fill solid 0.6\n"
+      "set boxwidth 0.35\nset xlabel 'set-up (1: side by side, 2: facing)'\nset xrange [0.4:2.6]\nset yrange [0:*]\nset xtics 1\n"
+      "plot 'interference.dat' u ($1 - 0.2):($2 == 1 ? $4 : 1/0) w boxes t 'one Kinect', "
+      "'' u ($1 + 0.2):($2 == 2 ? $4 : 1/0) w boxes t 'two Kinects'\n";
   WriteFileAtomic(options.out / "plots.gp", script);
   const std::string cmd = "cd '" + options.out.string() + "' && gnuplot plots.gp 2>/dev/null";
   if (std::system(cmd.c_str()) == 0) {
-    md << "Plots: sigma.png, steps.png, incidence.png, floor.png.\n";
+    md << "Plots: sigma.png, steps.png, incidence.png, floor.png, interference.png.\n";
   } else {
     md << "(gnuplot not found: no plots; the data are in *.dat.)\n";
   }

@@ -409,7 +409,7 @@ constexpr KeyInfo kKeys[] = {
     {"f_us", Direction::kLower, true},            {"centroid_error_m", Direction::kLower, true},
     {"rotation_error_deg", Direction::kLower, true}, {"translation_error_m", Direction::kLower, true},
     {"add_m", Direction::kLower, true},           {"adds_m", Direction::kLower, true},
-    {"add_recall", Direction::kHigher, true},     {"template_accuracy", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
+    {"add_recall", Direction::kHigher, true},     {"adds_recall", Direction::kHigher, true},     {"template_accuracy", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
     {"fitness", Direction::kHigher, true},        {"inlier_rmse_m", Direction::kLower, true},
     {"random_success_rate", Direction::kHigher, true}, {"random_template_accuracy", Direction::kHigher, true},
     {"random_rotation_error_deg", Direction::kLower, true}, {"random_translation_error_m", Direction::kLower, true},

@@ -81,6 +81,27 @@ TEST(Harness, CrateOnTheFloorIsOneObject) {
   EXPECT_EQ(r.metrics.at("recall"), 1.0);
 }
 
+// Two boxes on the floor 0.6 m apart, ideal depth: each objects variant finds both, whole.
+TEST(Harness, TwoSeparatedBoxesAreTwoObjects) {
+  TempDir dir;
+  WriteText(dir / "two.yaml",
+            "name: two\nseed: 5\nframes: 1\nsensors:\n  - name: k0\n    noise: ideal\n"
+            "    pose: {position: [0, 0, 1.2], look_at: [0, 2.2, 0.2]}\nobjects:\n"
+            "  - {name: floor, class: background, shape: {plane: {size: [6, 6]}}, pose: {position: [0, 2, 0]}}\n"
+            "  - {name: wall, class: background, shape: {box: {size: [6, 0.1, 2.5]}}, pose: {position: [0, 3.5, 1.25]}}\n"
+            "  - {name: a, class: stationary, shape: {box: {size: [0.4, 0.4, 0.4]}}, pose: {position: [-0.5, 2.0, 0.2]}}\n"
+            "  - {name: b, class: stationary, shape: {box: {size: [0.3, 0.3, 0.5]}}, pose: {position: [0.4, 2.3, 0.25], "
+            "rotation: {rpy_deg: [0, 0, 30]}}}\n");
+  const auto report = RunSuite(Options({dir / "two.yaml"}, dir / "out", "objects.*"), algorithms::GlobalRegistry());
+  for (const char* variant : {"objects.euclidean", "objects.region_growing"}) {
+    const auto& r = Find(report, "two", variant);
+    EXPECT_EQ(r.metrics.at("recall"), 1.0) << variant;
+    EXPECT_EQ(r.metrics.at("precision"), 1.0) << variant;
+    EXPECT_GT(r.metrics.at("iou"), 0.9) << variant;
+    EXPECT_LT(r.metrics.at("centroid_error_m"), 0.02) << variant;
+  }
+}
+
 TEST(Harness, GreenTriangleIsSegmentedByColourAndItsPoseFound) {
   TempDir dir;
   const auto report = RunSuite(Options({ResolveScenario("triangle_planar")}, dir / "out", "*"),
@@ -93,6 +114,11 @@ TEST(Harness, GreenTriangleIsSegmentedByColourAndItsPoseFound) {
   EXPECT_LT(pose.metrics.at("abs_error_y"), 0.003);
   EXPECT_LT(pose.metrics.at("abs_error_theta"), 1.5);  // deg
   EXPECT_GT(pose.metrics.at("success_rate"), 0.9);
+  // ADD and ADD-S over the triangle's surface: millimetres, and ADD-S never above ADD.
+  EXPECT_LT(pose.metrics.at("add_m"), 0.005);
+  EXPECT_LE(pose.metrics.at("adds_m"), pose.metrics.at("add_m"));
+  EXPECT_GT(pose.metrics.at("adds_recall"), 0.99);
+  EXPECT_GE(pose.metrics.at("adds_recall"), pose.metrics.at("add_recall"));
 }
 
 TEST(Harness, RunsOnlyTasksWithGroundTruth) {

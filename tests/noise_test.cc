@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -363,7 +364,8 @@ TEST(NoiseDatasheet, WritesTablesDataAndPlots) {
   const std::string md = harness::WriteNoiseReport(options);
   EXPECT_EQ(md, ReadFile(dir / "report/noise_datasheet.md"));
   EXPECT_NE(md.find("| 2.000 |"), std::string::npos);
-  for (const char* f : {"sigma_steps.dat", "incidence.dat", "floor.dat", "sigma.png", "steps.png", "incidence.png", "floor.png"})
+  for (const char* f : {"sigma_steps.dat", "incidence.dat", "floor.dat", "interference.dat", "sigma.png", "steps.png",
+                        "incidence.png", "floor.png", "interference.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "report" / f)) << f;
   // 17 walls from 0.8 to 4.0 m, each sigma within 15 % of Nguyen's.
   std::istringstream dat(ReadFile(dir / "report/sigma_steps.dat"));
@@ -373,9 +375,24 @@ TEST(NoiseDatasheet, WritesTablesDataAndPlots) {
     EXPECT_NEAR(sd / nguyen, 1.0, 0.15) << z;
     EXPECT_NEAR(step / expected, 1.0, 0.05) << z;
     EXPECT_GT(speckle_sd, 0.0) << z;
-    if (z <= 3.5) EXPECT_LT(speckle_sd / nguyen, 2.0) << z;
+    if (z <= 3.5) {
+      EXPECT_LT(speckle_sd / nguyen, 2.0) << z;
+    }
   }
   EXPECT_EQ(rows, 17);
+  // Both interference set-ups (side by side, facing): where the second projector lights k0's
+  // surfaces, dropout rises with two Kinects and is nil with one.
+  std::istringstream idat(ReadFile(dir / "report/interference.dat"));
+  std::map<std::pair<int, int>, double> overlap_dropout;
+  for (double setup, kinects, dropout, overlap, share; idat >> setup >> kinects >> dropout >> overlap >> share;) {
+    overlap_dropout[{static_cast<int>(setup), static_cast<int>(kinects)}] = overlap;
+    EXPECT_GT(share, 0.05) << setup;
+  }
+  ASSERT_EQ(overlap_dropout.size(), 4u);
+  for (int setup : {1, 2}) {
+    EXPECT_LT((overlap_dropout[{setup, 1}]), 0.01) << setup;
+    EXPECT_GT((overlap_dropout[{setup, 2}]), 0.1) << setup;
+  }
 }
 
 }  // namespace
