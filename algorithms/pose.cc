@@ -348,6 +348,19 @@ void PoseIcpOptions::Check() const {
   KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
 }
 
+std::vector<ParamField> ScalingSeriesIcpOptions::Fields() {
+  std::vector<ParamField> f = series.Fields();
+  f.push_back({"icp_iterations", &icp_iterations, "ICP iterations after the series, >= 1"});
+  f.push_back({"icp_max_distance_m", &icp_max_distance_m, "ICP correspondences farther are dropped (m), > 0"});
+  return f;
+}
+
+void ScalingSeriesIcpOptions::Check() const {
+  series.Check();
+  KINSIM_THROW_UNLESS(icp_iterations >= 1, "pose: icp_iterations = ", icp_iterations, " must be >= 1");
+  KINSIM_THROW_UNLESS(icp_max_distance_m > 0, "pose: icp_max_distance_m = ", icp_max_distance_m, " must be > 0");
+}
+
 namespace {
 
 class PoseIcp final : public PoseEstimator {
@@ -414,6 +427,36 @@ class PoseIcp final : public PoseEstimator {
   std::vector<Eigen::Vector3f> pts_, src_, dst_;
 };
 
+class ScalingSeriesIcp final : public PoseEstimator {
+ public:
+  explicit ScalingSeriesIcp(const ScalingSeriesIcpOptions& o) : series_(o.series), icp_(IcpOf(o)) {}
+
+  PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
+                        uint64_t seed) override {
+    const PoseEstimate coarse = series_.Estimate(points, model, region, seed);
+    if (!coarse.success) return coarse;
+    PoseRegion local = region;
+    local.center = coarse.camera_from_object;
+    PoseEstimate fine = icp_.Estimate(points, model, local, seed);
+    if (!fine.success || fine.mean_distance_m > coarse.mean_distance_m) return coarse;  // ICP must not make it worse
+    fine.spread = coarse.spread;
+    fine.evaluations += coarse.evaluations;
+    return fine;
+  }
+
+ private:
+  static PoseIcpOptions IcpOf(const ScalingSeriesIcpOptions& o) {
+    PoseIcpOptions icp;
+    icp.iterations = o.icp_iterations;
+    icp.max_distance_m = o.icp_max_distance_m;
+    icp.max_points = o.series.max_points;
+    icp.dof = o.series.dof;
+    return icp;
+  }
+  ScalingSeries series_;
+  PoseIcp icp_;
+};
+
 }  // namespace
 
 void RegisterPose(Registry& registry) {
@@ -431,6 +474,10 @@ void RegisterPose(Registry& registry) {
                                        "ICP from the initial state, point-to-surface, " + d +
                                            " DOF (the baseline beside Scaling Series)",
                                        icp);
+    ScalingSeriesIcpOptions both;
+    both.series = o;
+    AddVariant<PoseEstimator, ScalingSeriesIcp>(registry, "pose.scaling_series_icp." + d + "dof",
+                                                "Scaling Series, then ICP from its estimate, " + d + " DOF", both);
   }
 }
 

@@ -112,6 +112,17 @@ struct PoseIcpOptions {
   void Check() const;
 };
 
+/// Scaling Series, then ICP from its estimate: the particles' likelihood is wide at the final
+/// resolution, so the best particle is noisy; ICP's least-squares minimum next to it is sharp.
+struct ScalingSeriesIcpOptions {
+  ScalingSeriesOptions series;
+  int icp_iterations = 30;           // >= 1
+  double icp_max_distance_m = 0.02;  // correspondences farther are dropped (m), > 0
+
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
 void RegisterPose(Registry& registry);
 
 }  // namespace kinsim::algorithms

@@ -281,6 +281,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   const auto pose6 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series.6dof");
   const auto icp3 = registry.MakeAs<algorithms::PoseEstimator>("pose.icp.3dof");
   const auto icp6 = registry.MakeAs<algorithms::PoseEstimator>("pose.icp.6dof");
+  const auto refined6 = registry.MakeAs<algorithms::PoseEstimator>("pose.scaling_series_icp.6dof");
   const auto pose_case = [](algorithms::PoseEstimator& estimator, const std::vector<PoseProblem>& problems) {
     return [&estimator, &problems](int f) {
       const PoseProblem& p = problems[f % problems.size()];
@@ -313,6 +314,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   timer.Add("pose.scaling_series.6dof", pose_case(*pose6, full));
   timer.Add("pose.icp.3dof", pose_case(*icp3, planar));
   timer.Add("pose.icp.6dof", pose_case(*icp6, full));
+  timer.Add("pose.scaling_series_icp.6dof", pose_case(*refined6, full));
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: warning: the pipeline found nothing\n");
 
@@ -342,6 +344,8 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
                  std::to_string(PoseTrialsFor(6)) + " initial states per object"),
       Result(timer, "pose.icp.3dof", ref, "triangle_planar: the ICP baseline from the same initial states"),
       Result(timer, "pose.icp.6dof", ref, "pose_objects: the ICP baseline from the same initial states"),
+      Result(timer, "pose.scaling_series_icp.6dof", "pose.scaling_series.6dof",
+             "pose_objects: Scaling Series, then ICP from its estimate"),
   };
 }
 

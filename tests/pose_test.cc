@@ -159,6 +159,43 @@ TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
   EXPECT_LE(failures, 1) << "of 12";
 }
 
+// ICP after the series lands on the least-squares optimum: on noise-free boxes from the same
+// starts, within 0.5 deg and 2 mm, and never worse than the series alone on average.
+TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
+  const Eigen::Vector3d size(0.3, 0.2, 0.15);
+  const PoseModel model = PoseModel::Box(size);
+  auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof");
+  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof");
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int failures = 0;
+  double series_rot = 0, refined_rot = 0;
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
+                      Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
+                      Eigen::AngleAxisd(0.8 * u(rng), Eigen::Vector3d::UnitZ()))
+                         .toRotationMatrix();
+    truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3 + 0.2 * u(rng));
+    const auto points = BoxPoints(size, truth);
+    PoseRegion region;
+    region.center = truth;
+    region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
+    region.center.linear() =
+        Eigen::AngleAxisd(0.2, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix() * truth.linear();
+    region.translation_radius_m = {0.06, 0.06, 0.06};
+    region.rotation_radius_rad = 0.35;
+    const PoseEstimate a = series->Estimate(points, model, region, k), b = refined->Estimate(points, model, region, k);
+    ASSERT_TRUE(a.success && b.success) << a.message << b.message;
+    series_rot += metrics::RotationErrorDeg(a.camera_from_object.linear(), truth.linear());
+    const double rot = metrics::RotationErrorDeg(b.camera_from_object.linear(), truth.linear());
+    refined_rot += rot;
+    failures += !(rot < 0.5 && metrics::TranslationError(b.camera_from_object.translation(), truth.translation()) < 0.002);
+  }
+  EXPECT_LE(failures, 1) << "of 12";
+  EXPECT_LE(refined_rot, series_rot);
+}
+
 TEST(ScalingSeries, SurfaceModelMatchesThePolytope) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const auto surface = BoxPoints(size, Eigen::Isometry3d::Identity());  // only faces seen from the origin
