@@ -1,6 +1,6 @@
 # The seed algorithms: one library per family, and kinsim_algorithms, the registry of them all.
 kinsim_add_library(kinsim_algorithms_core
-  SRCS frame.cc registry.cc templates.cc
+  SRCS calib.cc frame.cc registry.cc templates.cc
   PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen)
 
 kinsim_add_library(kinsim_segmentation

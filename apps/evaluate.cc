@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "algorithms/calib.h"
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
@@ -36,6 +37,32 @@ algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
   // The accelerometer, exactly (a Kinect's reads to about a degree).
   input.down = (sensor.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
   return input;
+}
+
+algorithms::DepthCalibration CalibrateDepth(const sim::SensorSpec& sensor) {
+  const sim::Intrinsics& k = sensor.params.depth;
+  algorithms::DepthCalibration calibration(k.width, k.height);
+  // Seed 001's captures: the device before a flat wall at 0.8-4.0 m, two frames at each.
+  for (int step = 0; step <= 8; ++step) {
+    const double z = 0.8 + 0.4 * step;
+    sim::Scenario s = sim::ParseScenario(
+        "name: calibration\nsensors:\n  - {name: k, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}\nobjects:\n"
+        "  - {name: wall, class: background, shape: {box: {size: [40, 0.1, 30]}}, pose: {position: [0, " +
+            std::to_string(z + 0.05) + ", 1]}, material: {ir_reflectance: 0.9}}\n",
+        "calibration.yaml");
+    s.sensors[0].params = sensor.params;  // the same device: intrinsics, noise, bias field
+    s.sensors[0].noise = sensor.noise;
+    sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> frames;
+    for (int frame = 0; frame < 2; ++frame) {
+      simulator.Render(frame, SubSeed(sensor.params.device_seed, "depth_calibration", static_cast<uint64_t>(step)), &truth,
+                       &frames);
+      calibration.Add(frames[0].noisy.depth_m, frames[0].ideal.depth_m);
+    }
+  }
+  calibration.Fit();
+  return calibration;
 }
 
 namespace {
@@ -517,9 +544,12 @@ std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int 
   sim::FrameTruth truth;
   std::vector<sim::SensorFrame> frames;
   algorithms::RgbdFrame input = InputFrameOf(alone.sensors[0]);
+  const algorithms::DepthCalibration calibration =
+      scenario.depth_calibration ? CalibrateDepth(alone.sensors[0]) : algorithms::DepthCalibration();
   for (int i = 0; i < count; ++i) {
     simulator.Render(i, seed, &truth, &frames);
     std::swap(input.depth_m, frames[0].noisy.depth_m);
+    calibration.Apply(&input.depth_m);
     PoseView view;
     view.points = TruthFrame(alone, truth, frames[0], input).MeasuredPoints(index);
     view.camera_from_object = camera_from_world * truth.world_from_object[index];

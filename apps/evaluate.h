@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "algorithms/calib.h"
 #include "algorithms/frame.h"
 #include "algorithms/pose.h"
 #include "algorithms/registry.h"
@@ -25,6 +26,10 @@ namespace kinsim::harness {
 /// The calibration of an algorithm's input from `sensor`: both intrinsics and
 /// rgb_from_depth; the images are left empty.
 algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor);
+
+/// Seed 001's depth-bias calibration of a device (its params: intrinsics, noise, device seed):
+/// fitted on its own captures of a flat wall at 0.8-4.0 m.
+algorithms::DepthCalibration CalibrateDepth(const sim::SensorSpec& sensor);
 
 /// Background planes visible in a frame: a region id per depth pixel (0 = none) and each
 /// region's plane (n, d) in the depth camera frame, d > 0.

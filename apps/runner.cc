@@ -240,6 +240,8 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     std::optional<Progress> progress;
     if (!options.quiet) progress.emplace(scenario.name + " seed " + std::to_string(seed), scenario.frames);
     algorithms::RgbdFrame input = InputFrameOf(sensor);  // buffers swapped with the simulator's, frame by frame
+    const algorithms::DepthCalibration calibration =
+        scenario.depth_calibration ? CalibrateDepth(sensor) : algorithms::DepthCalibration();
     for (int i = 0; i < scenario.frames; ++i) {
       const auto r0 = Clock::now();
       simulator.Render(i, seed, &truth, &frames);
@@ -248,6 +250,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       input.index = i;
       input.time_s = truth.time_s;
       std::swap(input.depth_m, f.noisy.depth_m);
+      calibration.Apply(&input.depth_m);  // what a calibrated device hands on
       std::swap(input.rgb, f.rgb.rgb);
       TruthFrame truth_frame(scenario, truth, f, input, seed);
       for (auto& e : evaluators) e->Frame(input, truth_frame);

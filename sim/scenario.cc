@@ -366,7 +366,7 @@ class Loader {
     Node top(root, "", &file_str_);
     if (!root.IsMap()) top.Fail("a scenario must be a YAML map");
     top.ExpectMap({"name", "description", "seed", "frames", "fps", "sensors", "objects", "lights",
-                   "ambient", "tasks", "random_poses", "version"});
+                   "ambient", "tasks", "random_poses", "depth_calibration", "version"});
     Scenario s;
     s.file = file_;
     s.yaml = text;
@@ -388,6 +388,11 @@ class Loader {
       }
     }
     if (auto r = top.Find("random_poses")) s.random_poses = static_cast<int>(r->Integer(0, 1000));
+    if (auto c = top.Find("depth_calibration")) {
+      const std::string method = c->String();
+      if (method != "none" && method != "regional_quadratic") c->Fail("unknown depth calibration (known: none, regional_quadratic)");
+      s.depth_calibration = method == "regional_quadratic";
+    }
 
     const Node sensors = top.Get("sensors");
     if (sensors.SequenceSize() == 0) sensors.Fail("a scenario needs at least one sensor");

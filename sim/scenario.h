@@ -100,6 +100,9 @@ struct Scenario {
   std::vector<std::string> tasks;
   /// Registration: new random poses per template object, scored besides the scene's objects.
   int random_poses = 0;
+  /// Whether the first sensor's depth is corrected by seed 001's regional quadratic
+  /// calibration (fitted on wall captures of the same device) before algorithms see it.
+  bool depth_calibration = false;
   std::filesystem::path file;       // where it was read from
   std::string yaml;                 // the file's text
 

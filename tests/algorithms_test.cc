@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "algorithms/calib.h"
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
@@ -228,6 +229,43 @@ INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllVariant
                              if (c == '.') c = '_';
                            return s;
                          });
+
+// A known regional bias e(u, v, z) = a(u) z^2 + b(v) z + c: captured on flat truths at
+// several depths, fitted per block and removed; at depths between the captures the residual
+// is a small fraction of the bias.
+TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
+  const int w = 160, h = 120;
+  const auto bias = [&](int u, int v, double z) {
+    return (0.002 + 0.001 * std::sin(u / 40.0)) * z * z + 0.003 * std::cos(v / 30.0) * z - 0.002;
+  };
+  DepthCalibration calibration(w, h, 20, 15);
+  for (double z : {0.8, 1.6, 2.4, 3.2, 4.0}) {
+    Image<float> truth(w, h, static_cast<float>(z)), measured(w, h);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) measured(u, v) = static_cast<float>(z + bias(u, v, z));
+    measured(3, 3) = 0.f;  // a hole is skipped
+    calibration.Add(measured, truth);
+  }
+  calibration.Fit();
+  double before = 0, after = 0;
+  for (double z : {1.1, 2.0, 3.5}) {
+    Image<float> depth(w, h);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) depth(u, v) = static_cast<float>(z + bias(u, v, z));
+    depth(5, 5) = 0.f;
+    calibration.Apply(&depth);
+    EXPECT_EQ(depth(5, 5), 0.f);  // no return stays no return
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (u == 5 && v == 5) continue;
+        before = std::max(before, std::abs(bias(u, v, z)));
+        after = std::max(after, std::abs(depth(u, v) - z));
+      }
+  }
+  EXPECT_GT(before, 0.01);
+  EXPECT_LT(after, 0.1 * before) << after;
+  EXPECT_THROW(calibration.Add(Image<float>(10, 10), Image<float>(10, 10)), InputError);
+}
 
 TEST(Registry, GlobMatchesNames) {
   EXPECT_TRUE(GlobMatch("planes.*", "planes.ransac"));

@@ -12,6 +12,7 @@
 #include "algorithms/planes.h"
 #include "algorithms/registry.h"
 #include "algorithms/register.h"
+#include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/regress.h"
 #include "apps/templates.h"
@@ -100,6 +101,59 @@ TEST(Harness, TwoSeparatedBoxesAreTwoObjects) {
     EXPECT_GT(r.metrics.at("iou"), 0.9) << variant;
     EXPECT_LT(r.metrics.at("centroid_error_m"), 0.02) << variant;
   }
+}
+
+// A device calibrated on its own wall captures: on a wall at a depth it was not calibrated at,
+// the mean error of each 32 x 32 block (its bias) shrinks at least tenfold, and the planes of
+// walls_calibrated meet seed 000's targets (< 1 deg, < 1 cm) that the raw device misses.
+TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
+  const auto s = sim::LoadScenario(ResolveScenario("walls_calibrated"));
+  ASSERT_TRUE(s.depth_calibration);
+  const algorithms::DepthCalibration calibration = CalibrateDepth(s.sensors[0]);
+  ASSERT_TRUE(calibration.fitted());
+  sim::Scenario wall = sim::ParseScenario(
+      "name: held_out\nsensors:\n  - {name: k, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}\nobjects:\n"
+      "  - {name: wall, class: background, shape: {box: {size: [40, 0.1, 30]}}, pose: {position: [0, 2.25, 1]}}\n",
+      "held_out.yaml");
+  wall.sensors[0].params = s.sensors[0].params;
+  sim::Simulator simulator(wall, sim::SimOptions{false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> f;
+  // Block means over three frames, so that the noise left in a mean is well below the bias.
+  std::vector<double> raw_sum(300, 0), cal_sum(300, 0);
+  std::vector<int> raw_n(300, 0), cal_n(300, 0);
+  for (uint64_t seed = 97; seed < 100; ++seed) {
+    simulator.Render(0, seed, &truth, &f);
+    Image<float> corrected = f[0].noisy.depth_m;
+    calibration.Apply(&corrected);
+    for (int v = 0; v < 480; ++v)
+      for (int u = 0; u < 640; ++u) {
+        const int block = (v / 32) * 20 + u / 32;
+        const float z = f[0].ideal.depth_m(u, v);
+        if (f[0].noisy.depth_m(u, v) > 0) raw_sum[block] += f[0].noisy.depth_m(u, v) - z, ++raw_n[block];
+        if (corrected(u, v) > 0) cal_sum[block] += corrected(u, v) - z, ++cal_n[block];
+      }
+  }
+  const auto rms = [](const std::vector<double>& sum, const std::vector<int>& n) {
+    double sum2 = 0;
+    int blocks = 0;
+    for (size_t b = 0; b < sum.size(); ++b)
+      if (n[b] > 300) sum2 += (sum[b] / n[b]) * (sum[b] / n[b]), ++blocks;
+    return std::sqrt(sum2 / std::max(blocks, 1));
+  };
+  const double raw = rms(raw_sum, raw_n), calibrated = rms(cal_sum, cal_n);
+  EXPECT_GT(raw, 0.003);
+  EXPECT_LT(calibrated, 0.15 * raw) << raw << " -> " << calibrated;
+
+  TempDir dir;
+  const auto report = RunSuite(Options({ResolveScenario("walls"), ResolveScenario("walls_calibrated")}, dir / "out", "planes.msac"),
+                               algorithms::GlobalRegistry());
+  const auto& before = Find(report, "walls", "planes.msac");
+  const auto& after = Find(report, "walls_calibrated", "planes.msac");
+  EXPECT_GT(before.metrics.at("normal_error_deg"), 1.0);
+  EXPECT_LT(after.metrics.at("normal_error_deg"), 1.0);
+  EXPECT_LT(after.metrics.at("offset_error_m"), 0.01);
+  EXPECT_EQ(after.metrics.at("hoover_correct"), 3.0);
 }
 
 TEST(Harness, GreenTriangleIsSegmentedByColourAndItsPoseFound) {
