@@ -112,14 +112,15 @@ float PoseModel::Distance(const Eigen::Vector3f& p) const {
 }
 
 double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
-                                     Eigen::ArrayX3f* scratch) const {
+                                     Eigen::ArrayX3f* scratch, float cap_m) const {
+  const float cap2 = cap_m * cap_m;
   const Eigen::Index n = points.rows();
   if (half_spaces_.empty()) {
     const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
     double sum = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
       const float d = Distance(object_from_camera * Eigen::Vector3f(points.row(i).transpose()));
-      sum += d * d;
+      sum += std::min(d * d, cap2);
     }
     return sum;
   }
@@ -138,7 +139,7 @@ double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen
     outside += s.max(0.f).square();
   }
   // Squared distance: the quadrature sum outside, the nearest face's squared depth inside.
-  return (worst > 0.f).select(outside, worst.square()).template cast<double>().sum();
+  return (worst > 0.f).select(outside, worst.square()).min(cap2).template cast<double>().sum();
 }
 
 Eigen::Vector3f PoseModel::Closest(const Eigen::Vector3f& p) const {
@@ -172,6 +173,7 @@ std::vector<ParamField> ScalingSeriesOptions::Fields() {
           {"final_translation_m", &final_translation_m, "final translation resolution (m), > 0"},
           {"final_rotation_rad", &final_rotation_rad, "final rotation resolution (rad), > 0"},
           {"sigma_m", &sigma_m, "measurement noise at the final resolution (m), > 0"},
+          {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m), > 0"},
           {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
@@ -184,6 +186,7 @@ void ScalingSeriesOptions::Check() const {
   KINSIM_THROW_UNLESS(final_translation_m > 0, "pose: final_translation_m = ", final_translation_m, " must be > 0");
   KINSIM_THROW_UNLESS(final_rotation_rad > 0, "pose: final_rotation_rad = ", final_rotation_rad, " must be > 0");
   KINSIM_THROW_UNLESS(sigma_m > 0, "pose: sigma_m = ", sigma_m, " must be > 0");
+  KINSIM_THROW_UNLESS(outlier_distance_m > 0, "pose: outlier_distance_m = ", outlier_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(prune_fraction > 0 && prune_fraction <= 1, "pose: prune_fraction = ", prune_fraction,
                       " must be in (0, 1]");
   KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
@@ -324,7 +327,9 @@ class ScalingSeries final : public PoseEstimator {
 
  private:
   double LogLikelihood(const Eigen::Isometry3d& camera_from_object, const PoseModel& model, double sigma2) {
-    return -model.SumSquaredDistance(pts_, camera_from_object.cast<float>(), &scratch_) / (2 * sigma2);
+    return -model.SumSquaredDistance(pts_, camera_from_object.cast<float>(), &scratch_,
+                                     static_cast<float>(o_.outlier_distance_m)) /
+           (2 * sigma2);
   }
 
   ScalingSeriesOptions o_;

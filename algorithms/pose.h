@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <limits>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -35,9 +36,10 @@ class PoseModel {
   /// The sum over camera-frame points (the rows of `points`) of their squared distance to the
   /// surface with the object at `camera_from_object`: Distance in batch, with the half-spaces
   /// moved into the camera frame once instead of every point into the object's. `scratch`
-  /// is resized on first use and reused.
+  /// is resized on first use and reused. Each squared distance counts at most cap_m^2 (a
+  /// point that far is an outlier: a mixed pixel, another surface).
   double SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
-                            Eigen::ArrayX3f* scratch) const;
+                            Eigen::ArrayX3f* scratch, float cap_m = std::numeric_limits<float>::infinity()) const;
   /// The nearest surface point of an object-frame point: exact next to a polytope's face
   /// (the point moved along the distance's gradient), to a grid cell for surface models.
   Eigen::Vector3f Closest(const Eigen::Vector3f& p) const;
@@ -92,6 +94,7 @@ struct ScalingSeriesOptions {
   double final_translation_m = 0.0015;  // stop when translation radii are below (m), > 0
   double final_rotation_rad = 0.003;    // ... and the rotation radius (rad), > 0
   double sigma_m = 0.004;            // measurement noise of the likelihood at the final resolution (m), > 0
+  double outlier_distance_m = 0.02;  // a point farther from the surface counts as this far (robust likelihood), > 0
   double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
   int max_points = 400;              // measured points used (even subsample), >= 3
   int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
@@ -116,7 +119,7 @@ struct PoseIcpOptions {
 /// resolution, so the best particle is noisy; ICP's least-squares minimum next to it is sharp.
 struct ScalingSeriesIcpOptions {
   ScalingSeriesOptions series;
-  int icp_iterations = 30;           // >= 1
+  int icp_iterations = 100;          // >= 1
   double icp_max_distance_m = 0.02;  // correspondences farther are dropped (m), > 0
 
   std::vector<ParamField> Fields();

@@ -196,6 +196,41 @@ TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
   EXPECT_LE(refined_rot, series_rot);
 }
 
+// Mixed pixels and other surfaces in a segment: with 8 % of the points 10-30 cm behind the box,
+// the robust likelihood (outlier_distance_m) still recovers it; a plain Gaussian one is pulled
+// off by them.
+TEST(ScalingSeries, OutliersDoNotPullTheRobustLikelihoodOff) {
+  const Eigen::Vector3d size(0.3, 0.2, 0.15);
+  const PoseModel model = PoseModel::Box(size);
+  auto robust = Estimator();
+  auto plain = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", {{"outlier_distance_m", 100.0}});
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int robust_failures = 0, plain_failures = 0;
+  for (int k = 0; k < 12; ++k) {
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
+                      Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY())).toRotationMatrix();
+    truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3);
+    auto points = BoxPoints(size, truth);
+    const size_t n = points.size();
+    for (size_t i = 0; i < n; i += 12) points.push_back(points[i] * static_cast<float>(1.0 + (0.2 + 0.1 * u(rng)) / 1.3));
+    PoseRegion region;
+    region.center = truth;
+    region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
+    region.translation_radius_m = {0.06, 0.06, 0.06};
+    region.rotation_radius_rad = 0.35;
+    const auto fails = [&](const PoseEstimate& e) {
+      return !e.success || metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear()) >= 2.0 ||
+             metrics::TranslationError(e.camera_from_object.translation(), truth.translation()) >= 0.005;
+    };
+    robust_failures += fails(robust->Estimate(points, model, region, k));
+    plain_failures += fails(plain->Estimate(points, model, region, k));
+  }
+  EXPECT_LE(robust_failures, 1) << "of 12";
+  EXPECT_GE(plain_failures, 6) << "of 12";
+}
+
 TEST(ScalingSeries, SurfaceModelMatchesThePolytope) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const auto surface = BoxPoints(size, Eigen::Isometry3d::Identity());  // only faces seen from the origin
