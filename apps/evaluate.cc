@@ -209,6 +209,13 @@ const ObjectTruth& TruthFrame::objects() {
   return *objects_;
 }
 
+const std::vector<PoseView>& TruthFrame::RandomViews(int object_index) {
+  auto it = random_views_.find(object_index);
+  if (it == random_views_.end())
+    it = random_views_.emplace(object_index, RandomPoseViews(scenario_, object_index, scenario_.random_poses, seed_)).first;
+  return it->second;
+}
+
 std::vector<Eigen::Vector3f> TruthFrame::MeasuredPoints(int object_index) const {
   std::vector<Eigen::Vector3f> points;
   const auto& label = frame_.ideal.label;
@@ -500,16 +507,8 @@ class TrackEvaluator final : public TaskEvaluator {
 
 // ------------------------------------------------------------------------------------ register
 
-/// A template object in a new pose, as a perfect segmentation gives it.
-struct PoseView {
-  std::vector<Eigen::Vector3f> points;  // measured, depth camera frame
-  Eigen::Isometry3d camera_from_object = Eigen::Isometry3d::Identity();
-};
+}  // namespace
 
-/// Object `o` of the scenario, alone with the background, moved to `count` random poses: its
-/// resting tilt and height kept, a uniform yaw and a floor position within 0.4 m of its own,
-/// each seen by the first sensor with its noise (seed 000's "different capture sessions").
-/// Poses where fewer than 50 points are measured are left out.
 std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int count, uint64_t seed) {
   sim::Scenario alone = scenario;
   alone.name = scenario.name + "_" + scenario.objects[o].name + "_poses";
@@ -557,6 +556,8 @@ std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int 
   }
   return views;
 }
+
+namespace {
 
 /// The rotations of a template onto itself (object frame) besides the identity: turns about
 /// its z axis by 360/k degrees (k = 2, 3, 4, 6) and half turns about x and y that map its
@@ -636,7 +637,7 @@ class RegisterEvaluator final : public TaskEvaluator {
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       const auto& object = scenario_.objects[o];
       if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
-      for (const PoseView& view : RandomPoseViews(scenario_, static_cast<int>(o), scenario_.random_poses, truth.seed()))
+      for (const PoseView& view : truth.RandomViews(static_cast<int>(o)))
         Score(view.points, view.camera_from_object, object.name, &random_);
     }
   }
@@ -898,6 +899,31 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
 
 }  // namespace
 
+/// The search region of a dof-DOF estimate, centred on `gt` moved by `offset` (fractions of the
+/// region's radii: x, y, z, then the rotation vector): 2 and 3 DOF in the world floor plane
+/// (its x, y and yaw), 6 DOF in full.
+algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Matrix<double, 6, 1>& offset, int dof,
+                                    const Eigen::Isometry3d& camera_from_world) {
+  algorithms::PoseRegion region;
+  region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
+  region.plane_axes = dof == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
+  region.translation_radius_m = dof == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
+  region.rotation_radius_rad = dof == 6 ? 0.35 : 0.6;
+  region.center = gt;
+  if (dof == 6) {
+    region.center.translation() += offset.head<3>().cwiseProduct(region.translation_radius_m);
+    const Eigen::Vector3d w = offset.tail<3>() * region.rotation_radius_rad / std::sqrt(3.0);
+    region.center.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * gt.linear();
+  } else {
+    region.center.translation() += region.plane_axes * Eigen::Vector3d(offset[0] * region.translation_radius_m[0],
+                                                                       offset[1] * region.translation_radius_m[1], 0);
+    if (dof == 3)
+      region.center.linear() =
+          Eigen::AngleAxisd(offset[5] * region.rotation_radius_rad, region.plane_axes.col(2)).toRotationMatrix() * gt.linear();
+  }
+  return region;
+}
+
 std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials) {
   std::vector<PoseProblem> problems;
   const Eigen::Isometry3d camera_from_world = scenario.sensors[0].world_from_depth.inverse();
@@ -915,34 +941,18 @@ std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame&
     for (size_t i = 0; i < surface.size(); i += stride) p.model_points.push_back(surface[i].cast<double>());
     p.diameter_m = object.mesh->Diameter();
     p.truth = camera_from_world * truth.truth().world_from_object[o];
-    algorithms::PoseRegion region;
-    region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
-    region.plane_axes = dof == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
-    region.translation_radius_m = dof == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
-    region.rotation_radius_rad = dof == 6 ? 0.35 : 0.6;
-    const Eigen::Isometry3d& gt = p.truth;
     Rng rng(SubSeed(scenario.seed, object.name, static_cast<uint64_t>(dof)));
-    std::uniform_real_distribution<double> u(-0.7, 0.7);
-    for (int trial = 0; trial < trials; ++trial) {
-      // An initial state inside 70 % of the region around the truth.
-      Eigen::Matrix<double, 6, 1> offset;
-      for (int i = 0; i < 6; ++i) offset[i] = u(rng);
-      region.center = gt;
-      if (dof == 6) {
-        region.center.translation() += offset.head<3>().cwiseProduct(region.translation_radius_m);
-        const Eigen::Vector3d w = offset.tail<3>() * region.rotation_radius_rad / std::sqrt(3.0);
-        region.center.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() * gt.linear();
-      } else {
-        region.center.translation() +=
-            region.plane_axes * Eigen::Vector3d(offset[0] * region.translation_radius_m[0],
-                                                offset[1] * region.translation_radius_m[1], 0);
-        if (dof == 3)
-          region.center.linear() =
-              Eigen::AngleAxisd(offset[5] * region.rotation_radius_rad, region.plane_axes.col(2)).toRotationMatrix() *
-              gt.linear();
-      }
-      p.regions.push_back(region);
-    }
+    std::uniform_real_distribution<double> u(-0.7, 0.7);  // inside 70 % of the region
+    const auto offset = [&] {
+      Eigen::Matrix<double, 6, 1> x;
+      for (int i = 0; i < 6; ++i) x[i] = u(rng);
+      return x;
+    };
+    for (int trial = 0; trial < trials; ++trial) p.regions.push_back(RegionAround(p.truth, offset(), dof, camera_from_world));
+    // The object at the scenario's random poses, one initial state each.
+    if (scenario.random_poses > 0)
+      for (const PoseView& view : truth.RandomViews(p.object_index))
+        p.random.push_back({view.points, view.camera_from_object, RegionAround(view.camera_from_object, offset(), dof, camera_from_world)});
     problems.push_back(std::move(p));
   }
   return problems;
@@ -953,7 +963,9 @@ namespace {
 /// Pose estimation from each template object's measured points (its ground-truth segment of
 /// the first frame) from random initial states around the truth: 2 and 3 DOF in the floor
 /// plane (world x, y, yaw), 6 DOF in full. Errors are means over all trials; ADD and ADD-S
-/// over 300 surface points, with their recalls at a tenth of the object's diameter.
+/// over 300 surface points, with their recalls at a tenth of the object's diameter. With
+/// random_poses, each object is also estimated alone at that many random placements from
+/// one initial state each (random_success_rate, median errors).
 class PoseEvaluator final : public TaskEvaluator {
  public:
   PoseEvaluator(std::unique_ptr<algorithms::PoseEstimator> algorithm, int dof, const sim::Scenario& scenario)
@@ -1003,6 +1015,22 @@ class PoseEvaluator final : public TaskEvaluator {
         translation_.push_back(trans);
         success_.push_back(rot < 2.0 && trans < 0.005);
       }
+      // The object at random poses: seed 003's targets over placements, not only starts.
+      for (size_t k = 0; k < p.random.size(); ++k) {
+        const PoseProblem::Trial& t = p.random[k];
+        algorithms::PoseEstimate e;
+        frame_ms_.push_back(
+            TimeMs([&] { e = algorithm_->Estimate(t.points, p.model, t.region, SubSeed(scenario_.seed, "pose_random", k)); }));
+        if (!e.success) {
+          random_success_.push_back(0);
+          continue;
+        }
+        const double rot = metrics::RotationErrorDeg(e.camera_from_object.linear(), t.truth.linear());
+        const double trans = metrics::TranslationError(e.camera_from_object.translation(), t.truth.translation());
+        random_rotation_.push_back(rot);
+        random_translation_.push_back(trans);
+        random_success_.push_back(rot < 2.0 && trans < 0.005);
+      }
     }
   }
 
@@ -1017,6 +1045,11 @@ class PoseEvaluator final : public TaskEvaluator {
     r->metrics["adds_m"] = Mean(adds_);
     r->metrics["add_recall"] = Mean(add_recall_);
     r->metrics["adds_recall"] = Mean(adds_recall_);
+    if (!random_success_.empty()) {
+      r->metrics["random_success_rate"] = Mean(random_success_);
+      r->metrics["random_rotation_error_deg"] = Median(random_rotation_);
+      r->metrics["random_translation_error_m"] = Median(random_translation_);
+    }
     if (dof_ <= 3) {
       r->metrics["relative_error_x"] = Mean(rel_x_);
       r->metrics["relative_error_y"] = Mean(rel_y_);
@@ -1036,6 +1069,7 @@ class PoseEvaluator final : public TaskEvaluator {
   int frames_ = 0;
   std::vector<double> rel_x_, rel_y_, rel_theta_, abs_x_, abs_y_, abs_theta_, rotation_, translation_, success_;
   std::vector<double> add_, adds_, add_recall_, adds_recall_;
+  std::vector<double> random_success_, random_rotation_, random_translation_;
 };
 
 // ------------------------------------------------------------------------------------ colorseg

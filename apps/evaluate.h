@@ -4,6 +4,7 @@
 /// its results. Only this layer reads both the simulator's truth and the algorithms' results.
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -55,6 +56,18 @@ struct MovingTruth {
   Eigen::Vector3d centroid_m = Eigen::Vector3d::Zero();  // visible-surface centroid, depth camera
 };
 
+/// An object's measured points and its true pose (depth camera frame).
+struct PoseView {
+  std::vector<Eigen::Vector3f> points;
+  Eigen::Isometry3d camera_from_object = Eigen::Isometry3d::Identity();
+};
+
+/// Object `o` of the scenario, alone with the background, moved to `count` random poses: its
+/// resting tilt and height kept, a uniform yaw and a floor position within 0.4 m of its own,
+/// each seen by the first sensor with its noise (and its depth calibration, if any). Poses
+/// where fewer than 50 points are measured are left out.
+std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int count, uint64_t seed);
+
 /// The ground truth of one frame of a scenario's first sensor, each part derived on first use.
 class TruthFrame {
  public:
@@ -72,6 +85,9 @@ class TruthFrame {
   /// The measured depth points (depth camera) on an object's ground-truth pixels: its segment
   /// as a perfect segmentation stage would give it to registration or pose estimation.
   std::vector<Eigen::Vector3f> MeasuredPoints(int object_index) const;
+  /// RandomPoseViews of an object at the scenario's random_poses, on this frame's seed: made
+  /// once, shared by every evaluator of the frame.
+  const std::vector<PoseView>& RandomViews(int object_index);
   const sim::SensorFrame& frame() const { return frame_; }
   const sim::FrameTruth& truth() const { return truth_; }
   uint64_t seed() const { return seed_; }
@@ -85,6 +101,7 @@ class TruthFrame {
   std::optional<PlaneTruth> planes_;
   std::optional<ObjectTruth> objects_;
   std::optional<std::vector<MovingTruth>> moving_;
+  std::map<int, std::vector<PoseView>> random_views_;
 };
 
 class TaskEvaluator {
@@ -120,6 +137,13 @@ struct PoseProblem {
   std::vector<algorithms::PoseRegion> regions;
   std::vector<Eigen::Vector3d> model_points;  // object frame, for ADD and ADD-S
   double diameter_m = 0;
+  /// The object alone at the scenario's random_poses, one initial state each.
+  struct Trial {
+    std::vector<Eigen::Vector3f> points;
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    algorithms::PoseRegion region;
+  };
+  std::vector<Trial> random;
 };
 
 /// Random initial states per object: 1000 in the plane (seed 003's table), 200 in 6 DOF.

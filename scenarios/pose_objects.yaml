@@ -1,6 +1,7 @@
 name: pose_objects
 description: A box and a chair on the floor in front of a wall, for 6-DOF pose estimation from their measured points (seed 003, extended).
 seed: 23
+random_poses: 200
 frames: 1
 tasks: [pose]
 sensors:

@@ -2,6 +2,7 @@ name: pose_objects_calibrated
 description: A box and a chair on the floor in front of a wall, for 6-DOF pose estimation from their measured points (seed 003, extended); the depth bias calibrated first (seed 001, regional quadratic).
 depth_calibration: regional_quadratic
 seed: 23
+random_poses: 200
 frames: 1
 tasks: [pose]
 sensors:

@@ -2,6 +2,7 @@ name: triangle_planar_calibrated
 description: Seed 003's set-up - a green paper triangle on white paper on a table, the Kinect 1.2 m above it looking straight down; the depth bias calibrated first (seed 001, regional quadratic).
 depth_calibration: regional_quadratic
 seed: 21
+random_poses: 200
 frames: 1
 tasks: [colorseg, pose]
 sensors:

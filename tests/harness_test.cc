@@ -156,6 +156,24 @@ TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
   EXPECT_EQ(after.metrics.at("hoover_correct"), 3.0);
 }
 
+// Pose at random placements: a crate alone on the floor at 20 random poses, ideal depth, one
+// initial state each; the refined series finds nearly every one within 2 deg / 5 mm.
+TEST(Harness, PoseIsScoredAtRandomPlacements) {
+  TempDir dir;
+  WriteText(dir / "crate.yaml",
+            "name: crate\nseed: 9\nframes: 1\nrandom_poses: 20\ntasks: [pose]\nsensors:\n  - name: k0\n    noise: ideal\n"
+            "    pose: {position: [0, 0, 1.3], look_at: [0, 2.2, 0.3]}\nobjects:\n"
+            "  - {name: floor, class: background, shape: {plane: {size: [6, 6]}}, pose: {position: [0, 2, 0]}}\n"
+            "  - {name: crate, class: stationary, template: true, shape: {box: {size: [0.4, 0.3, 0.3]}}, "
+            "pose: {position: [0, 2.0, 0.15], rotation: {rpy_deg: [0, 0, 25]}}}\n");
+  const auto report =
+      RunSuite(Options({dir / "crate.yaml"}, dir / "out", "pose.scaling_series_icp.6dof"), algorithms::GlobalRegistry());
+  const auto& r = Find(report, "crate", "pose.scaling_series_icp.6dof");
+  EXPECT_GE(r.metrics.at("random_success_rate"), 0.9);
+  EXPECT_LT(r.metrics.at("random_translation_error_m"), 0.003);
+  EXPECT_LT(r.metrics.at("random_rotation_error_deg"), 1.0);
+}
+
 TEST(Harness, GreenTriangleIsSegmentedByColourAndItsPoseFound) {
   TempDir dir;
   const auto report = RunSuite(Options({ResolveScenario("triangle_planar")}, dir / "out", "*"),
