@@ -899,6 +899,8 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
 
 }  // namespace
 
+namespace {
+
 /// The search region of a dof-DOF estimate, centred on `gt` moved by `offset` (fractions of the
 /// region's radii: x, y, z, then the rotation vector): 2 and 3 DOF in the world floor plane
 /// (its x, y and yaw), 6 DOF in full.
@@ -923,6 +925,8 @@ algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Ma
   }
   return region;
 }
+
+}  // namespace
 
 std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials) {
   std::vector<PoseProblem> problems;
