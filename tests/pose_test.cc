@@ -127,29 +127,42 @@ TEST(PoseIcp, RecoversABoxFromNearbyStarts) {
   EXPECT_LE(far_failures, 3) << "of 10";
 }
 
+// A box 1.1-1.5 m in front of the camera, tilted towards it and turned at random.
+Eigen::Isometry3d RandomBoxPose(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+  truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
+                    Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(0.8 * u(rng), Eigen::Vector3d::UnitZ()))
+                       .toRotationMatrix();
+  truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3 + 0.2 * u(rng));
+  return truth;
+}
+
+// A 6-DOF search region centred up to 3 cm and 0.2 rad off `truth`.
+PoseRegion RegionNear(const Eigen::Isometry3d& truth, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  PoseRegion region;
+  region.dof = PoseRegion::Dof::k6;
+  region.center = truth;
+  region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
+  region.center.linear() =
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix() * truth.linear();
+  region.translation_radius_m = {0.06, 0.06, 0.06};
+  region.rotation_radius_rad = 0.35;
+  return region;
+}
+
 TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
   auto estimator = Estimator();
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-1, 1);
   int failures = 0;
   for (int k = 0; k < 12; ++k) {
-    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-    truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
-                      Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
-                      Eigen::AngleAxisd(0.8 * u(rng), Eigen::Vector3d::UnitZ()))
-                         .toRotationMatrix();
-    truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3 + 0.2 * u(rng));
+    const Eigen::Isometry3d truth = RandomBoxPose(rng);
     const auto points = BoxPoints(size, truth);
-    PoseRegion region;
-    region.dof = PoseRegion::Dof::k6;
-    region.center = truth;
-    region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
-    region.center.linear() =
-        Eigen::AngleAxisd(0.2, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix() * truth.linear();
-    region.translation_radius_m = {0.06, 0.06, 0.06};
-    region.rotation_radius_rad = 0.35;
+    const PoseRegion region = RegionNear(truth, rng);
     const PoseEstimate e = estimator->Estimate(points, model, region, /*seed=*/k);
     ASSERT_TRUE(e.success) << e.message;
     const double rot = metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear());
@@ -167,24 +180,12 @@ TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
   auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof");
   auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof");
   std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> u(-1, 1);
   int failures = 0;
   double series_rot = 0, refined_rot = 0;
   for (int k = 0; k < 12; ++k) {
-    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
-    truth.linear() = (Eigen::AngleAxisd(0.5 + 0.3 * u(rng), Eigen::Vector3d::UnitX()) *
-                      Eigen::AngleAxisd(0.6 * u(rng), Eigen::Vector3d::UnitY()) *
-                      Eigen::AngleAxisd(0.8 * u(rng), Eigen::Vector3d::UnitZ()))
-                         .toRotationMatrix();
-    truth.translation() = Eigen::Vector3d(0.2 * u(rng), 0.1 * u(rng), 1.3 + 0.2 * u(rng));
+    const Eigen::Isometry3d truth = RandomBoxPose(rng);
     const auto points = BoxPoints(size, truth);
-    PoseRegion region;
-    region.center = truth;
-    region.center.translation() += Eigen::Vector3d(0.03 * u(rng), 0.03 * u(rng), 0.03 * u(rng));
-    region.center.linear() =
-        Eigen::AngleAxisd(0.2, Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized()).toRotationMatrix() * truth.linear();
-    region.translation_radius_m = {0.06, 0.06, 0.06};
-    region.rotation_radius_rad = 0.35;
+    const PoseRegion region = RegionNear(truth, rng);
     const PoseEstimate a = series->Estimate(points, model, region, k), b = refined->Estimate(points, model, region, k);
     ASSERT_TRUE(a.success && b.success) << a.message << b.message;
     series_rot += metrics::RotationErrorDeg(a.camera_from_object.linear(), truth.linear());
