@@ -91,7 +91,136 @@ PoseModel PoseModel::Surface(const std::vector<Eigen::Vector3f>& points, double 
   return m;
 }
 
+namespace {
+
+/// The point of segment ab nearest to p.
+inline Eigen::Vector3f OnSegment(const Eigen::Vector3f& a, const Eigen::Vector3f& b, const Eigen::Vector3f& p) {
+  const Eigen::Vector3f e = b - a;
+  return a + std::clamp(e.dot(p - a) / e.squaredNorm(), 0.f, 1.f) * e;
+}
+
+/// The point of a triangle nearest to p: its projection when that falls inside, else the
+/// nearest point of the edges whose outward planes p is beyond (the nearest is on one).
+template <typename T>
+inline Eigen::Vector3f NearestOn(const T& t, const Eigen::Vector3f& p) {
+  const Eigen::Vector4f s = t.planes.template leftCols<3>() * p + t.planes.col(3);
+  if (s[1] <= 0 && s[2] <= 0 && s[3] <= 0) return p - s[0] * t.planes.template block<1, 3>(0, 0).transpose();
+  Eigen::Vector3f best = p;
+  float best2 = std::numeric_limits<float>::infinity();
+  for (int e = 0; e < 3; ++e) {
+    if (s[1 + e] <= 0) continue;
+    const Eigen::Vector3f q = OnSegment(t.corners[e], t.corners[(e + 1) % 3], p);
+    const float d2 = (q - p).squaredNorm();
+    if (d2 < best2) best2 = d2, best = q;
+  }
+  return best;
+}
+
+template <typename T>
+inline float TriangleDistance2(const T& t, const Eigen::Vector3f& p) {
+  return (NearestOn(t, p) - p).squaredNorm();
+}
+
+}  // namespace
+
+PoseModel PoseModel::Mesh(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                          double cell_m, double truncation_m) {
+  KINSIM_THROW_UNLESS(!triangles.empty(), "pose model: a mesh needs >= 1 triangle");
+  KINSIM_THROW_UNLESS(cell_m > 0 && truncation_m > cell_m, "pose model: cell ", cell_m, " and truncation ", truncation_m,
+                      " must satisfy 0 < cell < truncation");
+  PoseModel m;
+  m.cell_ = static_cast<float>(cell_m);
+  m.truncation_ = static_cast<float>(truncation_m);
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+  std::vector<Eigen::Vector3f> bound_lo, bound_hi;  // per kept triangle
+  for (const Eigen::Vector3i& t : triangles) {
+    for (int k = 0; k < 3; ++k)
+      KINSIM_THROW_UNLESS(t[k] >= 0 && static_cast<size_t>(t[k]) < vertices.size(), "pose model: triangle index ",
+                          t[k], " out of range (", vertices.size(), " vertices)");
+    const Eigen::Vector3f v[3] = {vertices[t[0]], vertices[t[1]], vertices[t[2]]};
+    Eigen::Vector3f n = (v[1] - v[0]).cross(v[2] - v[0]);
+    if (!(n.norm() > 1e-12f)) continue;  // degenerate: no area, no plane
+    n.normalize();
+    Facet tri;
+    tri.planes.row(0) << n.transpose(), -n.dot(v[0]);
+    for (int e = 0; e < 3; ++e) {
+      const Eigen::Vector3f out = (v[(e + 1) % 3] - v[e]).cross(n).normalized();
+      tri.planes.row(1 + e) << out.transpose(), -out.dot(v[e]);
+      tri.corners[e] = v[e];
+    }
+    m.triangles_.push_back(tri);
+    bound_lo.push_back(v[0].cwiseMin(v[1]).cwiseMin(v[2]));
+    bound_hi.push_back(v[0].cwiseMax(v[1]).cwiseMax(v[2]));
+    lo = lo.cwiseMin(bound_lo.back()), hi = hi.cwiseMax(bound_hi.back());
+  }
+  KINSIM_THROW_UNLESS(!m.triangles_.empty(), "pose model: every triangle of the mesh is degenerate");
+  const float r = m.cell_ * std::sqrt(3.f) / 2;  // a cell's points are this close to its centre
+  m.origin_ = lo - Eigen::Vector3f::Constant(m.truncation_ + r);
+  const Eigen::Vector3f extent = hi - lo + Eigen::Vector3f::Constant(2 * (m.truncation_ + r));
+  m.dims_ = (extent / m.cell_).array().ceil().cast<int>().max(1);
+  KINSIM_THROW_UNLESS(static_cast<double>(m.dims_.prod()) < 64e6, "pose model: the mesh's grid (", m.dims_.transpose(),
+                      " cells) is too large; use a coarser cell");
+  // Each triangle visits the cells within reach of its bounds: first the nearest distance
+  // per cell, then the candidates that may be nearest for some point in the cell (within
+  // that distance plus the cell's diameter), the kCandidates nearest kept.
+  const int reach = static_cast<int>(std::ceil((m.truncation_ + 2 * r) / m.cell_));
+  const auto visit = [&](size_t i, auto&& f) {
+    const Eigen::Vector3i a = ((bound_lo[i] - m.origin_) / m.cell_).cast<int>() - Eigen::Vector3i::Constant(reach);
+    const Eigen::Vector3i b = ((bound_hi[i] - m.origin_) / m.cell_).cast<int>() + Eigen::Vector3i::Constant(reach);
+    for (int z = std::max(0, a.z()); z <= std::min(m.dims_.z() - 1, b.z()); ++z)
+      for (int y = std::max(0, a.y()); y <= std::min(m.dims_.y() - 1, b.y()); ++y)
+        for (int x = std::max(0, a.x()); x <= std::min(m.dims_.x() - 1, b.x()); ++x) {
+          const Eigen::Vector3f centre = m.origin_ + (Eigen::Vector3f(x, y, z) + Eigen::Vector3f::Constant(0.5f)) * m.cell_;
+          f((static_cast<size_t>(z) * m.dims_.y() + y) * m.dims_.x() + x, TriangleDistance2(m.triangles_[i], centre));
+        }
+  };
+  std::vector<float> nearest(static_cast<size_t>(m.dims_.prod()), std::numeric_limits<float>::infinity());
+  for (size_t i = 0; i < m.triangles_.size(); ++i) visit(i, [&](size_t c, float d2) { nearest[c] = std::min(nearest[c], d2); });
+  const float band = (m.truncation_ + r) * (m.truncation_ + r);
+  m.cells_.assign(nearest.size(), -1);
+  std::vector<std::array<float, kCandidates>> kept;  // the candidates' squared distances
+  for (size_t i = 0; i < m.triangles_.size(); ++i)
+    visit(i, [&](size_t c, float d2) {
+      if (nearest[c] > band) return;
+      const float limit = std::sqrt(nearest[c]) + 2 * r;
+      if (d2 > limit * limit) return;
+      if (m.cells_[c] < 0) {
+        m.cells_[c] = static_cast<int32_t>(m.candidates_.size());
+        m.candidates_.emplace_back().fill(-1);
+        kept.emplace_back().fill(std::numeric_limits<float>::infinity());
+      }
+      auto& ids = m.candidates_[m.cells_[c]];
+      auto& ds = kept[m.cells_[c]];
+      int k = kCandidates - 1;
+      if (d2 >= ds[k]) return;
+      for (; k > 0 && ds[k - 1] > d2; --k) ds[k] = ds[k - 1], ids[k] = ids[k - 1];  // insertion, nearest first
+      ds[k] = d2, ids[k] = static_cast<int32_t>(i);
+    });
+  return m;
+}
+
+float PoseModel::MeshDistance2(const Eigen::Vector3f& p, int* nearest) const {
+  *nearest = -1;
+  float best = truncation_ * truncation_;
+  const Eigen::Vector3f q = (p - origin_) / cell_;
+  const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
+            z = static_cast<int>(std::floor(q.z()));
+  if (x < 0 || y < 0 || z < 0 || x >= dims_.x() || y >= dims_.y() || z >= dims_.z()) return best;
+  const int32_t c = cells_[(static_cast<size_t>(z) * dims_.y() + y) * dims_.x() + x];
+  if (c < 0) return best;
+  for (int32_t i : candidates_[c]) {
+    if (i < 0) break;
+    const float d2 = TriangleDistance2(triangles_[i], p);
+    if (d2 < best) best = d2, *nearest = i;
+  }
+  return best;
+}
+
 float PoseModel::Distance(const Eigen::Vector3f& p) const {
+  if (!cells_.empty()) {
+    int nearest;
+    return std::sqrt(MeshDistance2(p, &nearest));
+  }
   if (!half_spaces_.empty()) {
     // Outside: the violated half-spaces add in quadrature (exact next to a face or an edge),
     // so that an offset across one face does not hide an offset across another. Inside: the
@@ -115,6 +244,14 @@ double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen
                                      Eigen::ArrayX3f* scratch, float cap_m) const {
   const float cap2 = cap_m * cap_m;
   const Eigen::Index n = points.rows();
+  if (!cells_.empty()) {
+    const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
+    double sum = 0;
+    int nearest;
+    for (Eigen::Index i = 0; i < n; ++i)
+      sum += std::min(MeshDistance2(object_from_camera * Eigen::Vector3f(points.row(i).transpose()), &nearest), cap2);
+    return sum;
+  }
   if (half_spaces_.empty()) {
     const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
     double sum = 0;
@@ -154,6 +291,12 @@ Eigen::Vector3f PoseModel::Closest(const Eigen::Vector3f& p) const {
       if (s > worst) worst = s, nearest_face = h.head<3>();
     }
     return worst > 0 ? Eigen::Vector3f(p + step) : Eigen::Vector3f(p - worst * nearest_face);
+  }
+  if (!cells_.empty()) {
+    // Mesh: the nearest point of the nearest triangle.
+    int i;
+    MeshDistance2(p, &i);
+    return i < 0 ? p : NearestOn(triangles_[i], p);
   }
   // Surface grid: down the distance's central-difference gradient.
   const float d = Distance(p);
@@ -392,8 +535,8 @@ class PoseIcp final : public PoseEstimator {
       src_.clear(), dst_.clear();
       for (const auto& p : pts_) {
         const Eigen::Vector3f q = object_from_camera * p;
-        const Eigen::Vector3f c = model.Closest(q);
-        if ((c - q).norm() <= limit) src_.push_back(p), dst_.push_back(c);
+        const float d = model.Distance(q);
+        if (d <= limit && d < model.Reach()) src_.push_back(p), dst_.push_back(model.Closest(q));
       }
       ++out.evaluations;
       if (src_.size() < 3) return out.message = "no correspondences", out;

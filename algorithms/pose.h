@@ -2,9 +2,10 @@
 /// Task `pose`: the pose of a known object from its measured points and an initial search
 /// region (seed 003): Scaling Series after Petrovskaya, in 2, 3 or 6 degrees of freedom.
 
+#include <array>
 #include <cstdint>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -30,6 +31,11 @@ class PoseModel {
   /// truncated at `truncation_m`.
   static PoseModel Surface(const std::vector<Eigen::Vector3f>& points, double cell_m = 0.004,
                            double truncation_m = 0.05);
+  /// A triangle mesh (any shape): exact point-to-triangle distances, the triangles near each
+  /// cell of a `cell_m` grid listed once (at most 8, the nearest to its centre), distances
+  /// truncated at `truncation_m`. Throws InputError for an index out of range or no triangle.
+  static PoseModel Mesh(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                        double cell_m = 0.005, double truncation_m = 0.03);
 
   /// Distance (m) of an object-frame point to the surface.
   float Distance(const Eigen::Vector3f& p) const;
@@ -41,14 +47,30 @@ class PoseModel {
   double SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen::Isometry3f& camera_from_object,
                             Eigen::ArrayX3f* scratch, float cap_m = std::numeric_limits<float>::infinity()) const;
   /// The nearest surface point of an object-frame point: exact next to a polytope's face
-  /// (the point moved along the distance's gradient), to a grid cell for surface models.
+  /// (the point moved along the distance's gradient) or a mesh's triangle, to a grid cell
+  /// for surface models.
   Eigen::Vector3f Closest(const Eigen::Vector3f& p) const;
-  bool empty() const { return half_spaces_.empty() && grid_.empty(); }
+  /// Distances are known below this (m); at it, a point is farther than the model tracks.
+  float Reach() const { return half_spaces_.empty() ? truncation_ : std::numeric_limits<float>::infinity(); }
+  bool empty() const { return half_spaces_.empty() && grid_.empty() && cells_.empty(); }
 
  private:
   std::vector<Eigen::Vector4f> half_spaces_;
   // Distance grid (surface models).
   std::vector<float> grid_;
+  // Mesh models: per triangle its plane then its three outward edge planes (in its plane),
+  // and its corners; per grid cell an index into candidates_ (-1: farther than the
+  // truncation), kCandidates triangles from there (-1 pads).
+  struct Facet {
+    Eigen::Matrix4f planes;
+    Eigen::Vector3f corners[3];
+  };
+  std::vector<Facet> triangles_;
+  std::vector<int32_t> cells_;
+  static constexpr int kCandidates = 8;  // a box's corner has 6 triangles, two boxes' 12
+  std::vector<std::array<int32_t, kCandidates>> candidates_;
+  /// A mesh model's squared distance, capped at truncation_^2; `nearest` its triangle or -1.
+  float MeshDistance2(const Eigen::Vector3f& p, int* nearest) const;
   Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
   Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
   float cell_ = 0, truncation_ = 0;

@@ -340,7 +340,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
       Result(timer, "pose.scaling_series.3dof", "pose.icp.3dof",
              "triangle_planar, ms per estimate from " + std::to_string(PoseTrialsFor(3)) + " initial states"),
       Result(timer, "pose.scaling_series.6dof", "pose.icp.6dof",
-             "pose_objects (box polytope, chair distance grid), ms per estimate from " +
+             "pose_objects (box polytope, chair mesh), ms per estimate from " +
                  std::to_string(PoseTrialsFor(6)) + " initial states per object"),
       Result(timer, "pose.icp.3dof", ref, "triangle_planar: the ICP baseline from the same initial states"),
       Result(timer, "pose.icp.6dof", ref, "pose_objects: the ICP baseline from the same initial states"),

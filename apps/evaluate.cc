@@ -871,7 +871,7 @@ std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spac
 }
 
 /// The measurement model of an object: its face planes when its mesh is convex (the seed's
-/// analytic polytope), else a distance grid over its surface.
+/// analytic polytope), else its triangles (exact distances, looked up through a grid).
 algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
   if (o.shape.kind == sim::ShapeSpec::Kind::kBox) return algorithms::PoseModel::Box(o.shape.size);
   std::vector<Eigen::Vector3f> vertices;
@@ -894,7 +894,13 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
                        [&](const Eigen::Vector3f& v) { return q.head<3>().dot(v.cast<double>()) + q[3] < 1e-6; });
   });
   if (convex) return algorithms::PoseModel::Polytope(planes);
-  return algorithms::PoseModel::Surface(SurfaceSamples(o, 0.005f), 0.005, 0.03);
+  std::vector<Eigen::Vector3i> triangles;
+  int base = 0;
+  for (const auto& part : o.mesh->parts) {
+    for (const auto& t : part.triangles) triangles.push_back(t.cast<int>() + Eigen::Vector3i::Constant(base));
+    base += static_cast<int>(part.positions.size());
+  }
+  return algorithms::PoseModel::Mesh(vertices, triangles, 0.005, 0.03);
 }
 
 }  // namespace

@@ -247,6 +247,97 @@ TEST(ScalingSeries, SurfaceModelMatchesThePolytope) {
   EXPECT_NEAR(grid.Distance({1.0f, 1.0f, 1.0f}), 0.05, 1e-6);  // truncated far away
 }
 
+// An L of two boxes side by side (non-convex, so not a polytope): a 0.3 x 0.1 x 0.1 m bar
+// along x and a 0.1 x 0.2 x 0.1 m one along y at its end, as 12 triangles each.
+struct LShape {
+  std::vector<Eigen::Vector3f> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  const Eigen::Vector3d size_a{0.3, 0.1, 0.1}, centre_a{0.15, 0.05, 0.05};
+  const Eigen::Vector3d size_b{0.1, 0.2, 0.1}, centre_b{0.05, 0.2, 0.05};
+  LShape() {
+    for (const auto& [size, centre] : {std::pair{size_a, centre_a}, std::pair{size_b, centre_b}}) {
+      const int base = static_cast<int>(vertices.size());
+      for (int i = 0; i < 8; ++i)
+        vertices.push_back((centre + Eigen::Vector3d((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5)
+                                         .cwiseProduct(size))
+                               .cast<float>());
+      // Each face as two triangles over its four corners (bit `axis` fixed to `side`).
+      for (int axis = 0; axis < 3; ++axis)
+        for (int side : {0, 1}) {
+          std::vector<int> c;
+          for (int i = 0; i < 8; ++i)
+            if (((i >> axis) & 1) == side) c.push_back(base + i);
+          triangles.emplace_back(c[0], c[1], c[3]);
+          triangles.emplace_back(c[0], c[3], c[2]);
+        }
+    }
+  }
+  /// The faces the camera sees, 1 cm apart.
+  std::vector<Eigen::Vector3f> Points(const Eigen::Isometry3d& camera_from_object) const {
+    std::vector<Eigen::Vector3f> out = BoxPoints(size_a, camera_from_object * Eigen::Translation3d(centre_a));
+    const auto b = BoxPoints(size_b, camera_from_object * Eigen::Translation3d(centre_b));
+    out.insert(out.end(), b.begin(), b.end());
+    return out;
+  }
+};
+
+TEST(MeshModel, DistancesAreExactOutsideANonConvexShape) {
+  const LShape l;
+  const PoseModel mesh = PoseModel::Mesh(l.vertices, l.triangles, 0.005, 0.03);
+  const PoseModel a = PoseModel::Box(l.size_a), b = PoseModel::Box(l.size_b);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<float> u(-0.03f, 0.33f), w(-0.03f, 0.13f);
+  int checked = 0;
+  for (int k = 0; k < 20000 && checked < 2000; ++k) {
+    const Eigen::Vector3f p(u(rng), u(rng), w(rng));
+    const float da = a.Distance(p - l.centre_a.cast<float>()), db = b.Distance(p - l.centre_b.cast<float>());
+    const bool inside_a = ((p - l.centre_a.cast<float>()).cwiseAbs().array() <= (l.size_a.cast<float>() / 2).array()).all();
+    const bool inside_b = ((p - l.centre_b.cast<float>()).cwiseAbs().array() <= (l.size_b.cast<float>() / 2).array()).all();
+    const float truth = std::min(da, db);
+    if (inside_a || inside_b || truth > 0.025f) continue;
+    ++checked;
+    ASSERT_NEAR(mesh.Distance(p), truth, 1e-5) << p.transpose();
+    // The nearest surface point is on the surface and as far from p as the distance says.
+    const Eigen::Vector3f c = mesh.Closest(p);
+    EXPECT_NEAR((c - p).norm(), truth, 1e-5);
+    EXPECT_NEAR(mesh.Distance(c), 0, 1e-5);
+  }
+  EXPECT_EQ(checked, 2000);
+  EXPECT_NEAR(mesh.Distance({2, 2, 2}), 0.03, 1e-6);  // truncated far away
+  EXPECT_THROW(PoseModel::Mesh(l.vertices, {{0, 1, 99}}), InputError);
+  EXPECT_THROW(PoseModel::Mesh(l.vertices, {{0, 0, 0}}), InputError);  // no area
+}
+
+// On a non-convex object the exact mesh model lets Scaling Series + ICP land on the pose
+// (0.5 deg, 2 mm) from the same starts as the box tests; the sampled distance grid (5 mm
+// cells, the old model of meshes) is off by millimetres.
+TEST(MeshModel, SeriesAndIcpRecoverANonConvexObjectIn6Dof) {
+  const LShape l;
+  const PoseModel mesh = PoseModel::Mesh(l.vertices, l.triangles, 0.005, 0.03);
+  std::vector<Eigen::Vector3f> samples = l.Points(Eigen::Isometry3d::Identity());
+  for (const auto& p : l.Points(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 5)) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())))
+    samples.push_back((Eigen::AngleAxisf(M_PI, Eigen::Vector3f::UnitX()) * (p - Eigen::Vector3f(0, 0, 5))));
+  const PoseModel grid = PoseModel::Surface(samples, 0.005, 0.03);
+  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof");
+  std::mt19937_64 rng(23);
+  int failures = 0;
+  double mesh_error = 0, grid_error = 0;
+  for (int k = 0; k < 12; ++k) {
+    const Eigen::Isometry3d truth = RandomBoxPose(rng);
+    const auto points = l.Points(truth);
+    const PoseRegion region = RegionNear(truth, rng);
+    const PoseEstimate e = estimator->Estimate(points, mesh, region, k), g = estimator->Estimate(points, grid, region, k);
+    ASSERT_TRUE(e.success && g.success) << e.message << g.message;
+    const double rot = metrics::RotationErrorDeg(e.camera_from_object.linear(), truth.linear());
+    const double trans = metrics::TranslationError(e.camera_from_object.translation(), truth.translation());
+    mesh_error += trans;
+    grid_error += metrics::TranslationError(g.camera_from_object.translation(), truth.translation());
+    failures += !(rot < 0.5 && trans < 0.002);
+  }
+  EXPECT_LE(failures, 1) << "of 12";
+  EXPECT_LT(mesh_error, 0.5 * grid_error) << "mean translation error, mesh " << mesh_error / 12 << " grid " << grid_error / 12;
+}
+
 TEST(ScalingSeries, DegenerateInputIsAClearFailure) {
   const PoseModel model = PoseModel::Box({0.3, 0.2, 0.15});
   auto estimator = Estimator();
