@@ -34,9 +34,10 @@ struct TrackOptions {
   double min_backprojection = 0.08;  // mean back-projection in the window below which the target is lost, [0, 1]
   double min_point_weight = 0.25;    // 3D: depth pixels whose hue scores below are ignored, [0, 1]
   int smoothing = 0;              // 0 none, 1 constant-acceleration Kalman on the 3D position (set by variant)
-  double process_noise = 10.0;      // Kalman: jerk spectral density (m^2/s^5), > 0
-  double gate = 4.0;                // Kalman: normalised innovation (sigmas) beyond which motion restarts, > 0
-  double measurement_noise_m = 0.002;  // Kalman: 3D measurement sigma (m), > 0
+  double process_noise = 0.003;     // Kalman: jerk spectral density (m^2/s^5), > 0
+  double gate = 6.0;                // Kalman: normalised innovation (sigmas) beyond which motion restarts, > 0
+  double measurement_noise_m = 0.003;  // Kalman: 3D measurement sigma (m), > 0
+  double impact = 2.0;              // Kalman: sigmas above the prediction against gravity that make a bounce, > 0
 
   std::vector<ParamField> Fields();
   void Check() const;

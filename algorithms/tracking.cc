@@ -7,6 +7,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "algorithms/dynamic.h"
+#include "algorithms/kalman.h"
 #include "algorithms/track.h"
 
 namespace kinsim::algorithms {
@@ -38,7 +39,8 @@ std::vector<ParamField> TrackOptions::Fields() {
           {"min_point_weight", &min_point_weight, "3D: depth pixels scoring below are ignored, [0, 1]"},
           {"process_noise", &process_noise, "Kalman: jerk spectral density (m^2/s^5), > 0"},
           {"gate", &gate, "Kalman: normalised innovation (sigmas) beyond which motion restarts, > 0"},
-          {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m), > 0"}};
+          {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m), > 0"},
+          {"impact", &impact, "Kalman: sigmas above the prediction, against a gravity-like acceleration, that make an impact, > 0"}};
 }
 
 void TrackOptions::Check() const {
@@ -54,6 +56,7 @@ void TrackOptions::Check() const {
   KINSIM_THROW_UNLESS(process_noise > 0, "track: process_noise = ", process_noise, " must be > 0");
   KINSIM_THROW_UNLESS(gate > 0, "track: gate = ", gate, " must be > 0");
   KINSIM_THROW_UNLESS(measurement_noise_m > 0, "track: measurement_noise_m = ", measurement_noise_m, " must be > 0");
+  KINSIM_THROW_UNLESS(impact > 0, "track: impact = ", impact, " must be > 0");
 }
 
 namespace {
@@ -121,63 +124,6 @@ class Mog2 final : public DynamicDetector {
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
   cv::Mat mask_;
   int frames_ = 0;
-};
-
-/// Constant-acceleration Kalman filter on a 3D position (each axis its own position,
-/// velocity, acceleration; white-jerk process noise), with manoeuvre detection: a measurement
-/// whose normalised innovation exceeds the gate (a bounce, a throw) restarts velocity and
-/// acceleration as unknown instead of being averaged away.
-class Kalman3 {
- public:
-  void Reset() { started_ = false; }
-  Eigen::Vector3d Step(double t, bool measured, const Eigen::Vector3d& z, double q, double r, double gate) {
-    if (!started_) {
-      if (!measured) return Eigen::Vector3d::Zero();
-      for (int a = 0; a < 3; ++a) Restart(a, z[a], r);
-      t_ = t;
-      started_ = true;
-      return z;
-    }
-    const double dt = std::max(1e-6, t - t_);
-    t_ = t;
-    Eigen::Matrix3d F;
-    F << 1, dt, dt * dt / 2, 0, 1, dt, 0, 0, 1;
-    const double d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
-    Eigen::Matrix3d Q;
-    Q << d5 / 20, d4 / 8, d3 / 6, d4 / 8, d3 / 3, d2 / 2, d3 / 6, d2 / 2, dt;
-    Q *= q;
-    Eigen::Vector3d out;
-    for (int a = 0; a < 3; ++a) {
-      x_[a] = F * x_[a];
-      P_[a] = F * P_[a] * F.transpose() + Q;
-      if (measured) {
-        const double s = P_[a](0, 0) + r * r;
-        const double innovation = z[a] - x_[a][0];
-        if (innovation * innovation / s > gate * gate) {
-          Restart(a, z[a], r, x_[a][1]);
-        } else {
-          const Eigen::Vector3d K = P_[a].col(0) / s;
-          x_[a] += K * innovation;
-          P_[a] -= K * P_[a].row(0);
-        }
-      }
-      out[a] = x_[a][0];
-    }
-    return out;
-  }
-
- private:
-  /// Position measured, velocity and acceleration unknown.
-  void Restart(int a, double z, double r, double velocity = 0) {
-    x_[a] << z, velocity, 0;
-    P_[a].setZero();
-    P_[a].diagonal() << r * r, 4.0, 400.0;  // (m/s)^2, (m/s^2)^2
-  }
-
-  bool started_ = false;
-  double t_ = 0;
-  Eigen::Vector3d x_[3];
-  Eigen::Matrix3d P_[3];
 };
 
 /// Mean shift (or CamShift) on the hue back-projection, low-saturation pixels excluded; 3D from
@@ -248,7 +194,8 @@ class HueTracker final : public Tracker {
     Locate3D(frame, &s);
     if (o_.smoothing == 1) {
       const Eigen::Vector3d p =
-          kalman_.Step(frame.time_s, s.has_position, s.position_m, o_.process_noise, o_.measurement_noise_m, o_.gate);
+          kalman_.Step(frame.time_s, s.has_position, s.position_m,
+                       {o_.process_noise, o_.measurement_noise_m, o_.gate, o_.impact});
       s.has_position = s.has_position || p != Eigen::Vector3d::Zero();
       s.position_m = p;
     }

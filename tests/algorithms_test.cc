@@ -1,5 +1,6 @@
 // Conformance of every registered variant to its task interface (STYLE.md: one TEST_P over
 // all of them), and the registry itself.
+#include <random>
 #include <sstream>
 
 #include <gmock/gmock.h>
@@ -8,6 +9,7 @@
 #include "algorithms/calib.h"
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
+#include "algorithms/kalman.h"
 #include "algorithms/objects.h"
 #include "algorithms/pipeline.h"
 #include "algorithms/planes.h"
@@ -265,6 +267,72 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   EXPECT_GT(before, 0.01);
   EXPECT_LT(after, 0.1 * before) << after;
   EXPECT_THROW(calibration.Add(Image<float>(10, 10), Image<float>(10, 10)), InputError);
+}
+
+// ------------------------------------------------------------------------------------ Kalman3
+
+/// RMS of the second difference of est - truth (METRICS.md's jitter) and the RMSE.
+std::pair<double, double> JitterAndRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& truth) {
+  double j = 0, e = 0;
+  for (size_t i = 0; i < est.size(); ++i) {
+    e += (est[i] - truth[i]).squaredNorm();
+    if (i >= 2) j += ((est[i] - truth[i]) - 2 * (est[i - 1] - truth[i - 1]) + (est[i - 2] - truth[i - 2])).squaredNorm();
+  }
+  return {std::sqrt(j / (est.size() - 2)), std::sqrt(e / est.size())};
+}
+
+// A ball dropped from 1.5 m at 30 FPS bouncing on the floor (restitution 0.7), measured with
+// 2 mm of white noise per axis, in a camera frame whose y axis is tilted 20 deg off gravity:
+// over 20 seeds, the filter at least halves the jitter through the bounces and does not add
+// to the RMSE.
+TEST(Kalman3, HalvesTheJitterOfABouncingBall) {
+  const Eigen::Vector3d down = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitX()) * Eigen::Vector3d::UnitY();
+  std::vector<Eigen::Vector3d> truth;
+  Eigen::Vector3d p(0, -1.5, 2.5), v(0.3, 0, 0);
+  double height = 1.5, speed = 0;  // along gravity: above the floor, downwards
+  const double dt = 1.0 / 30;
+  for (int i = 0; i < 90; ++i) {
+    truth.push_back(p + (1.5 - height) * down);
+    for (int k = 0; k < 100; ++k) {  // 0.33 ms steps
+      speed += 9.81 * dt / 100;
+      height -= speed * dt / 100;
+      if (height < 0) height = -height, speed = -0.7 * speed;
+    }
+    p += v * dt;
+  }
+  double raw_jitter = 0, jitter = 0, worst = 0, raw_rmse = 0, rmse = 0;
+  for (int seed = 0; seed < 20; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0, 0.002);
+    Kalman3 filter;
+    std::vector<Eigen::Vector3d> measured, smoothed;
+    for (size_t i = 0; i < truth.size(); ++i) {
+      measured.push_back(truth[i] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      smoothed.push_back(filter.Step(i * dt, true, measured.back(), {0.003, 0.003, 6, 2}));
+    }
+    const auto [rj, re] = JitterAndRmse(measured, truth);
+    const auto [j, e] = JitterAndRmse(smoothed, truth);
+    raw_jitter += rj, jitter += j, raw_rmse += re, rmse += e;
+    worst = std::max(worst, j / rj);
+  }
+  EXPECT_LE(jitter, 0.5 * raw_jitter);
+  EXPECT_LE(worst, 0.65);
+  EXPECT_LE(rmse, raw_rmse);
+}
+
+// Without gravity-like acceleration (a walk that turns), the gate restarts the motion: the
+// estimate follows the turn within a few frames instead of overshooting.
+TEST(Kalman3, RestartsOnATurn) {
+  Kalman3 filter;
+  const double dt = 1.0 / 30;
+  double worst_after = 0;
+  for (int i = 0; i < 60; ++i) {
+    const double t = i * dt;
+    const Eigen::Vector3d truth = i < 30 ? Eigen::Vector3d(t, 0, 2) : Eigen::Vector3d(1, t - 1, 2);
+    const Eigen::Vector3d e = filter.Step(t, true, truth, {0.003, 0.003, 6, 2});
+    if (i >= 35) worst_after = std::max(worst_after, (e - truth).norm());
+  }
+  EXPECT_LT(worst_after, 0.005);
 }
 
 TEST(Registry, GlobMatchesNames) {
