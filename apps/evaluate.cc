@@ -770,6 +770,8 @@ class PipelineEvaluator final : public TaskEvaluator {
 
   void Finish(reports::Result* r) const override {
     r->metrics["hoover_correct"] = hoover_correct_;
+    r->metrics["iou"] = segmentation_.mean_iou;
+    r->metrics["pq"] = segmentation_.pq;
     r->metrics["success_rate"] = Mean(found_);
     r->metrics["precision"] = Mean(right_);
     const metrics::MotResult m = metrics::ScoreMot(mot_, 0.3);
@@ -797,6 +799,14 @@ class PipelineEvaluator final : public TaskEvaluator {
     for (size_t k = 0; k < scene.planes.size(); ++k)
       for (int i : scene.planes[k].pixels) found[i] = static_cast<int>(k) + 1;
     hoover_correct_ = metrics::Hoover(planes.region, found, 0.8).correct;
+    // Objects as segments, after the template-guided merging (the objects task scores the
+    // clusters before it).
+    const ObjectTruth& object_truth = truth.objects();
+    std::vector<int> segments(object_truth.id.size(), 0);
+    for (size_t k = 0; k < scene.objects.size(); ++k)
+      for (int i : scene.objects[k].pixels) segments[i] = static_cast<int>(k) + 1;
+    segmentation_ = metrics::ScoreSegmentation(object_truth.id, object_truth.count, segments,
+                                               static_cast<int>(scene.objects.size()));
     // Objects: each template instance, and each registered scene object, right or not.
     const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
     std::vector<bool> used(scene.objects.size(), false);
@@ -846,6 +856,7 @@ class PipelineEvaluator final : public TaskEvaluator {
   int frames_ = 0;
   double startup_ms_ = 0;
   int hoover_correct_ = 0;
+  metrics::SegmentationResult segmentation_;
   std::vector<algorithms::SceneObject> objects_;
   std::vector<double> found_, right_;
   std::vector<metrics::MotFrame> mot_;
