@@ -42,6 +42,8 @@ void PlanesOptions::Check() const {
 std::vector<ParamField> EuclideanOptions::Fields() {
   std::vector<ParamField> f = {
       {"cluster_tolerance_m", &cluster_tolerance_m, "neighbour radius (m), > 0"},
+      {"depth_steps", &depth_steps, "depth gaps of this many depth steps count as one radius where they exceed it (0 off), >= 0"},
+      {"depth_step_at_1m_m", &depth_step_at_1m_m, "the sensor's depth step at 1 m (m; it grows as z^2), > 0"},
       {"min_cluster_voxels", &min_cluster_voxels, "smaller clusters are noise, >= 1"},
       {"max_cluster_voxels", &max_cluster_voxels, "larger clusters are not objects"},
       {"max_range_m", &max_range_m, "points beyond are ignored (m), > 0"},
@@ -57,6 +59,8 @@ std::vector<ParamField> EuclideanOptions::Fields() {
 void EuclideanOptions::Check() const {
   planes.Check();
   KINSIM_THROW_UNLESS(cluster_tolerance_m > 0, "objects: cluster_tolerance_m = ", cluster_tolerance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(depth_steps >= 0, "objects: depth_steps = ", depth_steps, " must be >= 0");
+  KINSIM_THROW_UNLESS(depth_step_at_1m_m > 0, "objects: depth_step_at_1m_m = ", depth_step_at_1m_m, " must be > 0");
   KINSIM_THROW_UNLESS(min_cluster_voxels >= 1, "objects: min_cluster_voxels = ", min_cluster_voxels, " must be >= 1");
   KINSIM_THROW_UNLESS(max_cluster_voxels >= min_cluster_voxels, "objects: max_cluster_voxels = ", max_cluster_voxels,
                       " must be >= min_cluster_voxels");
@@ -278,6 +282,12 @@ class EuclideanObjects final : public ObjectSegmenter {
     const auto rest = OffPlaneVoxels(ex, options_);
     if (rest->empty()) return {};
     const auto cloud = ToPcl(ex.voxels.centroids);
+    if (options_.depth_steps > 0) {
+      const float far = static_cast<float>(
+          std::sqrt(options_.cluster_tolerance_m / (options_.depth_steps * options_.depth_step_at_1m_m)));
+      for (auto& p : cloud->points)
+        if (p.z > far) p.z = 2 * far - far * far / p.z;
+    }
     auto tree = std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>();
     tree->setInputCloud(cloud, rest);
     pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;

@@ -1,5 +1,6 @@
 // Conformance of every registered variant to its task interface (STYLE.md: one TEST_P over
 // all of them), and the registry itself.
+#include <algorithm>
 #include <random>
 #include <sstream>
 
@@ -267,6 +268,47 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   EXPECT_GT(before, 0.01);
   EXPECT_LT(after, 0.1 * before) << after;
   EXPECT_THROW(calibration.Add(Image<float>(10, 10), Image<float>(10, 10)), InputError);
+}
+
+// ------------------------------------------------------------------------------------ objects
+
+// A pole 4 cm thick hanging 3.5 m away in front of a wall, where the depth step (35 mm)
+// exceeds the 3 cm radius: with depth gaps counted in depth steps one object holds over 90 %
+// of its pixels (3 seeds); with plain Euclidean distances its points fall apart into pieces.
+TEST(EuclideanObjects, AFarThinPoleStaysWhole) {
+  const sim::Scenario scenario = testing::Parse(
+      "name: t\nseed: 1\nframes: 1\nsensors:\n  - name: k0\n    noise: statistical\n"
+      "    pose: {position: [0, 0, 1.0], look_at: [0, 3.6, 0.7]}\nobjects:\n"
+      "  - {name: wall, class: background, shape: {box: {size: [8, 0.1, 3]}}, pose: {position: [0, 3.95, 1.5]}}\n"
+      "  - {name: pole, class: stationary, shape: {box: {size: [0.04, 0.04, 1.3]}}, pose: {position: [0.3, 3.5, 0.9]}}\n");
+  sim::Simulator simulator(scenario);
+  const auto& k = scenario.sensors[0].params;
+  auto stepped = GlobalRegistry().MakeAs<ObjectSegmenter>("objects.euclidean");
+  auto plain = GlobalRegistry().MakeAs<ObjectSegmenter>("objects.euclidean", {{"depth_steps", 0}});
+  for (uint64_t seed : {1, 2, 3}) {
+    std::vector<sim::SensorFrame> frames;
+    sim::FrameTruth truth;
+    simulator.Render(0, seed, &truth, &frames);
+    RgbdFrame f;
+    f.depth_m = frames[0].noisy.depth_m;
+    f.depth_camera = {k.depth.width, k.depth.height, k.depth.fx, k.depth.fy, k.depth.cx, k.depth.cy};
+    std::vector<int> pole;  // its pixels with a depth
+    for (int i = 0; i < f.depth_m.width() * f.depth_m.height(); ++i)
+      if (frames[0].ideal.label.data()[i] == 2 && f.depth_m.data()[i] > 0) pole.push_back(i);
+    ASSERT_GT(pole.size(), 300u);
+    // The largest share of the pole's pixels in one object.
+    const auto whole = [&](ObjectSegmenter& a) {
+      double best = 0;
+      for (const auto& o : a.Segment(f).objects) {
+        std::vector<int> both;
+        std::set_intersection(pole.begin(), pole.end(), o.pixels.begin(), o.pixels.end(), std::back_inserter(both));
+        best = std::max(best, double(both.size()) / double(pole.size()));
+      }
+      return best;
+    };
+    EXPECT_GT(whole(*stepped), 0.9) << "seed " << seed;
+    EXPECT_LT(whole(*plain), 0.7) << "seed " << seed;
+  }
 }
 
 // ------------------------------------------------------------------------------------ Kalman3
