@@ -309,6 +309,41 @@ Eigen::Vector3f PoseModel::Closest(const Eigen::Vector3f& p) const {
   return g.norm() > 0 ? Eigen::Vector3f(p - d * g.normalized()) : p;
 }
 
+void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_points, double radius_rad,
+                            std::vector<Eigen::Vector3f>* out) {
+  out->clear();
+  const size_t stride = std::max<size_t>(1, (points.size() + max_points - 1) / max_points);
+  for (size_t i = 0; i < points.size(); i += stride) out->push_back(points[i]);
+  if (!(radius_rad > 0)) return;
+  const float r = static_cast<float>(radius_rad);
+  const auto cell = [r](const Eigen::Vector3f& p) {
+    return Eigen::Vector2i(static_cast<int>(std::floor(p.x() / p.z() / r)), static_cast<int>(std::floor(p.y() / p.z() / r)));
+  };
+  const auto key = [](const Eigen::Vector2i& c) { return (static_cast<int64_t>(c.y()) << 32) + c.x(); };
+  cells_.clear();
+  for (size_t i = 0; i < points.size(); ++i)
+    if (points[i].z() > 0) cells_.emplace_back(key(cell(points[i])), static_cast<int>(i));
+  std::sort(cells_.begin(), cells_.end());
+  for (Eigen::Vector3f& p : *out) {
+    if (!(p.z() > 0)) continue;
+    const Eigen::Vector2f ray(p.x() / p.z(), p.y() / p.z());
+    const Eigen::Vector2i c = cell(p);
+    double sum = 0;
+    int n = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int64_t k = key(c + Eigen::Vector2i(dx, dy));
+        for (auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(k, -1));
+             it != cells_.end() && it->first == k; ++it) {
+          const Eigen::Vector3f& q = points[it->second];
+          if ((Eigen::Vector2f(q.x() / q.z(), q.y() / q.z()) - ray).norm() <= r && std::abs(q.z() - p.z()) < 0.05f)
+            sum += q.z(), ++n;
+        }
+      }
+    if (n > 0) p *= static_cast<float>(sum / n) / p.z();
+  }
+}
+
 std::vector<ParamField> ScalingSeriesOptions::Fields() {
   return {{"particles_per_region", &particles_per_region, "samples around each surviving particle, >= 1"},
           {"max_particles", &max_particles, "particles per round at most, >= 1"},
@@ -319,6 +354,7 @@ std::vector<ParamField> ScalingSeriesOptions::Fields() {
           {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m), > 0"},
           {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this close to each ray (rad; 0 off), >= 0"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
@@ -334,6 +370,7 @@ void ScalingSeriesOptions::Check() const {
                       " must be in (0, 1]");
   KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
   KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
+  KINSIM_THROW_UNLESS(smooth_radius_rad >= 0, "pose: smooth_radius_rad = ", smooth_radius_rad, " must be >= 0");
 }
 
 namespace {
@@ -373,11 +410,11 @@ class ScalingSeries final : public PoseEstimator {
     for (int i : free)
       if (!(radius[i] > 0)) return out.message = "a free parameter has no search radius", out;
     // An even subsample of the points, and whether they span more than a line.
-    const size_t stride = std::max<size_t>(1, (points.size() + o_.max_points - 1) / o_.max_points);
-    const Eigen::Index count = static_cast<Eigen::Index>((points.size() + stride - 1) / stride);
+    smoother_.Subsample(points, o_.max_points, o_.smooth_radius_rad, &used_);
+    const Eigen::Index count = static_cast<Eigen::Index>(used_.size());
     if (count < 3) return out.message = "too few points", out;
     pts_.resize(count, 3);
-    for (Eigen::Index i = 0; i < count; ++i) pts_.row(i) = points[static_cast<size_t>(i) * stride].transpose();
+    for (Eigen::Index i = 0; i < count; ++i) pts_.row(i) = used_[static_cast<size_t>(i)].transpose();
     const Eigen::Vector3d mean = pts_.cast<double>().colwise().mean().transpose();
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     double extent = 0;
@@ -476,6 +513,8 @@ class ScalingSeries final : public PoseEstimator {
   }
 
   ScalingSeriesOptions o_;
+  RaySmoother smoother_;
+  std::vector<Eigen::Vector3f> used_;
   Eigen::MatrixX3f pts_;     // the subsample, one point per row
   Eigen::ArrayX3f scratch_;  // of the batched distances
 };
@@ -486,6 +525,7 @@ std::vector<ParamField> PoseIcpOptions::Fields() {
   return {{"iterations", &iterations, "ICP iterations, >= 1"},
           {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this close to each ray (rad; 0 off), >= 0"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
@@ -493,6 +533,7 @@ void PoseIcpOptions::Check() const {
   KINSIM_THROW_UNLESS(iterations >= 1, "pose: iterations = ", iterations, " must be >= 1");
   KINSIM_THROW_UNLESS(max_distance_m > 0, "pose: max_distance_m = ", max_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
+  KINSIM_THROW_UNLESS(smooth_radius_rad >= 0, "pose: smooth_radius_rad = ", smooth_radius_rad, " must be >= 0");
   KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
 }
 
@@ -522,9 +563,7 @@ class PoseIcp final : public PoseEstimator {
     const bool six = region.dof == PoseRegion::Dof::k6;
     std::vector<int> free = six ? std::vector<int>{0, 1, 2, 3, 4, 5}
                                 : (region.dof == PoseRegion::Dof::k3 ? std::vector<int>{0, 1, 5} : std::vector<int>{0, 1});
-    const size_t stride = std::max<size_t>(1, (points.size() + o_.max_points - 1) / o_.max_points);
-    pts_.clear();
-    for (size_t i = 0; i < points.size(); i += stride) pts_.push_back(points[i]);
+    smoother_.Subsample(points, o_.max_points, o_.smooth_radius_rad, &pts_);
     if (pts_.size() < 3) return out.message = "too few points", out;
     State s = State::Zero();
     const float limit = static_cast<float>(o_.max_distance_m);
@@ -572,6 +611,7 @@ class PoseIcp final : public PoseEstimator {
 
  private:
   PoseIcpOptions o_;
+  RaySmoother smoother_;
   std::vector<Eigen::Vector3f> pts_, src_, dst_;
 };
 
@@ -598,6 +638,7 @@ class ScalingSeriesIcp final : public PoseEstimator {
     icp.iterations = o.icp_iterations;
     icp.max_distance_m = o.icp_max_distance_m;
     icp.max_points = o.series.max_points;
+    icp.smooth_radius_rad = o.series.smooth_radius_rad;
     icp.dof = o.series.dof;
     return icp;
   }
@@ -608,9 +649,14 @@ class ScalingSeriesIcp final : public PoseEstimator {
 }  // namespace
 
 void RegisterPose(Registry& registry) {
+  // The 6-DOF variants smooth the depth over ~3.5 Kinect pixels: their objects stand metres
+  // away, where the depth steps are centimetres. At 2 and 3 DOF (seed 003's table top at
+  // 1.2 m, steps of 4 mm) smoothing only blurs the edges.
+  const double smooth = 0.006;
   for (int dof : {2, 3, 6}) {
     ScalingSeriesOptions o;
     o.dof = dof;
+    if (dof == 6) o.smooth_radius_rad = smooth;
     const std::string d = std::to_string(dof);
     AddVariant<PoseEstimator, ScalingSeries>(registry, "pose.scaling_series." + d + "dof",
                                              "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
@@ -618,6 +664,7 @@ void RegisterPose(Registry& registry) {
                                              o);
     PoseIcpOptions icp;
     icp.dof = dof;
+    icp.smooth_radius_rad = o.smooth_radius_rad;
     AddVariant<PoseEstimator, PoseIcp>(registry, "pose.icp." + d + "dof",
                                        "ICP from the initial state, point-to-surface, " + d +
                                            " DOF (the baseline beside Scaling Series)",

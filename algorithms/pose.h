@@ -119,10 +119,25 @@ struct ScalingSeriesOptions {
   double outlier_distance_m = 0.02;  // a point farther from the surface counts as this far (robust likelihood), > 0
   double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
   int max_points = 400;              // measured points used (even subsample), >= 3
+  double smooth_radius_rad = 0;      // each used point's depth averaged over the points this close to its ray (rad; 0 off; see RaySmoother), >= 0
   int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();
   void Check() const;
+};
+
+/// The points an estimator uses: an even subsample of at most `max_points`, each moved along
+/// its ray to the mean depth of the points within `radius_rad` of that ray and 5 cm of its
+/// depth. The Kinect's depth comes in steps (35 mm at 3.5 m) that leave a face as a staircase
+/// whose partial steps pull a fit millimetres off; the mean over a few pixels turns it back
+/// into a slope. Scratch is kept between calls.
+class RaySmoother {
+ public:
+  void Subsample(const std::vector<Eigen::Vector3f>& points, int max_points, double radius_rad,
+                 std::vector<Eigen::Vector3f>* out);
+
+ private:
+  std::vector<std::pair<int64_t, int>> cells_;  // (cell of the ray's direction, point), sorted
 };
 
 /// ICP from the region's centre, as a baseline beside Scaling Series (seed 003's table):
@@ -131,6 +146,7 @@ struct PoseIcpOptions {
   int iterations = 100;              // >= 1
   double max_distance_m = 0.05;      // correspondences farther are dropped (m), > 0
   int max_points = 400;              // measured points used (even subsample), >= 3
+  double smooth_radius_rad = 0;      // each used point's depth averaged over the points this close to its ray (rad; 0 off; see RaySmoother), >= 0
   int dof = 6;                       // 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();

@@ -53,7 +53,13 @@ std::vector<Eigen::Vector3f> BoxPoints(const Eigen::Vector3d& size, const Eigen:
   return out;
 }
 
-std::unique_ptr<PoseEstimator> Estimator() { return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof"); }
+// The clouds here are exact: no depth steps for the 6-DOF variants' smoothing to undo (it
+// would only blur the box's edges).
+const Params kExact = {{"smooth_radius_rad", 0.0}};
+
+std::unique_ptr<PoseEstimator> Estimator() {
+  return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
+}
 
 const Eigen::Vector2d kA(-0.1, -0.06), kB(0.12, -0.06), kC(0.0, 0.11);
 
@@ -94,7 +100,7 @@ TEST(PoseIcp, RecoversABoxFromNearbyStarts) {
   // degrees off.
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
-  auto icp = GlobalRegistry().MakeAs<PoseEstimator>("pose.icp.6dof");
+  auto icp = GlobalRegistry().MakeAs<PoseEstimator>("pose.icp.6dof", kExact);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   int near_failures = 0, far_failures = 0;
@@ -177,8 +183,8 @@ TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
 TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
-  auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof");
-  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof");
+  auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
+  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExact);
   std::mt19937_64 rng(17);
   int failures = 0;
   double series_rot = 0, refined_rot = 0;
@@ -204,7 +210,8 @@ TEST(ScalingSeries, OutliersDoNotPullTheRobustLikelihoodOff) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
   auto robust = Estimator();
-  auto plain = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", {{"outlier_distance_m", 100.0}});
+  auto plain = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof",
+                                                      {{"outlier_distance_m", 100.0}, {"smooth_radius_rad", 0.0}});
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> u(-1, 1);
   int robust_failures = 0, plain_failures = 0;
@@ -318,7 +325,7 @@ TEST(MeshModel, SeriesAndIcpRecoverANonConvexObjectIn6Dof) {
   for (const auto& p : l.Points(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 5)) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())))
     samples.push_back((Eigen::AngleAxisf(M_PI, Eigen::Vector3f::UnitX()) * (p - Eigen::Vector3f(0, 0, 5))));
   const PoseModel grid = PoseModel::Surface(samples, 0.005, 0.03);
-  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof");
+  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExact);
   std::mt19937_64 rng(23);
   int failures = 0;
   double mesh_error = 0, grid_error = 0;
@@ -336,6 +343,36 @@ TEST(MeshModel, SeriesAndIcpRecoverANonConvexObjectIn6Dof) {
   }
   EXPECT_LE(failures, 1) << "of 12";
   EXPECT_LT(mesh_error, 0.5 * grid_error) << "mean translation error, mesh " << mesh_error / 12 << " grid " << grid_error / 12;
+}
+
+// A plane turned 50 deg about the vertical, 3 m away, seen by a 580 px camera whose depth comes
+// in Kinect steps (disparity in 1/8 px, 7.5 cm baseline): a staircase of 30 mm treads. Smoothed
+// over 0.006 rad, the points lie 2.5x closer to the plane (RMS: 4.9 -> 1.8 mm), on their rays.
+TEST(RaySmoother, TurnsADepthStaircaseBackIntoASlope) {
+  const Eigen::Vector3d n = Eigen::Vector3d(std::sin(0.87), 0, -std::cos(0.87));  // plane n . p = d
+  const double d = n.dot(Eigen::Vector3d(0, 0, 3));
+  const double fb = 580 * 0.075;
+  std::vector<Eigen::Vector3f> points;
+  for (int v = -40; v <= 40; ++v)
+    for (int u = -40; u <= 40; ++u) {
+      const Eigen::Vector3d ray(u / 580.0, v / 580.0, 1);
+      const double z = d / n.dot(ray);
+      const double zq = fb / (std::round(fb / z * 8) / 8);
+      points.push_back((ray * zq).cast<float>());
+    }
+  const auto rms = [&](const std::vector<Eigen::Vector3f>& p) {
+    double sum = 0;
+    for (const auto& q : p) sum += std::pow(n.dot(q.cast<double>()) - d, 2);
+    return std::sqrt(sum / p.size());
+  };
+  RaySmoother smoother;
+  std::vector<Eigen::Vector3f> raw, smooth;
+  smoother.Subsample(points, 400, 0, &raw);
+  smoother.Subsample(points, 400, 0.006, &smooth);
+  ASSERT_EQ(raw.size(), smooth.size());
+  EXPECT_GT(rms(raw), 0.004);
+  EXPECT_LT(rms(smooth), rms(raw) / 2.5) << rms(raw) << " m raw";
+  for (size_t i = 0; i < raw.size(); ++i) EXPECT_LT(raw[i].normalized().cross(smooth[i].normalized()).norm(), 1e-6);
 }
 
 TEST(ScalingSeries, DegenerateInputIsAClearFailure) {
