@@ -177,6 +177,8 @@ PoseModel PoseModel::Mesh(const std::vector<Eigen::Vector3f>& vertices, const st
   std::vector<float> nearest(static_cast<size_t>(m.dims_.prod()), std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < m.triangles_.size(); ++i) visit(i, [&](size_t c, float d2) { nearest[c] = std::min(nearest[c], d2); });
   const float band = (m.truncation_ + r) * (m.truncation_ + r);
+  m.grid_.resize(nearest.size());
+  for (size_t c = 0; c < nearest.size(); ++c) m.grid_[c] = std::min(std::sqrt(nearest[c]), m.truncation_);
   m.cells_.assign(nearest.size(), -1);
   std::vector<std::array<float, kCandidates>> kept;  // the candidates' squared distances
   for (size_t i = 0; i < m.triangles_.size(); ++i)
@@ -233,6 +235,10 @@ float PoseModel::Distance(const Eigen::Vector3f& p) const {
     }
     return worst > 0 ? std::sqrt(outside) : -worst;
   }
+  return GridDistance(p);
+}
+
+float PoseModel::GridDistance(const Eigen::Vector3f& p) const {
   const Eigen::Vector3f q = (p - origin_) / cell_;
   const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
             z = static_cast<int>(std::floor(q.z()));
@@ -244,19 +250,12 @@ double PoseModel::SumSquaredDistance(const Eigen::MatrixX3f& points, const Eigen
                                      Eigen::ArrayX3f* scratch, float cap_m) const {
   const float cap2 = cap_m * cap_m;
   const Eigen::Index n = points.rows();
-  if (!cells_.empty()) {
-    const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
-    double sum = 0;
-    int nearest;
-    for (Eigen::Index i = 0; i < n; ++i)
-      sum += std::min(MeshDistance2(object_from_camera * Eigen::Vector3f(points.row(i).transpose()), &nearest), cap2);
-    return sum;
-  }
   if (half_spaces_.empty()) {
+    // Surface and mesh models alike: the distance at the cell's centre, one load per point.
     const Eigen::Isometry3f object_from_camera = camera_from_object.inverse();
     double sum = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
-      const float d = Distance(object_from_camera * Eigen::Vector3f(points.row(i).transpose()));
+      const float d = GridDistance(object_from_camera * Eigen::Vector3f(points.row(i).transpose()));
       sum += std::min(d * d, cap2);
     }
     return sum;

@@ -33,14 +33,17 @@ class PoseModel {
                            double truncation_m = 0.05);
   /// A triangle mesh (any shape): exact point-to-triangle distances, the triangles near each
   /// cell of a `cell_m` grid listed once (at most 8, the nearest to its centre), distances
-  /// truncated at `truncation_m`. Throws InputError for an index out of range or no triangle.
+  /// truncated at `truncation_m`. SumSquaredDistance (Scaling Series' likelihood, millions of
+  /// calls) reads the exact distance at the cell's centre instead; Distance and Closest (ICP,
+  /// scoring) are exact. Throws InputError for an index out of range or no triangle.
   static PoseModel Mesh(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& triangles,
                         double cell_m = 0.005, double truncation_m = 0.03);
 
   /// Distance (m) of an object-frame point to the surface.
   float Distance(const Eigen::Vector3f& p) const;
   /// The sum over camera-frame points (the rows of `points`) of their squared distance to the
-  /// surface with the object at `camera_from_object`: Distance in batch, with the half-spaces
+  /// surface with the object at `camera_from_object`: Distance in batch (for meshes, at their
+  /// cells' centres; see Mesh), with the half-spaces
   /// moved into the camera frame once instead of every point into the object's. `scratch`
   /// is resized on first use and reused. Each squared distance counts at most cap_m^2 (a
   /// point that far is an outlier: a mixed pixel, another surface).
@@ -69,6 +72,8 @@ class PoseModel {
   std::vector<int32_t> cells_;
   static constexpr int kCandidates = 8;  // a box's corner has 6 triangles, two boxes' 12
   std::vector<std::array<int32_t, kCandidates>> candidates_;
+  /// The distance stored for p's cell (surface and mesh models): at the cell's centre.
+  float GridDistance(const Eigen::Vector3f& p) const;
   /// A mesh model's squared distance, capped at truncation_^2; `nearest` its triangle or -1.
   float MeshDistance2(const Eigen::Vector3f& p, int* nearest) const;
   Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
