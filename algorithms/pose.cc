@@ -318,7 +318,9 @@ void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_
   const auto cell = [r](const Eigen::Vector3f& p) {
     return Eigen::Vector2i(static_cast<int>(std::floor(p.x() / p.z() / r)), static_cast<int>(std::floor(p.y() / p.z() / r)));
   };
-  const auto key = [](const Eigen::Vector2i& c) { return (static_cast<int64_t>(c.y()) << 32) + c.x(); };
+  const auto key = [](const Eigen::Vector2i& c) {  // the two cell indices' bits side by side
+    return (static_cast<uint64_t>(static_cast<uint32_t>(c.y())) << 32) | static_cast<uint32_t>(c.x());
+  };
   cells_.clear();
   for (size_t i = 0; i < points.size(); ++i)
     if (points[i].z() > 0) cells_.emplace_back(key(cell(points[i])), static_cast<int>(i));
@@ -331,7 +333,7 @@ void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_
     int n = 0;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
-        const int64_t k = key(c + Eigen::Vector2i(dx, dy));
+        const uint64_t k = key(c + Eigen::Vector2i(dx, dy));
         for (auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(k, -1));
              it != cells_.end() && it->first == k; ++it) {
           const Eigen::Vector3f& q = points[it->second];

@@ -142,7 +142,7 @@ class RaySmoother {
                  std::vector<Eigen::Vector3f>* out);
 
  private:
-  std::vector<std::pair<int64_t, int>> cells_;  // (cell of the ray's direction, point), sorted
+  std::vector<std::pair<uint64_t, int>> cells_;  // (cell of the ray's direction, point), sorted
 };
 
 /// ICP from the region's centre, as a baseline beside Scaling Series (seed 003's table):
