@@ -355,7 +355,7 @@ std::vector<ParamField> ScalingSeriesOptions::Fields() {
           {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m), > 0"},
           {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this close to each ray (rad; 0 off), >= 0"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this near each ray (rad; 0 off)"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
@@ -526,7 +526,7 @@ std::vector<ParamField> PoseIcpOptions::Fields() {
   return {{"iterations", &iterations, "ICP iterations, >= 1"},
           {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this close to each ray (rad; 0 off), >= 0"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this near each ray (rad; 0 off)"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
@@ -618,15 +618,19 @@ class PoseIcp final : public PoseEstimator {
 
 class ScalingSeriesIcp final : public PoseEstimator {
  public:
-  explicit ScalingSeriesIcp(const ScalingSeriesIcpOptions& o) : series_(o.series), icp_(IcpOf(o)) {}
+  explicit ScalingSeriesIcp(const ScalingSeriesIcpOptions& o)
+      : max_points_(o.series.max_points), smooth_radius_rad_(o.series.smooth_radius_rad), series_(SeriesOf(o)),
+        icp_(IcpOf(o)) {}
 
   PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
                         uint64_t seed) override {
-    const PoseEstimate coarse = series_.Estimate(points, model, region, seed);
+    // The points subsampled and smoothed once, for both stages.
+    smoother_.Subsample(points, max_points_, smooth_radius_rad_, &used_);
+    const PoseEstimate coarse = series_.Estimate(used_, model, region, seed);
     if (!coarse.success) return coarse;
     PoseRegion local = region;
     local.center = coarse.camera_from_object;
-    PoseEstimate fine = icp_.Estimate(points, model, local, seed);
+    PoseEstimate fine = icp_.Estimate(used_, model, local, seed);
     if (!fine.success || fine.mean_distance_m > coarse.mean_distance_m) return coarse;  // ICP must not make it worse
     fine.spread = coarse.spread;
     fine.evaluations += coarse.evaluations;
@@ -634,15 +638,23 @@ class ScalingSeriesIcp final : public PoseEstimator {
   }
 
  private:
+  static ScalingSeriesOptions SeriesOf(const ScalingSeriesIcpOptions& o) {
+    ScalingSeriesOptions series = o.series;
+    series.smooth_radius_rad = 0;  // done above
+    return series;
+  }
   static PoseIcpOptions IcpOf(const ScalingSeriesIcpOptions& o) {
     PoseIcpOptions icp;
     icp.iterations = o.icp_iterations;
     icp.max_distance_m = o.icp_max_distance_m;
     icp.max_points = o.series.max_points;
-    icp.smooth_radius_rad = o.series.smooth_radius_rad;
     icp.dof = o.series.dof;
     return icp;
   }
+  int max_points_;
+  double smooth_radius_rad_;
+  RaySmoother smoother_;
+  std::vector<Eigen::Vector3f> used_;
   ScalingSeries series_;
   PoseIcp icp_;
 };
