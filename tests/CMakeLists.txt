@@ -52,7 +52,7 @@ target_compile_definitions(harness_test PRIVATE ${KINSIM_TEST_DEFS})
 # Every registered variant against its task interface.
 kinsim_add_test(algorithms_test
   SRCS algorithms_test.cc
-  LINK_LIBS kinsim_algorithms kinsim_sim GTest::gmock
+  LINK_LIBS kinsim_algorithms kinsim_sim kinsim_metrics GTest::gmock
   LABELS quick)
 target_compile_definitions(algorithms_test PRIVATE ${KINSIM_TEST_DEFS})
 

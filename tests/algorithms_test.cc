@@ -18,6 +18,7 @@
 #include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
+#include "metrics/metrics.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
 
@@ -313,16 +314,6 @@ TEST(EuclideanObjects, AFarThinPoleStaysWhole) {
 
 // ------------------------------------------------------------------------------------ Kalman3
 
-/// RMS of the second difference of est - truth (METRICS.md's jitter) and the RMSE.
-std::pair<double, double> JitterAndRmse(const std::vector<Eigen::Vector3d>& est, const std::vector<Eigen::Vector3d>& truth) {
-  double j = 0, e = 0;
-  for (size_t i = 0; i < est.size(); ++i) {
-    e += (est[i] - truth[i]).squaredNorm();
-    if (i >= 2) j += ((est[i] - truth[i]) - 2 * (est[i - 1] - truth[i - 1]) + (est[i - 2] - truth[i - 2])).squaredNorm();
-  }
-  return {std::sqrt(j / (est.size() - 2)), std::sqrt(e / est.size())};
-}
-
 // A ball dropped from 1.5 m at 30 FPS bouncing on the floor (restitution 0.7), measured with
 // 2 mm of white noise per axis, in a camera frame whose y axis is tilted 20 deg off gravity:
 // over 20 seeds, the filter at least halves the jitter through the bounces and does not add
@@ -352,9 +343,10 @@ TEST(Kalman3, HalvesTheJitterOfABouncingBall) {
       measured.push_back(truth[i] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
       smoothed.push_back(filter.Step(i * dt, true, measured.back(), {0.003, 0.003, 6, 2}));
     }
-    const auto [rj, re] = JitterAndRmse(measured, truth);
-    const auto [j, e] = JitterAndRmse(smoothed, truth);
-    raw_jitter += rj, jitter += j, raw_rmse += re, rmse += e;
+    const std::vector<bool> valid(truth.size(), true);
+    const double rj = metrics::Jitter(measured, truth, valid), j = metrics::Jitter(smoothed, truth, valid);
+    raw_jitter += rj, jitter += j;
+    raw_rmse += metrics::TrajectoryRmse(measured, truth, valid), rmse += metrics::TrajectoryRmse(smoothed, truth, valid);
     worst = std::max(worst, j / rj);
   }
   EXPECT_LE(jitter, 0.5 * raw_jitter);
