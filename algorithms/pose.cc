@@ -23,6 +23,32 @@ PoseModel PoseModel::Polytope(const std::vector<Eigen::Vector4d>& half_spaces) {
                         h.head<3>().norm(), " is not unit");
     m.half_spaces_.push_back(h.cast<float>());
   }
+  // The vertices: where three planes meet, inside the others. A face's corners are the
+  // vertices on its plane.
+  std::vector<Eigen::Vector3d> vertices;
+  const size_t n = half_spaces.size();
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j)
+      for (size_t k = j + 1; k < n; ++k) {
+        Eigen::Matrix3d A;
+        A << half_spaces[i].head<3>().transpose(), half_spaces[j].head<3>().transpose(), half_spaces[k].head<3>().transpose();
+        if (std::abs(A.determinant()) < 1e-9) continue;
+        const Eigen::Vector3d v = A.partialPivLu().solve(-Eigen::Vector3d(half_spaces[i][3], half_spaces[j][3], half_spaces[k][3]));
+        if (std::all_of(half_spaces.begin(), half_spaces.end(), [&](const Eigen::Vector4d& h) { return h.head<3>().dot(v) + h[3] < 1e-9; }) &&
+            std::none_of(vertices.begin(), vertices.end(), [&](const Eigen::Vector3d& u) { return (u - v).norm() < 1e-9; }))
+          vertices.push_back(v);
+      }
+  for (const auto& h : half_spaces) {
+    Face f{h.head<3>().cast<float>(), Eigen::Vector3f::Zero(), static_cast<int>(m.face_corners_.size()), 0};
+    for (const auto& v : vertices)
+      if (std::abs(h.head<3>().dot(v) + h[3]) < 1e-9) m.face_corners_.push_back(v.cast<float>()), f.centre += v.cast<float>(), ++f.count;
+    if (f.count < 3) {
+      m.face_corners_.resize(f.first);  // an unbounded or redundant half-space: no face
+      continue;
+    }
+    f.centre /= static_cast<float>(f.count);
+    m.faces_.push_back(f);
+  }
   return m;
 }
 
@@ -149,6 +175,8 @@ PoseModel PoseModel::Mesh(const std::vector<Eigen::Vector3f>& vertices, const st
       tri.corners[e] = v[e];
     }
     m.triangles_.push_back(tri);
+    m.faces_.push_back({n, (v[0] + v[1] + v[2]) / 3, static_cast<int>(m.face_corners_.size()), 3});
+    m.face_corners_.insert(m.face_corners_.end(), v, v + 3);
     bound_lo.push_back(v[0].cwiseMin(v[1]).cwiseMin(v[2]));
     bound_hi.push_back(v[0].cwiseMax(v[1]).cwiseMax(v[2]));
     lo = lo.cwiseMin(bound_lo.back()), hi = hi.cwiseMax(bound_hi.back());
@@ -308,6 +336,20 @@ Eigen::Vector3f PoseModel::Closest(const Eigen::Vector3f& p) const {
   return g.norm() > 0 ? Eigen::Vector3f(p - d * g.normalized()) : p;
 }
 
+void PoseModel::Outline(const Eigen::Isometry3f& camera_from_object, float min_cos,
+                        std::vector<Eigen::Vector2f>* rays) const {
+  const Eigen::Matrix3f R = camera_from_object.linear();
+  for (const Face& f : faces_) {
+    const Eigen::Vector3f c = camera_from_object * f.centre;
+    // Seen from the front, at most at the incidence cut-off: -n . c >= min_cos |c|.
+    if (!(-(R * f.normal).dot(c) >= min_cos * c.norm())) continue;
+    for (int k = f.first; k < f.first + f.count; ++k) {
+      const Eigen::Vector3f q = camera_from_object * face_corners_[k];
+      if (q.z() > 1e-3f) rays->emplace_back(q.x() / q.z(), q.y() / q.z());
+    }
+  }
+}
+
 void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_points, double radius_rad,
                             std::vector<Eigen::Vector3f>* out) {
   out->clear();
@@ -329,19 +371,32 @@ void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_
     if (!(p.z() > 0)) continue;
     const Eigen::Vector2f ray(p.x() / p.z(), p.y() / p.z());
     const Eigen::Vector2i c = cell(p);
-    double sum = 0;
-    int n = 0;
+    // Disparity 1/z is linear in the ray's direction over a plane: fit it so (least squares
+    // over the neighbours) and read the fit at this ray. A mean would be biased on slopes and
+    // at a surface's border, where the neighbours lie on one side.
+    Eigen::Matrix3d normal = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const uint64_t k = key(c + Eigen::Vector2i(dx, dy));
         for (auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(k, -1));
              it != cells_.end() && it->first == k; ++it) {
           const Eigen::Vector3f& q = points[it->second];
-          if ((Eigen::Vector2f(q.x() / q.z(), q.y() / q.z()) - ray).norm() <= r && std::abs(q.z() - p.z()) < 0.05f)
-            sum += q.z(), ++n;
+          const Eigen::Vector2f offset = (Eigen::Vector2f(q.x() / q.z(), q.y() / q.z()) - ray) / r;
+          if (offset.squaredNorm() > 1 || !(std::abs(q.z() - p.z()) < 0.05f)) continue;
+          const Eigen::Vector3d a(1.0, offset.x(), offset.y());
+          normal.selfadjointView<Eigen::Lower>().rankUpdate(a);
+          rhs += a / q.z();
         }
       }
-    if (n > 0) p *= static_cast<float>(sum / n) / p.z();
+    if (normal(0, 0) < 1) continue;
+    normal = normal.selfadjointView<Eigen::Lower>();
+    double inverse_depth = rhs(0) / normal(0, 0);  // the mean, where the slope is not determined
+    if (normal(0, 0) >= 6) {
+      const Eigen::LDLT<Eigen::Matrix3d> ldlt(normal);
+      if (ldlt.info() == Eigen::Success && ldlt.rcond() > 1e-3) inverse_depth = ldlt.solve(rhs)(0);
+    }
+    if (inverse_depth > 0) p *= static_cast<float>(1.0 / inverse_depth) / p.z();
   }
 }
 
@@ -527,10 +582,15 @@ std::vector<ParamField> PoseIcpOptions::Fields() {
           {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
           {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this near each ray (rad; 0 off)"},
+          {"silhouette_weight", &silhouette_weight, "weight of the outline's residuals (0 off), >= 0"},
+          {"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg), (0, 90]"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
 void PoseIcpOptions::Check() const {
+  KINSIM_THROW_UNLESS(silhouette_weight >= 0, "pose: silhouette_weight = ", silhouette_weight, " must be >= 0");
+  KINSIM_THROW_UNLESS(max_incidence_deg > 0 && max_incidence_deg <= 90, "pose: max_incidence_deg = ", max_incidence_deg,
+                      " must be in (0, 90]");
   KINSIM_THROW_UNLESS(iterations >= 1, "pose: iterations = ", iterations, " must be >= 1");
   KINSIM_THROW_UNLESS(max_distance_m > 0, "pose: max_distance_m = ", max_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
@@ -542,16 +602,155 @@ std::vector<ParamField> ScalingSeriesIcpOptions::Fields() {
   std::vector<ParamField> f = series.Fields();
   f.push_back({"icp_iterations", &icp_iterations, "ICP iterations after the series, >= 1"});
   f.push_back({"icp_max_distance_m", &icp_max_distance_m, "ICP correspondences farther are dropped (m), > 0"});
+  f.push_back({"silhouette_weight", &silhouette_weight, "weight of the outline's residuals in ICP (0 off), >= 0"});
+  f.push_back({"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg), (0, 90]"});
   return f;
 }
 
 void ScalingSeriesIcpOptions::Check() const {
   series.Check();
+  KINSIM_THROW_UNLESS(silhouette_weight >= 0, "pose: silhouette_weight = ", silhouette_weight, " must be >= 0");
+  KINSIM_THROW_UNLESS(max_incidence_deg > 0 && max_incidence_deg <= 90, "pose: max_incidence_deg = ", max_incidence_deg,
+                      " must be in (0, 90]");
   KINSIM_THROW_UNLESS(icp_iterations >= 1, "pose: icp_iterations = ", icp_iterations, " must be >= 1");
   KINSIM_THROW_UNLESS(icp_max_distance_m > 0, "pose: icp_max_distance_m = ", icp_max_distance_m, " must be > 0");
 }
 
 namespace {
+
+/// Convex hull of 2D points, counter-clockwise (Andrew's monotone chain); sorts `points`.
+void ConvexHull(std::vector<Eigen::Vector2f>* points, std::vector<Eigen::Vector2f>* hull) {
+  auto& p = *points;
+  hull->clear();
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  // Points closer than this (rad) are one: a hull edge between them would have no direction.
+  p.erase(std::unique(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+            return (a - b).cwiseAbs().maxCoeff() < 1e-6f;
+          }),
+          p.end());
+  if (p.size() < 3) return;
+  const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  auto& h = *hull;
+  h.resize(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {  // lower chain
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {  // upper chain
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);  // the last point is the first
+  if (h.size() < 3) h.clear();
+}
+
+/// Cuts a convex counter-clockwise polygon to the rectangle `bounds` (x from, to, y from, to;
+/// Sutherland-Hodgman); empty when nothing is left.
+void ClipToBounds(const Eigen::Vector4d& bounds, std::vector<Eigen::Vector2f>* polygon, std::vector<Eigen::Vector2f>* scratch) {
+  for (int side = 0; side < 4 && !polygon->empty(); ++side) {
+    const int axis = side / 2;
+    const float edge = static_cast<float>(bounds[side]), sign = side % 2 == 0 ? 1.f : -1.f;  // inside: sign (v - edge) >= 0
+    if (!std::isfinite(edge)) continue;
+    scratch->clear();
+    const auto& in = *polygon;
+    for (size_t i = 0; i < in.size(); ++i) {
+      const Eigen::Vector2f& a = in[i];
+      const Eigen::Vector2f& b = in[(i + 1) % in.size()];
+      const float da = sign * (a[axis] - edge), db = sign * (b[axis] - edge);
+      if (da >= 0) scratch->push_back(a);
+      if ((da >= 0) != (db >= 0)) scratch->push_back(a + (b - a) * (da / (da - db)));
+    }
+    polygon->swap(*scratch);
+  }
+  if (polygon->size() < 3) polygon->clear();
+}
+
+/// A convex counter-clockwise polygon and its edges' lines, for distances to its boundary.
+class ConvexPolygon {
+ public:
+  /// Corners closer than 1e-6 (a clipped corner next to its cut) are merged.
+  void Set(const std::vector<Eigen::Vector2f>& corners) {
+    corners_.clear();
+    for (const auto& c : corners)
+      if (corners_.empty() || (c - corners_.back()).cwiseAbs().maxCoeff() >= 1e-6f) corners_.push_back(c);
+    while (corners_.size() > 1 && (corners_.front() - corners_.back()).cwiseAbs().maxCoeff() < 1e-6f) corners_.pop_back();
+    lines_.clear();
+    if (corners_.size() < 3) return corners_.clear();
+    for (size_t i = 0; i < corners_.size(); ++i) {
+      const Eigen::Vector2f e = corners_[(i + 1) % corners_.size()] - corners_[i];
+      const Eigen::Vector2f inward = Eigen::Vector2f(-e.y(), e.x()).normalized();
+      lines_.emplace_back(inward.x(), inward.y(), inward.dot(corners_[i]));
+    }
+  }
+  bool empty() const { return corners_.size() < 3; }
+  /// How far q lies inside every edge's line: >= 0 inside, the distance to the boundary.
+  float Inside(const Eigen::Vector2f& q) const {
+    float inside = std::numeric_limits<float>::infinity();
+    for (const Eigen::Vector3f& l : lines_) inside = std::min(inside, l.x() * q.x() + l.y() * q.y() - l.z());
+    return inside;
+  }
+  /// Signed distance of q to the boundary: > 0 outside.
+  float Distance(const Eigen::Vector2f& q) const {
+    const float inside = Inside(q);
+    if (inside >= 0) return -inside;
+    float best = std::numeric_limits<float>::infinity();
+    for (size_t i = 0; i < corners_.size(); ++i) {
+      const Eigen::Vector2f& a = corners_[i];
+      const Eigen::Vector2f e = corners_[(i + 1) % corners_.size()] - a;
+      const float t = std::clamp(e.dot(q - a) / e.squaredNorm(), 0.f, 1.f);
+      best = std::min(best, (a + t * e - q).squaredNorm());
+    }
+    return std::sqrt(best);
+  }
+
+ private:
+  std::vector<Eigen::Vector2f> corners_;
+  std::vector<Eigen::Vector3f> lines_;  // inward unit normal and offset: n . q - c >= 0 inside
+};
+
+/// The outline of an object's measured points: its rim, the points within a width of the
+/// convex hull of their rays, as (x/z, y/z, z); and the inset, half the pixel pitch: the
+/// outermost pixels' centres lie that far inside the true outline, on average.
+struct Rim {
+  std::vector<Eigen::Vector3f> points;
+  float inset = 0;
+};
+
+/// The Rim of `points`, `width` (rad) wide, an even subsample of at most `max_points`. The
+/// pixel pitch is the median gap between distinct ray columns (x/z).
+void MeasureRim(const std::vector<Eigen::Vector3f>& points, float width, int max_points,
+                std::vector<Eigen::Vector2f>* rays, std::vector<Eigen::Vector2f>* hull, ConvexPolygon* polygon, Rim* rim) {
+  rim->points.clear();
+  rim->inset = 0;
+  rays->clear();
+  for (const auto& p : points)
+    if (p.z() > 0) rays->emplace_back(p.x() / p.z(), p.y() / p.z());
+  ConvexHull(rays, hull);  // sorts the rays by x
+  if (hull->empty()) return;
+  std::vector<float> gaps;
+  for (size_t i = 1; i < rays->size(); ++i) {
+    const float gap = (*rays)[i].x() - (*rays)[i - 1].x();
+    if (gap > 1e-5f) gaps.push_back(gap);
+  }
+  if (!gaps.empty()) {
+    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
+    rim->inset = gaps[gaps.size() / 2] / 2;
+  }
+  polygon->Set(*hull);
+  auto& out = rim->points;
+  for (const auto& p : points)
+    if (p.z() > 0 && polygon->Inside(Eigen::Vector2f(p.x() / p.z(), p.y() / p.z())) < width)
+      out.emplace_back(p.x() / p.z(), p.y() / p.z(), p.z());
+  const size_t stride = std::max<size_t>(1, (out.size() + max_points - 1) / std::max(1, max_points));
+  size_t k = 0;
+  for (size_t i = 0; i < out.size(); i += stride) out[k++] = out[i];
+  out.resize(k);
+}
 
 class PoseIcp final : public PoseEstimator {
  public:
@@ -559,32 +758,85 @@ class PoseIcp final : public PoseEstimator {
 
   PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
                         uint64_t) override {
+    smoother_.Subsample(points, o_.max_points, o_.smooth_radius_rad, &pts_);
+    Outline(points);
+    return Refine(pts_, rim_, model, region);
+  }
+
+  /// The measured outline (MeasureRim) of `points`, for Refine; none without silhouettes.
+  const Rim& Outline(const std::vector<Eigen::Vector3f>& points) {
+    rim_.points.clear();
+    if (o_.silhouette_weight > 0) MeasureRim(points, kRimRad, o_.max_points, &rays_, &hull_, &outline_, &rim_);
+    return rim_;
+  }
+
+  /// ICP from the region's centre over `pts` (used as they are) and, with silhouettes, the
+  /// measured outline `rim`.
+  PoseEstimate Refine(const std::vector<Eigen::Vector3f>& pts, const Rim& measured, const PoseModel& model,
+                      const PoseRegion& region) {
+    const std::vector<Eigen::Vector3f>& rim = measured.points;
     PoseEstimate out;
     if (model.empty()) return out.message = "empty model", out;
+    if (pts.size() < 3) return out.message = "too few points", out;
     const bool six = region.dof == PoseRegion::Dof::k6;
     std::vector<int> free = six ? std::vector<int>{0, 1, 2, 3, 4, 5}
                                 : (region.dof == PoseRegion::Dof::k3 ? std::vector<int>{0, 1, 5} : std::vector<int>{0, 1});
-    smoother_.Subsample(points, o_.max_points, o_.smooth_radius_rad, &pts_);
-    if (pts_.size() < 3) return out.message = "too few points", out;
     State s = State::Zero();
     const float limit = static_cast<float>(o_.max_distance_m);
     const int n = static_cast<int>(free.size());
+    const double weight = o_.silhouette_weight;
+    const float min_cos = static_cast<float>(std::cos(o_.max_incidence_deg * M_PI / 180));
+    // The model's outline with the object at camera_from_object (empty: none seen).
+    const auto outline = [&](const Eigen::Isometry3d& camera_from_object) {
+      rays_.clear();
+      model.Outline(camera_from_object.cast<float>(), min_cos, &rays_);
+      ConvexHull(&rays_, &hull_);
+      ClipToBounds(region.view_bounds, &hull_, &rays_);
+      outline_.Set(hull_);
+    };
+    // A rim point's residual (m): its ray's distance to the outline, at its depth.
+    const auto rim_residual = [&](const Eigen::Vector3f& q) {
+      return weight * (outline_.Distance(q.head<2>()) + measured.inset) * q.z();
+    };
+    // What the steps minimize, correspondences re-found and distances capped at the limit.
+    const auto objective = [&](const State& x) {
+      const Eigen::Isometry3f object_from_camera = PoseOf(x, region).inverse().cast<float>();
+      double sum = 0;
+      for (const auto& p : pts) sum += std::pow(std::min(model.Distance(object_from_camera * p), limit), 2);
+      if (weight > 0 && !rim.empty()) {
+        outline(PoseOf(x, region));
+        for (const auto& q : rim) sum += outline_.empty() ? limit * limit : std::pow(std::min<double>(std::abs(rim_residual(q)), limit), 2);
+      }
+      return sum;
+    };
+    const double start = weight > 0 ? objective(s) : 0;
     for (int it = 0; it < o_.iterations; ++it) {
       // Correspondences on the model surface at the current state, fixed for this step.
       const Eigen::Isometry3f object_from_camera = PoseOf(s, region).inverse().cast<float>();
-      src_.clear(), dst_.clear();
-      for (const auto& p : pts_) {
+      src_.clear(), dst_.clear(), rim_used_.clear();
+      for (const auto& p : pts) {
         const Eigen::Vector3f q = object_from_camera * p;
         const float d = model.Distance(q);
         if (d <= limit && d < model.Reach()) src_.push_back(p), dst_.push_back(model.Closest(q));
+      }
+      if (weight > 0 && !rim.empty()) {
+        outline(PoseOf(s, region));
+        if (!outline_.empty())
+          for (const auto& q : rim)
+            if (std::abs(rim_residual(q)) <= limit) rim_used_.push_back(q);
       }
       ++out.evaluations;
       if (src_.size() < 3) return out.message = "no correspondences", out;
       // One Gauss-Newton step on the free parameters (numeric Jacobian).
       const auto residuals = [&](const State& x, Eigen::VectorXd* r) {
-        const Eigen::Isometry3f t = PoseOf(x, region).inverse().cast<float>();
-        r->resize(3 * static_cast<Eigen::Index>(src_.size()));
+        const Eigen::Isometry3d camera_from_object = PoseOf(x, region);
+        const Eigen::Isometry3f t = camera_from_object.inverse().cast<float>();
+        const Eigen::Index n3 = 3 * static_cast<Eigen::Index>(src_.size());
+        r->resize(n3 + static_cast<Eigen::Index>(rim_used_.size()));
         for (size_t i = 0; i < src_.size(); ++i) r->segment<3>(3 * i) = (t * src_[i] - dst_[i]).cast<double>();
+        if (rim_used_.empty()) return;
+        outline(camera_from_object);
+        for (size_t i = 0; i < rim_used_.size(); ++i) (*r)[n3 + i] = outline_.empty() ? 0.0 : rim_residual(rim_used_[i]);
       };
       Eigen::VectorXd r0, r1;
       residuals(s, &r0);
@@ -601,26 +853,31 @@ class PoseIcp final : public PoseEstimator {
       for (int k = 0; k < n; ++k) s[free[k]] += delta[k];
       if (delta.norm() < 1e-6) break;
     }
+    if (weight > 0 && objective(s) > start) s = State::Zero();  // the steps must not make it worse
     out.camera_from_object = PoseOf(s, region);
     double dist = 0;
     const Eigen::Isometry3f object_from_camera = out.camera_from_object.inverse().cast<float>();
-    for (const auto& p : pts_) dist += model.Distance(object_from_camera * p);
-    out.mean_distance_m = dist / pts_.size();
+    for (const auto& p : pts) dist += model.Distance(object_from_camera * p);
+    out.mean_distance_m = dist / pts.size();
     out.success = true;
     return out;
   }
 
  private:
+  static constexpr float kRimRad = 0.003f;  // the rim's width: about 1.7 Kinect pixels
   PoseIcpOptions o_;
   RaySmoother smoother_;
-  std::vector<Eigen::Vector3f> pts_, src_, dst_;
+  std::vector<Eigen::Vector3f> pts_, src_, dst_, rim_used_;
+  Rim rim_;
+  std::vector<Eigen::Vector2f> rays_, hull_;
+  ConvexPolygon outline_;
 };
 
 class ScalingSeriesIcp final : public PoseEstimator {
  public:
   explicit ScalingSeriesIcp(const ScalingSeriesIcpOptions& o)
-      : max_points_(o.series.max_points), smooth_radius_rad_(o.series.smooth_radius_rad), series_(SeriesOf(o)),
-        icp_(IcpOf(o)) {}
+      : max_points_(o.series.max_points), smooth_radius_rad_(o.series.smooth_radius_rad),
+        silhouettes_(o.silhouette_weight > 0), series_(SeriesOf(o)), icp_(IcpOf(o)) {}
 
   PoseEstimate Estimate(const std::vector<Eigen::Vector3f>& points, const PoseModel& model, const PoseRegion& region,
                         uint64_t seed) override {
@@ -630,8 +887,10 @@ class ScalingSeriesIcp final : public PoseEstimator {
     if (!coarse.success) return coarse;
     PoseRegion local = region;
     local.center = coarse.camera_from_object;
-    PoseEstimate fine = icp_.Estimate(used_, model, local, seed);
-    if (!fine.success || fine.mean_distance_m > coarse.mean_distance_m) return coarse;  // ICP must not make it worse
+    PoseEstimate fine = icp_.Refine(used_, icp_.Outline(points), model, local);
+    // ICP must not make it worse. With silhouettes it checks its own objective: the outline
+    // may move the points' mean distance up a little, on purpose.
+    if (!fine.success || (!silhouettes_ && fine.mean_distance_m > coarse.mean_distance_m)) return coarse;
     fine.spread = coarse.spread;
     fine.evaluations += coarse.evaluations;
     return fine;
@@ -648,11 +907,14 @@ class ScalingSeriesIcp final : public PoseEstimator {
     icp.iterations = o.icp_iterations;
     icp.max_distance_m = o.icp_max_distance_m;
     icp.max_points = o.series.max_points;
+    icp.silhouette_weight = o.silhouette_weight;
+    icp.max_incidence_deg = o.max_incidence_deg;
     icp.dof = o.series.dof;
     return icp;
   }
   int max_points_;
   double smooth_radius_rad_;
+  bool silhouettes_;
   RaySmoother smoother_;
   std::vector<Eigen::Vector3f> used_;
   ScalingSeries series_;
@@ -684,6 +946,7 @@ void RegisterPose(Registry& registry) {
                                        icp);
     ScalingSeriesIcpOptions both;
     both.series = o;
+    if (dof == 6) both.silhouette_weight = 1;
     AddVariant<PoseEstimator, ScalingSeriesIcp>(registry, "pose.scaling_series_icp." + d + "dof",
                                                 "Scaling Series, then ICP from its estimate, " + d + " DOF", both);
   }

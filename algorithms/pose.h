@@ -56,9 +56,21 @@ class PoseModel {
   /// Distances are known below this (m); at it, a point is farther than the model tracks.
   float Reach() const { return half_spaces_.empty() ? truncation_ : std::numeric_limits<float>::infinity(); }
   bool empty() const { return half_spaces_.empty() && grid_.empty() && cells_.empty(); }
+  /// Appends to `rays` (x/z, y/z) the camera-frame projections of the corners of every face
+  /// (polytope face, mesh triangle) seen at an incidence below acos(min_cos) from the camera
+  /// at the origin: their convex hull is the outline a depth camera measures. Appends none for
+  /// surface models, which have no faces.
+  void Outline(const Eigen::Isometry3f& camera_from_object, float min_cos, std::vector<Eigen::Vector2f>* rays) const;
 
  private:
   std::vector<Eigen::Vector4f> half_spaces_;
+  // Faces for Outline: outward normal and centre, and the range of their corners.
+  struct Face {
+    Eigen::Vector3f normal, centre;
+    int first, count;
+  };
+  std::vector<Face> faces_;
+  std::vector<Eigen::Vector3f> face_corners_;
   // Distance grid (surface models).
   std::vector<float> grid_;
   // Mesh models: per triangle its plane then its three outward edge planes (in its plane),
@@ -93,6 +105,10 @@ struct PoseRegion {
   /// 2 and 3 DOF: translation along the camera frame's x and y of `plane_axes` (columns), and
   /// rotation about its z; default: the camera's own x, y and z.
   Eigen::Matrix3d plane_axes = Eigen::Matrix3d::Identity();
+  /// The image's edges as ray slopes: x/z from (0) to (1), y/z from (2) to (3). Outlines are
+  /// cut by them (an object leaving the image); default: no edges.
+  Eigen::Vector4d view_bounds{-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                              -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
 };
 
 struct PoseEstimate {
@@ -132,10 +148,11 @@ struct ScalingSeriesOptions {
 };
 
 /// The points an estimator uses: an even subsample of at most `max_points`, each moved along
-/// its ray to the mean depth of the points within `radius_rad` of that ray and 5 cm of its
-/// depth. The Kinect's depth comes in steps (35 mm at 3.5 m) that leave a face as a staircase
-/// whose partial steps pull a fit millimetres off; the mean over a few pixels turns it back
-/// into a slope. Scratch is kept between calls.
+/// its ray to the depth of a plane fitted (in disparity, 1/z, which is linear in the ray over
+/// a plane) to the points within `radius_rad` of that ray and 5 cm of its depth. The Kinect's
+/// depth comes in steps (35 mm at 3.5 m) that leave a face as a staircase whose partial steps
+/// pull a fit millimetres off; the fit over a few pixels turns it back into a slope, and
+/// unlike a mean it stays unbiased on slopes and at borders. Scratch is kept between calls.
 class RaySmoother {
  public:
   void Subsample(const std::vector<Eigen::Vector3f>& points, int max_points, double radius_rad,
@@ -146,12 +163,18 @@ class RaySmoother {
 };
 
 /// ICP from the region's centre, as a baseline beside Scaling Series (seed 003's table):
-/// point-to-surface correspondences, Gauss-Newton over the free parameters only.
+/// point-to-surface correspondences, Gauss-Newton over the free parameters only. With
+/// silhouette_weight > 0 the outline joins in: each point on the rim of the points' convex
+/// hull of rays (negative information a one-sided point-to-surface fit lacks: a face seen
+/// edge-on leaves the object free to slide sideways) is drawn to the convex outline of the
+/// model's faces seen within max_incidence_deg, cut at PoseRegion::view_bounds.
 struct PoseIcpOptions {
   int iterations = 100;              // >= 1
   double max_distance_m = 0.05;      // correspondences farther are dropped (m), > 0
   int max_points = 400;              // measured points used (even subsample), >= 3
   double smooth_radius_rad = 0;      // depth averaged near each ray (rad; 0 off; RaySmoother), >= 0
+  double silhouette_weight = 0;      // the outline's residuals beside the points' (0 off), >= 0
+  double max_incidence_deg = 80;     // faces seen more obliquely than this leave the model's outline
   int dof = 6;                       // 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();
@@ -164,6 +187,8 @@ struct ScalingSeriesIcpOptions {
   ScalingSeriesOptions series;
   int icp_iterations = 100;          // >= 1
   double icp_max_distance_m = 0.02;  // correspondences farther are dropped (m), > 0
+  double silhouette_weight = 0;      // ICP: the outline's residuals beside the points' (0 off), >= 0
+  double max_incidence_deg = 80;     // faces seen more obliquely leave the model's outline (deg)
 
   std::vector<ParamField> Fields();
   void Check() const;

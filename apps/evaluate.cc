@@ -922,9 +922,14 @@ namespace {
 /// region's radii: x, y, z, then the rotation vector): 2 and 3 DOF in the world floor plane
 /// (its x, y and yaw), 6 DOF in full.
 algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Matrix<double, 6, 1>& offset, int dof,
-                                    const Eigen::Isometry3d& camera_from_world) {
+                                    const sim::SensorSpec& sensor) {
+  const Eigen::Isometry3d camera_from_world = sensor.world_from_depth.inverse();
+  const sim::Intrinsics& k = sensor.params.depth;
   algorithms::PoseRegion region;
   region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
+  // The image's edges, half a pixel past the outermost pixels' centres.
+  region.view_bounds << (-0.5 - k.cx) / k.fx, (k.width - 0.5 - k.cx) / k.fx, (-0.5 - k.cy) / k.fy,
+      (k.height - 0.5 - k.cy) / k.fy;
   region.plane_axes = dof == 6 ? Eigen::Matrix3d::Identity() : Eigen::Matrix3d(camera_from_world.linear());
   region.translation_radius_m = dof == 6 ? Eigen::Vector3d(0.05, 0.05, 0.05) : Eigen::Vector3d(0.08, 0.08, 0);
   region.rotation_radius_rad = dof == 6 ? 0.35 : 0.6;
@@ -969,11 +974,11 @@ std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame&
       for (int i = 0; i < 6; ++i) x[i] = u(rng);
       return x;
     };
-    for (int trial = 0; trial < trials; ++trial) p.regions.push_back(RegionAround(p.truth, offset(), dof, camera_from_world));
+    for (int trial = 0; trial < trials; ++trial) p.regions.push_back(RegionAround(p.truth, offset(), dof, scenario.sensors[0]));
     // The object at the scenario's random poses, one initial state each.
     if (scenario.random_poses > 0)
       for (const PoseView& view : truth.RandomViews(p.object_index))
-        p.random.push_back({view.points, view.camera_from_object, RegionAround(view.camera_from_object, offset(), dof, camera_from_world)});
+        p.random.push_back({view.points, view.camera_from_object, RegionAround(view.camera_from_object, offset(), dof, scenario.sensors[0])});
     problems.push_back(std::move(p));
   }
   return problems;

@@ -56,6 +56,9 @@ std::vector<Eigen::Vector3f> BoxPoints(const Eigen::Vector3d& size, const Eigen:
 // The clouds here are exact: no depth steps for the 6-DOF variants' smoothing to undo (it
 // would only blur the box's edges).
 const Params kExact = {{"smooth_radius_rad", 0.0}};
+// ... and they sample every face turned to the camera, also those seen past the 80 degrees
+// at which a Kinect loses them: the outline that ICP matches takes all of them in.
+const Params kExactOutline = {{"smooth_radius_rad", 0.0}, {"max_incidence_deg", 90.0}};
 
 std::unique_ptr<PoseEstimator> Estimator() {
   return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
@@ -184,7 +187,7 @@ TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
   auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
-  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExact);
+  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
   std::mt19937_64 rng(17);
   int failures = 0;
   double series_rot = 0, refined_rot = 0;
@@ -325,7 +328,7 @@ TEST(MeshModel, SeriesAndIcpRecoverANonConvexObjectIn6Dof) {
   for (const auto& p : l.Points(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 5)) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())))
     samples.push_back((Eigen::AngleAxisf(M_PI, Eigen::Vector3f::UnitX()) * (p - Eigen::Vector3f(0, 0, 5))));
   const PoseModel grid = PoseModel::Surface(samples, 0.005, 0.03);
-  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExact);
+  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
   std::mt19937_64 rng(23);
   int failures = 0;
   double mesh_error = 0, grid_error = 0;
@@ -373,6 +376,131 @@ TEST(RaySmoother, TurnsADepthStaircaseBackIntoASlope) {
   EXPECT_GT(rms(raw), 0.004);
   EXPECT_LT(rms(smooth), rms(raw) / 2.5) << rms(raw) << " m raw";
   for (size_t i = 0; i < raw.size(); ++i) EXPECT_LT(raw[i].normalized().cross(smooth[i].normalized()).norm(), 1e-6);
+}
+
+TEST(PoseModel, ABoxsOutlineIsTheProjectionOfTheFacesTheCameraSees) {
+  // Face-on at 2 m: only the front face is turned to the camera, so the outline is its
+  // rectangle. Turned 60 degrees about the vertical, a side comes into view at 30 degrees
+  // and widens the outline; turned 85 degrees, the side that shows is past the cut-off and
+  // only the face-on end remains.
+  const PoseModel model = PoseModel::Box({0.4, 0.3, 0.3});
+  const float min_cos = static_cast<float>(std::cos(80 * M_PI / 180));
+  Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
+  pose.translation() = Eigen::Vector3f(0, 0, 2);
+  std::vector<Eigen::Vector2f> rays;
+  model.Outline(pose, min_cos, &rays);
+  ASSERT_EQ(rays.size(), 4u);
+  for (const auto& r : rays) {
+    EXPECT_NEAR(std::abs(r.x()), 0.2 / 1.85, 1e-6);
+    EXPECT_NEAR(std::abs(r.y()), 0.15 / 1.85, 1e-6);
+  }
+  // The outline's extent in x/z, and that of the given corners (object frame).
+  const auto turned = [&](double turn_deg) {
+    Eigen::Isometry3f p = pose;
+    p.linear() = Eigen::AngleAxisf(static_cast<float>(turn_deg * M_PI / 180), Eigen::Vector3f::UnitY()).toRotationMatrix();
+    return p;
+  };
+  const auto extent = [](const std::vector<Eigen::Vector2f>& r) {
+    float lo = r[0].x(), hi = r[0].x();
+    for (const auto& q : r) lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+    return hi - lo;
+  };
+  const auto projected = [](const Eigen::Isometry3f& p, double x_from, double x_to) {
+    std::vector<Eigen::Vector2f> r;
+    for (double x : {x_from, x_to})
+      for (double y : {-0.15, 0.15})
+        for (double z : {-0.15, 0.15}) {
+          const Eigen::Vector3f q = p * Eigen::Vector3f(x, y, z);
+          r.emplace_back(q.x() / q.z(), q.y() / q.z());
+        }
+    return r;
+  };
+  rays.clear();
+  model.Outline(turned(60), min_cos, &rays);
+  EXPECT_EQ(rays.size(), 8u);  // the end face and the side: all of the box's corners
+  EXPECT_NEAR(extent(rays), extent(projected(turned(60), -0.2, 0.2)), 1e-6);
+  rays.clear();
+  model.Outline(turned(85), min_cos, &rays);
+  EXPECT_EQ(rays.size(), 4u);  // the end face alone
+  EXPECT_NEAR(extent(rays), extent(projected(turned(85), 0.2, 0.2)), 1e-6);
+  EXPECT_GT(extent(projected(turned(85), -0.2, 0.2)) - extent(rays), 0.002);  // the side's strip, 1.5 px, left out
+  rays.clear();
+  PoseModel::Surface(BoxPoints({0.4, 0.3, 0.3}, pose.cast<double>())).Outline(pose, min_cos, &rays);
+  EXPECT_TRUE(rays.empty());  // a surface model has no faces
+}
+
+/// A box as the Kinect sees it at `camera_from_object`: one point per pixel ray (580 px focal
+/// length) that hits it at under 80 degrees' incidence, its depth in 1/8-px disparity steps
+/// with 0.5 px of disparity noise, and only rays inside the image (x/z from `bounds`).
+std::vector<Eigen::Vector3f> KinectBox(const Eigen::Vector3d& size, const Eigen::Isometry3d& camera_from_object,
+                                       const Eigen::Vector4d& bounds, std::mt19937_64& rng) {
+  const double f = 580, fb = 580 * 0.075;
+  std::normal_distribution<double> noise(0, 0.05);  // px
+  const Eigen::Isometry3d object_from_camera = camera_from_object.inverse();
+  const Eigen::Vector3d origin = object_from_camera.translation(), half = size / 2;
+  std::vector<Eigen::Vector3f> out;
+  for (int v = -240; v < 240; ++v)
+    for (int u = -320; u < 320; ++u) {
+      const Eigen::Vector3d ray((u + 0.5) / f, (v + 0.5) / f, 1);
+      if (ray.x() < bounds[0] || ray.x() > bounds[1] || ray.y() < bounds[2] || ray.y() > bounds[3]) continue;
+      const Eigen::Vector3d d = object_from_camera.linear() * ray;
+      double near = -1e9, far = 1e9;
+      int face = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double t1 = (-half[a] - origin[a]) / d[a], t2 = (half[a] - origin[a]) / d[a];
+        if (std::min(t1, t2) > near) near = std::min(t1, t2), face = a;
+        far = std::min(far, std::max(t1, t2));
+      }
+      if (near > far || near <= 0) continue;
+      if (std::abs(d.normalized()[face]) < std::cos(80 * M_PI / 180)) continue;  // grazing: no return
+      const double disparity = std::round((fb / near + noise(rng)) * 8) / 8;
+      out.push_back((ray * (fb / disparity)).cast<float>());
+    }
+  return out;
+}
+
+TEST(ScalingSeriesIcp, TheOutlinePinsABoxWhoseSideIsEdgeOn) {
+  // The crate of pose_objects at 2.3 m, looked down on at 25 degrees, its front face-on and its
+  // side edge-on (lost past 80 degrees): the points leave the box free to slide sideways but
+  // for their edges. Matching the outline pins it: 12 starts, mean sideways error with the
+  // outline under half of that without and under 1.5 mm; and with the image's edge cutting
+  // off the box's side, the outline cut there too.
+  const Eigen::Vector3d size(0.3, 0.4, 0.3);
+  const PoseModel model = PoseModel::Box(size);
+  const auto with = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {});
+  const auto without = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {{"silhouette_weight", 0.0}});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Eigen::Vector4d full(-1, 1, -1, 1);
+  double lateral_with = 0, lateral_without = 0, lateral_cut = 0, lateral_uncut = 0;
+  const int n = 12;
+  for (int k = 0; k < n; ++k) {
+    Eigen::Isometry3d truth = Eigen::Isometry3d::Identity();
+    truth.linear() = (Eigen::AngleAxisd(-25 * M_PI / 180, Eigen::Vector3d::UnitX()) *
+                      Eigen::AngleAxisd((88 + 2 * u(rng)) * M_PI / 180, Eigen::Vector3d::UnitY()))
+                         .toRotationMatrix();
+    truth.translation() = Eigen::Vector3d(0.1 * u(rng), 0.05 * u(rng), 2.3);
+    PoseRegion region = RegionNear(truth, rng);
+    region.translation_radius_m = {0.02, 0.02, 0.02};
+    region.rotation_radius_rad = 0.1;
+    const auto lateral = [&](const PoseEstimate& e) {
+      EXPECT_TRUE(e.success) << e.message;
+      return std::abs(e.camera_from_object.translation().x() - truth.translation().x());
+    };
+    const auto points = KinectBox(size, truth, full, rng);
+    lateral_with += lateral(with->Estimate(points, model, region, k)) / n;
+    lateral_without += lateral(without->Estimate(points, model, region, k)) / n;
+    // The image ends 1.5 cm short of the box's right edge (its front face 15 cm nearer than its centre).
+    region.view_bounds << -1, (truth.translation().x() + 0.135) / (truth.translation().z() - 0.15), -1, 1;
+    const auto cut = KinectBox(size, truth, region.view_bounds, rng);
+    lateral_cut += lateral(with->Estimate(cut, model, region, k)) / n;
+    region.view_bounds << -1, 1, -1, 1;  // not told where the image ends
+    lateral_uncut += lateral(with->Estimate(cut, model, region, k)) / n;
+  }
+  EXPECT_LT(lateral_with, 0.5 * lateral_without) << lateral_without << " m without";
+  EXPECT_LT(lateral_with, 0.0015);
+  EXPECT_LT(lateral_cut, 0.0025);
+  EXPECT_LT(lateral_cut, 0.5 * lateral_uncut) << lateral_uncut << " m with the outline left whole";
 }
 
 TEST(ScalingSeries, DegenerateInputIsAClearFailure) {
