@@ -16,6 +16,7 @@
 #include <pcl/registration/sample_consensus_prerejective.h>
 #include <pcl/search/kdtree.h>
 
+#include "algorithms/buckets.h"
 #include "algorithms/frame.h"
 #include "algorithms/register.h"
 
@@ -387,6 +388,9 @@ class UprightRegistrar final : public Registrar {
       }
       m.tree->setInputCloud(m.cloud);
       m.grid.Build(*m.cloud, *m.tree, static_cast<float>(2 * o_.voxel_size_m), static_cast<float>(o_.coarse_distance_m));
+      std::vector<Eigen::Vector3f> points;
+      for (const auto& p : *m.cloud) points.push_back(p.getVector3fMap());
+      m.buckets.Build(points, static_cast<float>(2 * o_.voxel_size_m));
       Eigen::Vector3f sum = Eigen::Vector3f::Zero();
       std::vector<float> z;
       for (const auto& p : *m.cloud) sum += p.getVector3fMap(), z.push_back(p.z);
@@ -470,6 +474,7 @@ class UprightRegistrar final : public Registrar {
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
     float low_z = 0, high_z = 0;  // 2nd and 98th percentile heights
     NearestGrid grid;  // of the starts
+    BucketGrid buckets;  // exact, of the refinement and the scores
   };
 
   static float Percentile(std::vector<float> v, double q) {
@@ -513,9 +518,7 @@ class UprightRegistrar final : public Registrar {
       const int j = m.grid.Nearest(q);
       return j >= 0 && ((*m.cloud)[j].getVector3fMap() - q).squaredNorm() <= limit ? j : -1;
     }
-    PointT p;
-    p.getVector3fMap() = q;
-    return m.tree->nearestKSearch(p, 1, nn_, d2_) == 1 && d2_[0] <= limit ? nn_[0] : -1;
+    return m.buckets.Nearest(q, limit);
   }
 
   std::pair<double, double> Fitness(const std::vector<Eigen::Vector3f>& source, const Model& m,
@@ -534,8 +537,6 @@ class UprightRegistrar final : public Registrar {
   UprightOptions o_;
   std::vector<Model> models_;
   mutable std::vector<Eigen::Vector3f> src_, dst_;  // ICP correspondences, reused
-  mutable pcl::Indices nn_ = pcl::Indices(1);
-  mutable std::vector<float> d2_ = std::vector<float>(1);
 };
 
 }  // namespace

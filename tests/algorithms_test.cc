@@ -7,6 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "algorithms/buckets.h"
 #include "algorithms/calib.h"
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
@@ -237,6 +238,38 @@ INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllVariant
 // A known regional bias e(u, v, z) = a(u) z^2 + b(v) z + c: captured on flat truths at
 // several depths, fitted per block and removed; at depths between the captures the residual
 // is a small fraction of the bias.
+TEST(BucketGrid, FindsTheSameNearestPointAsBruteForce) {
+  // 3000 points on a box's surface and 2000 queries around it, some far off the grid: the
+  // grid's answer is the brute-force nearest within the limit, or none when none is.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<Eigen::Vector3f> points;
+  for (int i = 0; i < 3000; ++i) {
+    Eigen::Vector3f p(0.2f * u(rng), 0.15f * u(rng), 0.4f * u(rng));
+    const int axis = i % 3;
+    p[axis] = (u(rng) < 0 ? -1.f : 1.f) * (axis == 0 ? 0.2f : axis == 1 ? 0.15f : 0.4f);
+    points.push_back(p);
+  }
+  BucketGrid grid;
+  grid.Build(points, 0.02f);
+  int found = 0;
+  for (int q = 0; q < 2000; ++q) {
+    const Eigen::Vector3f x(0.4f * u(rng), 0.3f * u(rng), 0.6f * u(rng));
+    const float limit2 = q % 2 ? 0.05f * 0.05f : 0.01f * 0.01f;
+    float best2 = limit2;
+    int best = -1;
+    for (size_t i = 0; i < points.size(); ++i)
+      if ((points[i] - x).squaredNorm() <= best2) best2 = (points[i] - x).squaredNorm(), best = static_cast<int>(i);
+    const int got = grid.Nearest(x, limit2);
+    ASSERT_EQ(got >= 0, best >= 0) << "query " << q;
+    if (best < 0) continue;
+    ++found;
+    EXPECT_FLOAT_EQ((points[got] - x).squaredNorm(), best2) << "query " << q;
+  }
+  EXPECT_GT(found, 200);  // the queries reach the surface often enough to mean something
+  EXPECT_EQ(BucketGrid().Nearest(Eigen::Vector3f::Zero(), 1.f), -1);  // empty: none
+}
+
 TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   const int w = 160, h = 120;
   const auto bias = [&](int u, int v, double z) {
