@@ -410,7 +410,7 @@ std::vector<ParamField> ScalingSeriesOptions::Fields() {
           {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m), > 0"},
           {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this near each ray (rad; 0 off)"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
 }
 
@@ -581,7 +581,7 @@ std::vector<ParamField> PoseIcpOptions::Fields() {
   return {{"iterations", &iterations, "ICP iterations, >= 1"},
           {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
           {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth averaged over points this near each ray (rad; 0 off)"},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)"},
           {"silhouette_weight", &silhouette_weight, "weight of the outline's residuals (0 off), >= 0"},
           {"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg), (0, 90]"},
           {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};

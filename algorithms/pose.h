@@ -140,7 +140,7 @@ struct ScalingSeriesOptions {
   double outlier_distance_m = 0.02;  // a point farther from the surface counts as this far (robust likelihood), > 0
   double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
   int max_points = 400;              // measured points used (even subsample), >= 3
-  double smooth_radius_rad = 0;      // depth averaged near each ray (rad; 0 off; RaySmoother), >= 0
+  double smooth_radius_rad = 0;      // depth smoothed near each ray (rad; 0 off; RaySmoother), >= 0
   int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
 
   std::vector<ParamField> Fields();
@@ -172,7 +172,7 @@ struct PoseIcpOptions {
   int iterations = 100;              // >= 1
   double max_distance_m = 0.05;      // correspondences farther are dropped (m), > 0
   int max_points = 400;              // measured points used (even subsample), >= 3
-  double smooth_radius_rad = 0;      // depth averaged near each ray (rad; 0 off; RaySmoother), >= 0
+  double smooth_radius_rad = 0;      // depth smoothed near each ray (rad; 0 off; RaySmoother), >= 0
   double silhouette_weight = 0;      // the outline's residuals beside the points' (0 off), >= 0
   double max_incidence_deg = 80;     // faces seen more obliquely than this leave the model's outline
   int dof = 6;                       // 2, 3 or 6 (callers set PoseRegion::dof)
