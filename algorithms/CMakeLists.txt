@@ -6,7 +6,7 @@ kinsim_add_library(kinsim_algorithms_core
 kinsim_add_library(kinsim_segmentation
   SRCS segmentation.cc
   PUBLIC_LINK_LIBS kinsim_algorithms_core
-  PRIVATE_LINK_LIBS ${PCL_LIBRARIES})
+  PRIVATE_LINK_LIBS ${PCL_LIBRARIES} opencv_core opencv_imgproc)
 target_include_directories(kinsim_segmentation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 target_compile_definitions(kinsim_segmentation PRIVATE ${PCL_DEFINITIONS})
 

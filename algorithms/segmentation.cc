@@ -4,6 +4,7 @@
 #include <string>
 
 #include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
 #include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
@@ -117,6 +118,28 @@ double PixelArea(const std::vector<int>& pixels,
   return area;
 }
 
+/// The area of the largest connected piece of a plane's pixels: pieces touching in the image,
+/// across gaps of up to two pixels (dropouts). Coplanar patches apart from each other (a box's
+/// top and a band across another box's side at the same height) are not one large plane.
+double LargestPieceArea(const std::vector<int>& pixels,
+                        const Image<float>& depth,
+                        const PinholeCamera& cam,
+                        const Eigen::Vector3d& n) {
+  if (pixels.empty()) return 0;
+  cv::Mat mask(depth.height(), depth.width(), CV_8U, cv::Scalar(0));
+  for (int idx : pixels) mask.data[idx] = 255;
+  cv::Mat bridged, labels;
+  cv::dilate(mask, bridged, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+  const int count = cv::connectedComponents(bridged, labels, 8, CV_32S);
+  std::vector<std::vector<int>> pieces(count);
+  for (int idx : pixels) pieces[labels.ptr<int>()[idx]].push_back(idx);
+  double largest = 0;
+  for (const auto& piece : pieces) largest = std::max(largest, PixelArea(piece, depth, cam, n));
+  return largest;
+}
+
+constexpr double kMinPlaneCosine = 0.17;  // cos 80 deg: the mean over a plane's inliers
+
 std::vector<std::vector<int>> PixelsOfVoxelSets(const internal::PlaneExtraction& ex, const std::vector<int>& set_of_voxel,
                                                 int sets) {
   std::vector<std::vector<int>> out(sets);
@@ -195,7 +218,13 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
     for (int i : inliers.indices) mark[i] = 0;
     std::vector<int> pixels = PixelsOfVoxelSets(ex, mark, 1)[0];
     const double area = PixelArea(pixels, frame.depth_m, frame.depth_camera, c.head<3>());
-    if (area >= options.min_area_m2) {
+    // The camera sees a surface within 80 degrees of its normal (KINECT.md): points that only
+    // line up with a plane through the camera (a lamp's pole above a strip of floor) are not one.
+    double cosine = 0;
+    for (int i : inliers.indices) cosine += c[3] / std::max(1e-6f, ex.voxels.centroids[i].norm());
+    cosine /= inliers.indices.size();
+    if (cosine >= kMinPlaneCosine && area >= options.min_area_m2 &&
+        LargestPieceArea(pixels, frame.depth_m, frame.depth_camera, c.head<3>()) >= options.min_area_m2) {
       const int id = static_cast<int>(ex.result.planes.size());
       for (int i : inliers.indices) ex.plane_of_voxel[i] = id;
       ex.result.planes.push_back(Plane{c, std::move(pixels), area});
