@@ -69,6 +69,13 @@ struct UprightOptions {
   double coarse_distance_m = 0.15;   // correspondence distance of the starts (m), > 0
   double max_distance_m = 0.05;      // correspondence distance of the final ICP (m), > 0
   double inlier_distance_m = 0.01;   // fitness / inlier RMSE distance (m), > 0
+  double inlier_depth_steps = 1;     // ... or this many depth steps at the point's range, where more (0 off), >= 0
+  double depth_step_at_1m_m = 1.0 / (8 * 580 * 0.075);  // the sensor's depth step at 1 m; it grows as z^2, > 0
+  // Objects knocked over or stood on end (seed 000 Fig. 6: a box standing on its end against
+  // a template lying flat): besides upright, the template resting on each side whose support
+  // holds its centroid, tried when upright fits less than rest_fitness.
+  int rest_poses = 1;                // upright and up to rest_poses - 1 sides, [1, 6]
+  double rest_fitness = 0.8;         // [0, 1]
 
   std::vector<ParamField> Fields();
   void Check() const;

@@ -2,6 +2,7 @@
 // SampleConsensusPrerejective, then ICP (point-to-point or point-to-plane).
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 
 #include <Eigen/Geometry>
 
@@ -64,10 +65,20 @@ std::vector<ParamField> UprightOptions::Fields() {
           {"iterations", &iterations, "ICP iterations of the best start, >= 1"},
           {"coarse_distance_m", &coarse_distance_m, "correspondence distance of the starts (m), > 0"},
           {"max_distance_m", &max_distance_m, "correspondence distance of the final ICP (m), > 0"},
-          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m), > 0"}};
+          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m), > 0"},
+          {"inlier_depth_steps", &inlier_depth_steps,
+           "... or this many of the sensor's depth steps at the point's range where more (0 off), >= 0"},
+          {"depth_step_at_1m_m", &depth_step_at_1m_m, "the sensor's depth step at 1 m (m; it grows as z^2), > 0"},
+          {"rest_poses", &rest_poses, "ways each template may rest on the floor: upright, then its stable sides, [1, 6]"},
+          {"rest_fitness", &rest_fitness, "the other rests are tried when upright fits less, [0, 1]"}};
 }
 
 void UprightOptions::Check() const {
+  KINSIM_THROW_UNLESS(rest_poses >= 1 && rest_poses <= 6, "register: rest_poses = ", rest_poses, " must be in [1, 6]");
+  KINSIM_THROW_UNLESS(rest_fitness >= 0 && rest_fitness <= 1, "register: rest_fitness = ", rest_fitness,
+                      " must be in [0, 1]");
+  KINSIM_THROW_UNLESS(inlier_depth_steps >= 0, "register: inlier_depth_steps = ", inlier_depth_steps, " must be >= 0");
+  KINSIM_THROW_UNLESS(depth_step_at_1m_m > 0, "register: depth_step_at_1m_m = ", depth_step_at_1m_m, " must be > 0");
   KINSIM_THROW_UNLESS(voxel_size_m > 0, "register: voxel_size_m = ", voxel_size_m, " must be > 0");
   KINSIM_THROW_UNLESS(yaw_starts >= 1, "register: yaw_starts = ", yaw_starts, " must be >= 1");
   KINSIM_THROW_UNLESS(max_points >= 30, "register: max_points = ", max_points, " must be >= 30");
@@ -223,7 +234,10 @@ class FeatureRegistrar final : public Registrar {
 
  private:
   struct Model {
-    Cloud::Ptr cloud;  // at voxel_size_m: features and initial alignment
+    int template_index = 0;
+    bool upright = true;  // the template's own rest
+    Eigen::Matrix3f object_from_rest = Eigen::Matrix3f::Identity();
+    Cloud::Ptr cloud;  // in the rest frame  // at voxel_size_m: features and initial alignment
     Cloud::Ptr fine;   // at voxel_size_m / 2: ICP and scoring
     typename pcl::PointCloud<Feature>::Ptr features;
     std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;  // of fine
@@ -372,33 +386,77 @@ class NearestGrid {
   std::vector<int> nearest_;
 };
 
+/// The ways a template can rest on the floor, as object_from_rest rotations whose rest frame
+/// has z up: its own upright first, then each of its -x, +x, -y, +y, +z sides whose support
+/// (the points within 1 cm of the lowest, that way down) holds the centroid above it, most
+/// support first; at most `count`.
+std::vector<Eigen::Matrix3f> RestRotations(const std::vector<Eigen::Vector3f>& points, int count) {
+  std::vector<Eigen::Matrix3f> rests = {Eigen::Matrix3f::Identity()};
+  if (points.empty()) return rests;
+  Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+  for (const auto& p : points) centroid += p;
+  centroid /= static_cast<float>(points.size());
+  std::vector<std::pair<float, Eigen::Matrix3f>> sides;
+  const Eigen::Vector3f downs[5] = {-Eigen::Vector3f::UnitX(), Eigen::Vector3f::UnitX(), -Eigen::Vector3f::UnitY(),
+                                    Eigen::Vector3f::UnitY(), Eigen::Vector3f::UnitZ()};
+  for (const Eigen::Vector3f& down : downs) {
+    const Eigen::Matrix3f rest_from_object = Eigen::Quaternionf::FromTwoVectors(down, -Eigen::Vector3f::UnitZ()).toRotationMatrix();
+    float lowest = std::numeric_limits<float>::infinity();
+    for (const auto& p : points) lowest = std::min(lowest, (rest_from_object * p).z());
+    Eigen::Vector2f lo = Eigen::Vector2f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+    for (const auto& p : points) {
+      const Eigen::Vector3f q = rest_from_object * p;
+      if (q.z() > lowest + 0.01f) continue;
+      lo = lo.cwiseMin(q.head<2>()), hi = hi.cwiseMax(q.head<2>());
+    }
+    const Eigen::Vector2f c = (rest_from_object * centroid).head<2>();
+    const bool stable = (c.array() > lo.array() + 0.01f).all() && (c.array() < hi.array() - 0.01f).all();
+    if (stable) sides.push_back({(hi - lo).prod(), rest_from_object.transpose()});
+  }
+  std::stable_sort(sides.begin(), sides.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (const auto& side : sides)
+    if (static_cast<int>(rests.size()) < count) rests.push_back(side.second);
+  return rests;
+}
+
 class UprightRegistrar final : public Registrar {
  public:
   explicit UprightRegistrar(const UprightOptions& o) : o_(o) {}
 
   void SetTemplates(const TemplateDatabase& db) override {
     models_.clear();
-    for (const auto& t : db.templates) {
-      Model m;
-      m.cloud = Downsample(t.points, &t.normals, o_.voxel_size_m);
-      m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
-      if (m.cloud->empty()) {
-        models_.push_back(std::move(m));
-        continue;
-      }
-      m.tree->setInputCloud(m.cloud);
-      m.grid.Build(*m.cloud, *m.tree, static_cast<float>(2 * o_.voxel_size_m), static_cast<float>(o_.coarse_distance_m));
-      std::vector<Eigen::Vector3f> points;
-      for (const auto& p : *m.cloud) points.push_back(p.getVector3fMap());
-      m.buckets.Build(points, static_cast<float>(2 * o_.voxel_size_m));
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-      std::vector<float> z;
-      for (const auto& p : *m.cloud) sum += p.getVector3fMap(), z.push_back(p.z);
-      m.centroid = sum / m.cloud->size();
-      m.low_z = Percentile(z, 0.02);
-      m.high_z = Percentile(z, 0.98);
+    for (size_t k = 0; k < db.templates.size(); ++k)
+      for (const Eigen::Matrix3f& object_from_rest : RestRotations(db.templates[k].points, o_.rest_poses))
+        AddModel(db.templates[k], static_cast<int>(k), object_from_rest);
+  }
+
+  /// The template resting one way: its points and normals in the rest frame (z up).
+  void AddModel(const Template& t, int template_index, const Eigen::Matrix3f& object_from_rest) {
+    Model m;
+    m.template_index = template_index;
+    m.upright = object_from_rest.isIdentity();
+    m.object_from_rest = object_from_rest;
+    std::vector<Eigen::Vector3f> points, normals;
+    for (const auto& p : t.points) points.push_back(object_from_rest.transpose() * p);
+    for (const auto& n : t.normals) normals.push_back(object_from_rest.transpose() * n);
+    m.cloud = Downsample(points, &normals, o_.voxel_size_m);
+    m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
+    if (m.cloud->empty()) {
       models_.push_back(std::move(m));
+      return;
     }
+    m.tree->setInputCloud(m.cloud);
+    m.grid.Build(*m.cloud, *m.tree, static_cast<float>(2 * o_.voxel_size_m), static_cast<float>(o_.coarse_distance_m));
+    points.clear();
+    for (const auto& p : *m.cloud) points.push_back(p.getVector3fMap());
+    m.buckets.Build(points, static_cast<float>(2 * o_.voxel_size_m));
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    std::vector<float> z;
+    for (const auto& p : *m.cloud) sum += p.getVector3fMap(), z.push_back(p.z);
+    m.centroid = sum / m.cloud->size();
+    m.low_z = Percentile(z, 0.02);
+    m.high_z = Percentile(z, 0.98);
+    models_.push_back(std::move(m));
   }
 
   RegistrationResult Register(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Vector3f& down) override {
@@ -420,62 +478,103 @@ class UprightRegistrar final : public Registrar {
     for (const auto& p : coarse) centroid += p, z.push_back(p.z());
     centroid /= coarse.size();
     const float low_z = Percentile(z, 0.02), high_z = Percentile(z, 0.98);
-    // Every start's short ICP, ranked by fitness; the best few get the full ICP.
-    struct Candidate {
-      double fitness;
-      int model;
-      Eigen::Isometry3f pose;  // object_from_up
-    };
-    std::vector<Candidate> candidates;
-    for (size_t k = 0; k < models_.size(); ++k) {
-      const Model& m = models_[k];
-      if (m.cloud->size() < 20) continue;
-      // Heights: the lowest points on the template's (the object stands on the floor), and,
-      // when the view is cut off below, the highest.
-      const float dz[2] = {m.low_z - low_z, m.high_z - high_z};
-      for (int s = 0; s < o_.yaw_starts; ++s)
-        for (int h = 0; h < (std::abs(dz[1] - dz[0]) > o_.voxel_size_m ? 2 : 1); ++h) {
-          Eigen::Isometry3f start = Eigen::Isometry3f::Identity();
-          start.linear() = Eigen::AngleAxisf(static_cast<float>(2 * M_PI * s / o_.yaw_starts), Eigen::Vector3f::UnitZ()).toRotationMatrix();
-          const Eigen::Vector3f c = start.linear() * centroid;
-          start.translation() = Eigen::Vector3f(m.centroid.x() - c.x(), m.centroid.y() - c.y(), dz[h]);
-          const Eigen::Isometry3f pose = Icp(coarse, m, start, o_.coarse_iterations, o_.coarse_distance_m, true);
-          candidates.push_back({Fitness(coarse, m, pose, true).first, static_cast<int>(k), pose});
-        }
-    }
-    if (candidates.empty()) return best;
-    std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.fitness > b.fitness; });
     std::vector<Eigen::Vector3f> all;
     for (const auto& p : *fine) all.push_back(p.getVector3fMap());
-    int best_model = -1;
-    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();
-    double fitness = -1, rmse = 0;
-    for (size_t c = 0; c < candidates.size() && c < static_cast<size_t>(o_.refined); ++c) {
-      const Model& m = models_[candidates[c].model];
-      const Eigen::Isometry3f refined = Icp(source, m, candidates[c].pose, o_.iterations, o_.max_distance_m);
-      const auto [f, r] = Fitness(all, m, refined);
-      if (f > fitness) fitness = f, rmse = r, best_model = candidates[c].model, pose = refined;
+    const Shape shape{source, coarse, all, centroid, low_z, high_z};
+    // Upright first; the other rests when upright fits poorly (Fig. 6's box on its end).
+    Fit fit = Search(shape, true);
+    if (fit.model < 0 || fit.fitness < o_.rest_fitness) {
+      const Fit rest = Search(shape, false);
+      if (rest.fitness > fit.fitness) fit = rest;
     }
+    if (fit.model < 0) return best;
+    const Model& m = models_[fit.model];
     best.success = true;
     best.message.clear();
-    best.template_index = best_model;
-    best.fitness = fitness;
-    best.inlier_rmse_m = rmse;
-    Eigen::Isometry3f object_from_camera = pose;
-    object_from_camera.linear() = pose.linear() * up_from_camera;
+    best.template_index = m.template_index;
+    best.fitness = fit.fitness;
+    best.inlier_rmse_m = fit.rmse;
+    Eigen::Isometry3f object_from_camera = fit.pose;
+    object_from_camera.linear() = fit.pose.linear() * up_from_camera;
+    object_from_camera = Eigen::Isometry3f(m.object_from_rest) * object_from_camera;
     best.camera_from_object = Eigen::Isometry3d(object_from_camera.cast<double>().matrix()).inverse();
     return best;
   }
 
  private:
+  /// The cluster in the gravity frame: ICP's points, the starts' points, the scored points.
+  struct Shape {
+    const std::vector<Eigen::Vector3f>& source;
+    const std::vector<Eigen::Vector3f>& coarse;
+    const std::vector<Eigen::Vector3f>& all;
+    Eigen::Vector3f centroid;
+    float low_z, high_z;  // of `coarse`, 2nd and 98th percentiles
+  };
+  struct Fit {
+    int model = -1;
+    Eigen::Isometry3f pose = Eigen::Isometry3f::Identity();  // rest_from_up
+    double fitness = -1, rmse = 0;
+  };
+
+  /// The best fit over the upright models (or the other rests): every start's short ICP,
+  /// ranked by fitness; the best few get the full ICP.
+  Fit Search(const Shape& shape, bool upright) const {
+    struct Candidate {
+      double fitness;
+      int model;
+      Eigen::Isometry3f pose;  // rest_from_up
+    };
+    std::vector<Candidate> candidates;
+    for (size_t k = 0; k < models_.size(); ++k) {
+      const Model& m = models_[k];
+      if (m.upright != upright || m.cloud->size() < 20) continue;
+      // Heights: the lowest points on the template's (the object stands on the floor), and,
+      // when the view is cut off below, the highest.
+      const float dz[2] = {m.low_z - shape.low_z, m.high_z - shape.high_z};
+      for (int s = 0; s < o_.yaw_starts; ++s)
+        for (int h = 0; h < (std::abs(dz[1] - dz[0]) > o_.voxel_size_m ? 2 : 1); ++h) {
+          Eigen::Isometry3f start = Eigen::Isometry3f::Identity();
+          start.linear() = Eigen::AngleAxisf(static_cast<float>(2 * M_PI * s / o_.yaw_starts), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+          const Eigen::Vector3f c = start.linear() * shape.centroid;
+          const Eigen::Vector3f seen = SeenCentroid(m, c);
+          start.translation() = Eigen::Vector3f(seen.x() - c.x(), seen.y() - c.y(), dz[h]);
+          const Eigen::Isometry3f pose = Icp(shape.coarse, m, start, o_.coarse_iterations, o_.coarse_distance_m, true);
+          candidates.push_back({Fitness(shape.coarse, m, pose, true).first, static_cast<int>(k), pose});
+        }
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) { return a.fitness > b.fitness; });
+    Fit fit;
+    for (size_t c = 0; c < candidates.size() && c < static_cast<size_t>(o_.refined); ++c) {
+      const Model& m = models_[candidates[c].model];
+      const Eigen::Isometry3f refined = Icp(shape.source, m, candidates[c].pose, o_.iterations, o_.max_distance_m);
+      const auto [f, r] = Fitness(shape.all, m, refined);
+      if (f > fit.fitness) fit.fitness = f, fit.rmse = r, fit.model = candidates[c].model, fit.pose = refined;
+    }
+    return fit;
+  }
+
   struct Model {
-    Cloud::Ptr cloud;
+    int template_index = 0;
+    bool upright = true;  // the template's own rest
+    Eigen::Matrix3f object_from_rest = Eigen::Matrix3f::Identity();
+    Cloud::Ptr cloud;  // in the rest frame
     std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;
     Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
     float low_z = 0, high_z = 0;  // 2nd and 98th percentile heights
     NearestGrid grid;  // of the starts
     BucketGrid buckets;  // exact, of the refinement and the scores
   };
+
+  /// The centroid of the template points whose normals face a camera looking along `view`
+  /// (object frame): where the centroid of a cluster, which is one side of the object, lies.
+  /// The whole template's centroid when no point faces it.
+  static Eigen::Vector3f SeenCentroid(const Model& m, const Eigen::Vector3f& view) {
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    int n = 0;
+    for (const auto& p : *m.cloud)
+      if (p.getNormalVector3fMap().dot(view) < 0) sum += p.getVector3fMap(), ++n;
+    return n > 0 ? Eigen::Vector3f(sum / n) : m.centroid;
+  }
 
   static float Percentile(std::vector<float> v, double q) {
     if (v.empty()) return 0;
@@ -525,10 +624,12 @@ class UprightRegistrar final : public Registrar {
                                     const Eigen::Isometry3f& pose, bool approximate = false) const {
     int inliers = 0;
     double sq = 0;
-    const float limit = static_cast<float>(o_.inlier_distance_m * o_.inlier_distance_m);
+    const float base = static_cast<float>(o_.inlier_distance_m);
+    const float step = static_cast<float>(o_.inlier_depth_steps * o_.depth_step_at_1m_m);
     for (const auto& p : source) {
       const Eigen::Vector3f q = pose * p;
-      const int j = Nearest(m, q, limit, approximate);
+      const float distance = std::max(base, step * p.squaredNorm());  // the gravity frame keeps the range
+      const int j = Nearest(m, q, distance * distance, approximate);
       if (j >= 0) ++inliers, sq += ((*m.cloud)[j].getVector3fMap() - q).squaredNorm();
     }
     return {source.empty() ? 0.0 : static_cast<double>(inliers) / source.size(), inliers ? std::sqrt(sq / inliers) : 0.0};
@@ -556,6 +657,12 @@ void RegisterRegistration(Registry& registry) {
   AddVariant<Registrar, UprightRegistrar>(
       registry, "register.upright_icp",
       "template upright along the accelerometer's gravity, yaw starts, 4-DOF ICP (x, y, z, yaw)", UprightOptions{});
+  UprightOptions rest;
+  rest.rest_poses = 6;
+  AddVariant<Registrar, UprightRegistrar>(registry, "register.rest_icp",
+                                          "register.upright_icp, and where upright fits poorly the template resting "
+                                          "on each of its stable sides (a box stood on end)",
+                                          rest);
   RegisterOptions plane = fpfh;
   plane.icp = 1;
   AddVariant<Registrar, FeatureRegistrar<pcl::FPFHSignature33>>(

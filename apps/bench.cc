@@ -252,7 +252,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
   const auto dynamic = registry.MakeAs<algorithms::DynamicDetector>("dynamic.mog2");
   const auto tracker = registry.MakeAs<algorithms::Tracker>("track.meanshift");
   const auto registrar = registry.MakeAs<algorithms::Registrar>("register.fpfh_sacia_icp");
-  const auto upright = registry.MakeAs<algorithms::Registrar>("register.upright_icp");
+  const auto upright = registry.MakeAs<algorithms::Registrar>("register.rest_icp");
   // The tracked target: the first moving object's box in frame 0.
   const auto& moving = room->truth->moving();
   KINSIM_DEMAND(!moving.empty());
@@ -336,7 +336,7 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
              note + ": register.fpfh_sacia_icp per template object segment, against " + std::to_string(clusters.size()) +
                  " templates (ms per object)"),
       Result(timer, "pipeline.envcap.best.register_per_object", "pipeline.envcap.register_per_object",
-             note + ": register.upright_icp per template object segment (ms per object)"),
+             note + ": register.rest_icp per template object segment (ms per object)"),
       Result(timer, "pose.scaling_series.3dof", "pose.icp.3dof",
              "triangle_planar, ms per estimate from " + std::to_string(PoseTrialsFor(3)) + " initial states"),
       Result(timer, "pose.scaling_series.6dof", "pose.icp.6dof",
