@@ -6,6 +6,7 @@
 #include <memory>
 #include <unordered_set>
 
+#include "algorithms/buckets.h"
 #include "algorithms/dynamic.h"
 #include "algorithms/objects.h"
 #include "algorithms/register.h"
@@ -17,8 +18,14 @@ std::vector<ParamField> EnvCapOptions::Fields() {
   return {{"min_cluster_points", &min_cluster_points, "smaller clusters are not registered, >= 10"},
           {"min_fitness", &min_fitness, "registrations with less fitness are not database objects, [0, 1]"},
           {"min_extent", &min_extent, "a registered cluster spans at least this fraction of its template's diameter, [0, 1]"},
+          {"max_see_through", &max_see_through,
+           "... nor one where the sensor sees 5 cm or more behind more of the template's points facing it, [0, 1]"},
           {"merge_distance_m", &merge_distance_m, "a cluster this close to a registered template joins it (m), > 0"},
           {"merge_fraction", &merge_fraction, "... with at least this fraction of its points, (0, 1]"},
+          {"group_distance_m", &group_distance_m,
+           "clusters that fail alone but place one template this close are registered together (m; 0 off), >= 0"},
+          {"reclaim_distance_m", &reclaim_distance_m,
+           "plane pixels this near a registered template (or a depth step, if more) join its object (m; 0 off), >= 0"},
           {"max_tracks", &max_tracks, "dynamic objects followed at once, >= 1"},
           {"stages", &stages, "0: the seed's stage variants, 1: the best of ours"}};
 }
@@ -27,9 +34,13 @@ void EnvCapOptions::Check() const {
   KINSIM_THROW_UNLESS(min_cluster_points >= 10, "pipeline: min_cluster_points = ", min_cluster_points, " must be >= 10");
   KINSIM_THROW_UNLESS(min_fitness >= 0 && min_fitness <= 1, "pipeline: min_fitness = ", min_fitness, " must be in [0, 1]");
   KINSIM_THROW_UNLESS(min_extent >= 0 && min_extent <= 1, "pipeline: min_extent = ", min_extent, " must be in [0, 1]");
+  KINSIM_THROW_UNLESS(max_see_through >= 0 && max_see_through <= 1, "pipeline: max_see_through = ", max_see_through,
+                      " must be in [0, 1]");
   KINSIM_THROW_UNLESS(merge_distance_m > 0, "pipeline: merge_distance_m = ", merge_distance_m, " must be > 0");
   KINSIM_THROW_UNLESS(merge_fraction > 0 && merge_fraction <= 1, "pipeline: merge_fraction = ", merge_fraction,
                       " must be in (0, 1]");
+  KINSIM_THROW_UNLESS(group_distance_m >= 0, "pipeline: group_distance_m = ", group_distance_m, " must be >= 0");
+  KINSIM_THROW_UNLESS(reclaim_distance_m >= 0, "pipeline: reclaim_distance_m = ", reclaim_distance_m, " must be >= 0");
   KINSIM_THROW_UNLESS(max_tracks >= 1, "pipeline: max_tracks = ", max_tracks, " must be >= 1");
   KINSIM_THROW_UNLESS(stages == 0 || stages == 1, "pipeline: stages = ", stages, " must be 0 or 1");
 }
@@ -62,6 +73,10 @@ class Occupancy {
   std::unordered_set<int64_t> cells_;
 };
 
+constexpr double kSeeThroughMargin = 0.05;  // m: the sensor sees this far behind a template point
+constexpr float kDepthStepAt1m = 1.0f / (8 * 580 * 0.075f);  // the Kinect's depth step at 1 m (m), as z^2
+constexpr float kSurfaceCell = 0.02f;                         // m, of the templates' bucket grids
+
 double BoxOverlap(const PixelBox& a, const PixelBox& b) {
   const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
   const int x1 = std::min(a.x + a.width, b.x + b.width), y1 = std::min(a.y + a.height, b.y + b.height);
@@ -76,7 +91,7 @@ class EnvCap final : public ScenePipeline {
     const Registry& r = GlobalRegistry();
     planes_ = r.MakeAs<PlaneSegmenter>(seed ? "planes.ransac" : "planes.msac");
     objects_ = r.MakeAs<ObjectSegmenter>("objects.euclidean");
-    registrar_ = r.MakeAs<Registrar>(seed ? "register.fpfh_sacia_icp" : "register.upright_icp");
+    registrar_ = r.MakeAs<Registrar>(seed ? "register.fpfh_sacia_icp" : "register.rest_icp");
     dynamic_ = r.MakeAs<DynamicDetector>(seed ? "dynamic.framediff" : "dynamic.mog2");
     tracker_name_ = seed ? "track.meanshift" : "track.meanshift.kalman";
   }
@@ -86,6 +101,8 @@ class EnvCap final : public ScenePipeline {
     registrar_->SetTemplates(db_);
     occupancy_.clear();
     for (const auto& t : db_.templates) occupancy_.emplace_back(t.points, static_cast<float>(o_.merge_distance_m));
+    surfaces_.assign(db_.templates.size(), {});
+    for (size_t k = 0; k < db_.templates.size(); ++k) surfaces_[k].Build(db_.templates[k].points, kSurfaceCell);
   }
 
   const SceneDescription& Frame(const RgbdFrame& frame) override {
@@ -95,51 +112,201 @@ class EnvCap final : public ScenePipeline {
   }
 
  private:
-  /// Planes, clusters, registration; a cluster lying on an already registered template (the
-  /// chair's back beside its seat, seed Fig. 4) joins that object.
+  /// A cluster at start-up: its points, pixels and registration.
+  struct Piece {
+    std::vector<Eigen::Vector3f> points;
+    std::vector<int> pixels;
+    RegistrationResult registration;
+    int clusters = 1;
+  };
+
+  /// Planes, clusters, registration. A cluster lying on an already registered template (the
+  /// chair's back beside its seat, seed Fig. 4) joins that object; a cluster that fails alone
+  /// but places the same template at the same spot as an object or another such cluster (a
+  /// lamp's shade and its pole, apart in depth) is registered together with it.
   void StartUp(const RgbdFrame& frame) {
     scene_ = {};
     scene_.planes = planes_->Segment(frame).planes;
     const int w = frame.depth_m.width();
+    std::vector<Piece> found, pending;
     for (const ObjectSegment& segment : objects_->Segment(frame).objects) {
-      std::vector<Eigen::Vector3f> points;
-      points.reserve(segment.pixels.size());
-      for (int i : segment.pixels) points.push_back(frame.depth_camera.Unproject(i % w, i / w, frame.depth_m.data()[i]));
-      if (MergeIntoRegistered(points, segment.pixels)) continue;
-      SceneObject object;
-      object.pixels = segment.pixels;
-      if (static_cast<int>(points.size()) >= o_.min_cluster_points) {
-        const RegistrationResult r = registrar_->Register(points, frame.down);
-        // A fragment (a patch of wall) fits anywhere on a template: the cluster must span a
-        // good part of the template too.
-        Eigen::Vector3f lo = points[0], hi = points[0];
-        for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-        const bool spans = r.success && (hi - lo).norm() >= o_.min_extent * db_.templates[r.template_index].diameter_m;
-        if (r.success && r.fitness >= o_.min_fitness && spans) {
-          object.template_index = r.template_index;
-          object.camera_from_object = r.camera_from_object;
-          object.fitness = r.fitness;
+      Piece piece;
+      piece.pixels = segment.pixels;
+      piece.points.reserve(segment.pixels.size());
+      for (int i : segment.pixels)
+        piece.points.push_back(frame.depth_camera.Unproject(i % w, i / w, frame.depth_m.data()[i]));
+      if (MergeInto(&found, piece)) continue;
+      if (static_cast<int>(piece.points.size()) >= o_.min_cluster_points) {
+        piece.registration = registrar_->Register(piece.points, frame.down);
+        if (Accepted(frame, piece)) {
+          found.push_back(std::move(piece));
+          continue;
         }
       }
-      scene_.objects.push_back(std::move(object));
+      pending.push_back(std::move(piece));
     }
+    Group(frame, &found, &pending);
+    std::vector<Piece> rest;
+    for (Piece& piece : pending)
+      if (!MergeInto(&found, piece)) rest.push_back(std::move(piece));
+    for (Piece& piece : found) Reclaim(frame, &piece);
+    for (Piece& piece : found) Add(std::move(piece), true);
+    for (Piece& piece : rest) Add(std::move(piece), false);
   }
 
-  bool MergeIntoRegistered(const std::vector<Eigen::Vector3f>& points, const std::vector<int>& pixels) {
-    for (SceneObject& object : scene_.objects) {
-      if (object.template_index < 0 || points.empty()) continue;
-      const Eigen::Isometry3f object_from_camera = object.camera_from_object.inverse().cast<float>();
-      const Occupancy& near = occupancy_[object.template_index];
+  /// Background-plane pixels on a registered object's template surface join the object: the
+  /// floor plane's inliers take the bottom few cm of whatever stands on it (a lamp's base).
+  /// On the surface: within reclaim_distance_m, or the depth step at the pixel's range.
+  void Reclaim(const RgbdFrame& frame, Piece* piece) {
+    if (o_.reclaim_distance_m <= 0 || piece->pixels.empty()) return;
+    const int w = frame.depth_m.width();
+    // Only near the object's pixels: their box, grown by a quarter and 8 px.
+    int u0 = w, v0 = frame.depth_m.height(), u1 = -1, v1 = -1;
+    for (int i : piece->pixels) u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+    const int gu = 8 + (u1 - u0) / 4, gv = 8 + (v1 - v0) / 4;
+    u0 -= gu, u1 += gu, v0 -= gv, v1 += gv;
+    const RegistrationResult& r = piece->registration;
+    const Eigen::Isometry3f object_from_camera = r.camera_from_object.inverse().cast<float>();
+    const BucketGrid& surface = surfaces_[r.template_index];
+    std::vector<int> claimed;
+    for (Plane& plane : scene_.planes) {
+      size_t kept = 0;
+      for (int i : plane.pixels) {
+        const int u = i % w, v = i / w;
+        bool on = false;
+        if (u >= u0 && u <= u1 && v >= v0 && v <= v1) {
+          const float z = frame.depth_m.data()[i];
+          const float reach = std::max(static_cast<float>(o_.reclaim_distance_m), kDepthStepAt1m * z * z);
+          on = surface.Nearest(object_from_camera * frame.depth_camera.Unproject(u, v, z), reach * reach) >= 0;
+        }
+        if (on) {
+          claimed.push_back(i);
+        } else {
+          plane.pixels[kept++] = i;
+        }
+      }
+      plane.pixels.resize(kept);
+    }
+    if (claimed.empty()) return;
+    std::sort(claimed.begin(), claimed.end());
+    std::vector<int> joined;
+    std::merge(piece->pixels.begin(), piece->pixels.end(), claimed.begin(), claimed.end(), std::back_inserter(joined));
+    piece->pixels = std::move(joined);
+  }
+
+  /// The fraction of the template's points facing the camera, at the registered pose, behind
+  /// which the camera sees farther than margin_m: surface the object would put where the
+  /// sensor sees through it. Points off the image or over holes do not count.
+  double SeeThrough(const RgbdFrame& frame, const RegistrationResult& r, double margin_m) const {
+    const Template& t = db_.templates[r.template_index];
+    const Eigen::Isometry3f camera_from_object = r.camera_from_object.cast<float>();
+    const PinholeCamera& cam = frame.depth_camera;
+    int seen = 0, through = 0;
+    for (size_t i = 0; i < t.points.size(); ++i) {
+      const Eigen::Vector3f p = camera_from_object * t.points[i];
+      if (p.z() <= 0 || (camera_from_object.linear() * t.normals[i]).dot(p) >= 0) continue;
+      const Eigen::Vector2d uv = cam.Project(p.cast<double>());
+      const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+      if (u < 0 || v < 0 || u >= frame.depth_m.width() || v >= frame.depth_m.height()) continue;
+      const float d = frame.depth_m(u, v);
+      if (!(d > 0)) continue;
+      ++seen;
+      through += d > p.z() + margin_m;
+    }
+    return seen > 0 ? static_cast<double>(through) / seen : 1.0;
+  }
+
+  /// A registration good enough for a database object. A fragment (a patch of wall) fits
+  /// anywhere on a template: the cluster must span a good part of the template too. And a
+  /// template in front of what the sensor sees is not there.
+  bool Accepted(const RgbdFrame& frame, const Piece& piece) const {
+    const RegistrationResult& r = piece.registration;
+    if (!r.success || r.fitness < o_.min_fitness || piece.points.empty()) return false;
+    Eigen::Vector3f lo = piece.points[0], hi = piece.points[0];
+    for (const auto& p : piece.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    return (hi - lo).norm() >= o_.min_extent * db_.templates[r.template_index].diameter_m &&
+           SeeThrough(frame, r, kSeeThroughMargin) <= o_.max_see_through;
+  }
+
+  /// Whether two registrations place the same template within group_distance_m.
+  bool SameSpot(const RegistrationResult& a, const RegistrationResult& b) const {
+    return a.success && b.success && a.template_index == b.template_index &&
+           (a.camera_from_object.translation() - b.camera_from_object.translation()).norm() <= o_.group_distance_m;
+  }
+
+  /// The two pieces as one cluster, registered.
+  Piece Joined(const RgbdFrame& frame, const Piece& a, const Piece& b) {
+    Piece both;
+    both.points = a.points;
+    both.points.insert(both.points.end(), b.points.begin(), b.points.end());
+    std::merge(a.pixels.begin(), a.pixels.end(), b.pixels.begin(), b.pixels.end(), std::back_inserter(both.pixels));
+    both.clusters = a.clusters + b.clusters;
+    both.registration = registrar_->Register(both.points, frame.down);
+    return both;
+  }
+
+  /// Each pending piece, largest first, registered together with an object or a later
+  /// pending piece at the same spot (SameSpot); the first pair that is accepted stands.
+  void Group(const RgbdFrame& frame, std::vector<Piece>* found, std::vector<Piece>* pending) {
+    if (o_.group_distance_m <= 0) return;
+    std::vector<Piece>& p = *pending;
+    std::vector<char> taken(p.size(), 0);
+    for (size_t i = 0; i < p.size(); ++i) {
+      for (Piece& object : *found) {
+        if (!SameSpot(object.registration, p[i].registration)) continue;
+        Piece both = Joined(frame, object, p[i]);
+        if (!Accepted(frame, both)) continue;
+        object = std::move(both);
+        taken[i] = 1;
+        break;
+      }
+      for (size_t j = i + 1; j < p.size() && !taken[i]; ++j) {
+        if (taken[j] || !SameSpot(p[i].registration, p[j].registration)) continue;
+        Piece both = Joined(frame, p[i], p[j]);
+        if (!Accepted(frame, both)) continue;
+        found->push_back(std::move(both));
+        taken[i] = taken[j] = 1;
+      }
+    }
+    std::vector<Piece> left;
+    for (size_t i = 0; i < p.size(); ++i)
+      if (!taken[i]) left.push_back(std::move(p[i]));
+    p = std::move(left);
+  }
+
+  /// Whether the piece lies on an object's template (merge_fraction of its points within
+  /// merge_distance_m); if so it joins that object.
+  bool MergeInto(std::vector<Piece>* found, const Piece& piece) const {
+    for (Piece& object : *found) {
+      const RegistrationResult& r = object.registration;
+      if (piece.points.empty()) continue;
+      const Eigen::Isometry3f object_from_camera = r.camera_from_object.inverse().cast<float>();
+      const Occupancy& near = occupancy_[r.template_index];
       size_t inside = 0;
-      for (const auto& p : points) inside += near.Near(object_from_camera * p);
-      if (inside < o_.merge_fraction * points.size()) continue;
+      for (const auto& p : piece.points) inside += near.Near(object_from_camera * p);
+      if (inside < o_.merge_fraction * piece.points.size()) continue;
       std::vector<int> joined;
-      std::merge(object.pixels.begin(), object.pixels.end(), pixels.begin(), pixels.end(), std::back_inserter(joined));
+      std::merge(object.pixels.begin(), object.pixels.end(), piece.pixels.begin(), piece.pixels.end(),
+                 std::back_inserter(joined));
       object.pixels = std::move(joined);
-      ++object.clusters;
+      object.points.insert(object.points.end(), piece.points.begin(), piece.points.end());
+      object.clusters += piece.clusters;
       return true;
     }
     return false;
+  }
+
+  /// The piece as a scene object, with its registration when `registered`.
+  void Add(Piece piece, bool registered) {
+    SceneObject object;
+    object.pixels = std::move(piece.pixels);
+    object.clusters = piece.clusters;
+    if (registered) {
+      object.template_index = piece.registration.template_index;
+      object.camera_from_object = piece.registration.camera_from_object;
+      object.fitness = piece.registration.fitness;
+    }
+    scene_.objects.push_back(std::move(object));
   }
 
   /// Live tracks follow their target; new detections away from them start new ones.
@@ -181,6 +348,7 @@ class EnvCap final : public ScenePipeline {
   std::string tracker_name_;
   TemplateDatabase db_;
   std::vector<Occupancy> occupancy_;
+  std::vector<BucketGrid> surfaces_;  // per template, exact nearest points
   SceneDescription scene_;
   std::vector<Live> live_;
   bool started_ = false;
@@ -197,8 +365,9 @@ void RegisterPipeline(Registry& registry) {
                                     seed);
   EnvCapOptions best = seed;
   best.stages = 1;
+  best.min_fitness = 0.75;  // register.rest_icp's inliers widen with the depth step
   AddVariant<ScenePipeline, EnvCap>(registry, "pipeline.envcap.best",
-                                    "the same system with planes.msac, register.upright_icp, dynamic.mog2 and "
+                                    "the same system with planes.msac, register.rest_icp, dynamic.mog2 and "
                                     "track.meanshift.kalman",
                                     best);
 }

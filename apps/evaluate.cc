@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "algorithms/buckets.h"
 #include "algorithms/calib.h"
 #include "algorithms/colorseg.h"
 #include "algorithms/dynamic.h"
@@ -559,25 +560,49 @@ std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int 
 
 namespace {
 
-/// The rotations of a template onto itself (object frame) besides the identity: turns about
+/// The rotations of an object onto itself (object frame) besides the identity: turns about
 /// its z axis by 360/k degrees (k = 2, 3, 4, 6) and half turns about x and y that map its
-/// points within 5 mm (mean) of itself. `continuous` when it is symmetric about z at 45 and
+/// surface within 5 mm (mean) of itself. `continuous` when it is symmetric about z at 45 and
 /// 90 degrees both (a lamp): then yaw is unobservable altogether.
 struct Symmetry {
   std::vector<Eigen::Matrix3d> rotations;
   bool continuous = false;
 };
 
-Symmetry SymmetryOf(const algorithms::Template& t) {
-  const size_t stride = std::max<size_t>(1, t.points.size() / 300);
+/// Points over a mesh's whole surface, about `spacing` apart: a 2D Kronecker sequence over
+/// each triangle, so the same mesh gives the same points.
+std::vector<Eigen::Vector3f> SurfaceSamples(const sim::Mesh& mesh, float spacing) {
+  std::vector<Eigen::Vector3f> out;
+  for (const sim::MeshPart& part : mesh.parts)
+    for (const auto& t : part.triangles) {
+      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
+      const float area = 0.5f * (b - a).cross(c - a).norm();
+      const int n = std::max(1, static_cast<int>(std::lround(area / (spacing * spacing))));
+      for (int i = 0; i < n; ++i) {
+        float r1 = std::fmod(0.5f + i * 0.7548777f, 1.f), r2 = std::fmod(0.5f + i * 0.5698403f, 1.f);
+        if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
+        out.push_back(a + r1 * (b - a) + r2 * (c - a));
+      }
+    }
+  return out;
+}
+
+/// The object's symmetries from its whole surface (a template, seen from above, lacks its
+/// underside, and a box stood on its end is the same box either way up).
+Symmetry SymmetryOf(const sim::Mesh& mesh) {
+  constexpr float kSpacing = 0.004f;
+  const std::vector<Eigen::Vector3f> surface = SurfaceSamples(mesh, kSpacing);
+  algorithms::BucketGrid grid;
+  grid.Build(surface, 4 * kSpacing);
+  const size_t stride = std::max<size_t>(1, surface.size() / 1000);
   const auto maps_onto_itself = [&](const Eigen::Matrix3f& turn) {
     double sum = 0;
     int n = 0;
-    for (size_t i = 0; i < t.points.size(); i += stride, ++n) {
-      const Eigen::Vector3f q = turn * t.points[i];
-      float best = std::numeric_limits<float>::infinity();
-      for (const auto& p : t.points) best = std::min(best, (p - q).squaredNorm());
-      sum += std::sqrt(best);
+    for (size_t i = 0; i < surface.size(); i += stride, ++n) {
+      const Eigen::Vector3f q = turn * surface[i];
+      constexpr float kFar = 0.05f;  // a point this far off is off the surface, whatever the distance
+      const int j = grid.Nearest(q, kFar * kFar);
+      sum += j >= 0 ? (surface[j] - q).norm() : kFar;
     }
     return n > 0 && sum / n < 0.005;
   };
@@ -628,7 +653,8 @@ class RegisterEvaluator final : public TaskEvaluator {
       const std::vector<Eigen::Vector3f> cluster = truth.MeasuredPoints(static_cast<int>(o));
       if (cluster.size() < 50) continue;
       const algorithms::RegistrationResult r =
-          Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected, &scene_);
+          Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected,
+                *scenario_.objects[o].mesh, &scene_);
       last_.push_back({o, r});
     }
     // Each template object again at the scenario's random_poses new poses, on its own seed
@@ -638,7 +664,7 @@ class RegisterEvaluator final : public TaskEvaluator {
       const auto& object = scenario_.objects[o];
       if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
       for (const PoseView& view : truth.RandomViews(static_cast<int>(o)))
-        Score(view.points, view.camera_from_object, object.name, &random_);
+        Score(view.points, view.camera_from_object, object.name, *object.mesh, &random_);
     }
   }
 
@@ -684,16 +710,16 @@ class RegisterEvaluator final : public TaskEvaluator {
     std::vector<double> rotation, translation, add, adds, recall, success, template_ok, fitness, rmse;
   };
 
-  /// Registers `cluster` (timed), scores it against `gt` and the `expected` template and
-  /// appends the scores to `out`.
+  /// Registers `cluster` (timed), scores it against `gt` and the `expected` template (the
+  /// object's `mesh`) and appends the scores to `out`.
   algorithms::RegistrationResult Score(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Isometry3d& gt,
-                                       const std::string& expected, Scores* out) {
+                                       const std::string& expected, const sim::Mesh& mesh, Scores* out) {
     algorithms::RegistrationResult r;
     frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster, down_); }));
     const algorithms::Template& model = *db_.Find(expected);
     const bool right_template = r.success && db_.templates[r.template_index].name == expected;
     auto sym = symmetry_.find(expected);
-    if (sym == symmetry_.end()) sym = symmetry_.emplace(expected, SymmetryOf(model)).first;
+    if (sym == symmetry_.end()) sym = symmetry_.emplace(expected, SymmetryOf(mesh)).first;
     const double rot = SymmetricRotationErrorDeg(r.camera_from_object.linear(), gt.linear(), sym->second);
     const double trans = metrics::TranslationError(r.camera_from_object.translation(), gt.translation());
     std::vector<Eigen::Vector3d> points;
@@ -816,7 +842,7 @@ class PipelineEvaluator final : public TaskEvaluator {
       const algorithms::Template* model = db_.Find(expected);
       if (!model || truth.MeasuredPoints(static_cast<int>(o)).size() < 50) continue;
       const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
-      const Symmetry symmetry = SymmetryOf(*model);
+      const Symmetry symmetry = SymmetryOf(*scenario_.objects[o].mesh);
       bool hit = false;
       for (size_t k = 0; k < scene.objects.size() && !hit; ++k) {
         const auto& s = scene.objects[k];

@@ -244,6 +244,88 @@ TEST(Harness, WholePipelineFindsThePlanesAndRegistersTheCrate) {
   EXPECT_EQ(scene.at("planes").size(), 3u);
 }
 
+// Seed 000 Fig. 6: a box lying on the floor is the template, and the same box stands on its
+// end beside it, statistical depth. The box top, a plane at 0.3 m, and the band across the
+// standing box at that height are together larger than min_area_m2, but each alone is not:
+// they stay objects. Registered upright only, the standing box cannot be; over its stable
+// sides, it is (up to the box's own half turns).
+TEST(Harness, ABoxStoodOnItsEndRegistersAgainstItsLyingTemplate) {
+  TempDir dir;
+  WriteText(dir / "fig6.yaml",
+            "name: fig6\nseed: 31\nframes: 1\ntasks: [objects, register, pipeline]\nsensors:\n"
+            "  - name: k0\n    noise: statistical\n    pose: {position: [0, -0.2, 1.2], look_at: [0, 2.0, 0.3]}\n"
+            "objects:\n"
+            "  - {name: floor, class: background, shape: {plane: {size: [6, 6]}}, pose: {position: [0, 1.5, 0]}}\n"
+            "  - {name: wall, class: background, shape: {box: {size: [5, 0.1, 3]}}, pose: {position: [0, 3.3, 1.5]}}\n"
+            "  - {name: crate, class: stationary, template: true, shape: {box: {size: [0.6, 0.35, 0.3]}},\n"
+            "     pose: {position: [-0.45, 1.9, 0.15], rotation: {rpy_deg: [0, 0, 20]}}}\n"
+            "  - {name: crate_on_end, class: stationary, shape: {box: {size: [0.6, 0.35, 0.3]}},\n"
+            "     pose: {position: [0.5, 2.1, 0.3], rotation: {rpy_deg: [0, 90, 35]}}}\n");
+  const auto report = RunSuite(Options({dir / "fig6.yaml"}, dir / "out", "*"), algorithms::GlobalRegistry());
+  EXPECT_GT(Find(report, "fig6", "objects.euclidean").metrics.at("iou"), 0.88);  // 0.64 for the lying box with the plane
+  EXPECT_EQ(Find(report, "fig6", "register.upright_icp").metrics.at("success_rate"), 0.5);  // the lying one only
+  EXPECT_EQ(Find(report, "fig6", "register.rest_icp").metrics.at("success_rate"), 1.0);
+  const auto& best = Find(report, "fig6", "pipeline.envcap.best");
+  EXPECT_EQ(best.metrics.at("success_rate"), 1.0);
+  EXPECT_EQ(best.metrics.at("precision"), 1.0);
+  EXPECT_GT(best.metrics.at("iou"), 0.88);
+}
+
+// room_ball's floor lamp, 3.4 m away behind the box: its pole stands 15 cm behind its
+// shade's front, so they are two clusters, and neither is a registration alone (the shade
+// spans too little of the lamp; the pole fits it at several heights, and the wall shows
+// through where that lamp would be). Registered together, they are the lamp.
+TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
+  TempDir dir;
+  algorithms::Registry registry = algorithms::GlobalRegistry();
+  registry.Replace({"pipeline.ungrouped", "pipeline", "test: pipeline.envcap.best without grouping", {}, {}},
+                   [](const algorithms::Params&) {
+                     return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"group_distance_m", 0.0}});
+                   });
+  RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "pipeline.*");
+  o.frames = 1;
+  o.images = false;
+  const auto report = RunSuite(o, registry);
+  const auto& best = Find(report, "room_ball", "pipeline.envcap.best");
+  EXPECT_EQ(best.metrics.at("success_rate"), 1.0);  // the chair and the lamp, within 5 deg / 5 cm
+  EXPECT_EQ(best.metrics.at("precision"), 1.0);
+  EXPECT_GT(best.metrics.at("iou"), 0.88);
+  const auto& ungrouped = Find(report, "room_ball", "pipeline.ungrouped");
+  EXPECT_EQ(ungrouped.metrics.at("success_rate"), 0.5);  // the chair only
+  EXPECT_LT(ungrouped.metrics.at("iou"), 0.87);
+}
+
+// The floor lamp alone, 3.4 m away, in full view: its pole lines up with strips of the floor
+// in a plane through the camera, which the sensor could not see as a surface (every point at
+// grazing incidence); that is no background plane, and the shade and pole stay objects. The
+// shade registers alone; the pole, 15 cm behind it, joins it registered together.
+TEST(Harness, ALampInFullViewIsNotCutByAPlaneThroughTheCamera) {
+  TempDir dir;
+  fs::copy(fs::path(KINSIM_SOURCE_DIR) / "scenarios/meshes", dir / "meshes", fs::copy_options::recursive);
+  WriteText(dir / "lamp.yaml",
+            "name: lamp\nseed: 7\nframes: 1\ntasks: [planes, objects, register, pipeline]\nsensors:\n"
+            "  - name: k0\n    noise: statistical\n    pose: {position: [0, -0.5, 1.0], look_at: [0, 3, 0.8]}\n"
+            "objects:\n"
+            "  - {name: floor, class: background, shape: {plane: {size: [6, 8]}}, pose: {position: [0, 1.5, 0]}}\n"
+            "  - {name: wall, class: background, shape: {box: {size: [5, 0.1, 3]}}, pose: {position: [0, 3.5, 1.5]}}\n"
+            "  - {name: lamp, class: stationary, template: true, shape: {mesh: {file: meshes/lamp.obj}},\n"
+            "     pose: {position: [-0.9, 2.8, 0]}}\n");
+  algorithms::Registry registry = algorithms::GlobalRegistry();
+  registry.Replace({"pipeline.ungrouped", "pipeline", "test: pipeline.envcap.best without grouping", {}, {}},
+                   [](const algorithms::Params&) {
+                     return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"group_distance_m", 0.0}});
+                   });
+  RunOptions o = Options({dir / "lamp.yaml"}, dir / "out", "*");
+  o.images = false;
+  const auto report = RunSuite(o, registry);
+  EXPECT_EQ(Find(report, "lamp", "planes.ransac").metrics.at("hoover_noise"), 0.0);
+  EXPECT_GT(Find(report, "lamp", "objects.euclidean").metrics.at("iou"), 0.5);  // 0.25 with the plane
+  const auto& best = Find(report, "lamp", "pipeline.envcap.best");
+  EXPECT_EQ(best.metrics.at("success_rate"), 1.0);
+  EXPECT_GT(best.metrics.at("iou"), 0.75);
+  EXPECT_LT(Find(report, "lamp", "pipeline.ungrouped").metrics.at("iou"), 0.65);  // the shade only
+}
+
 TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
