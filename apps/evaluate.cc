@@ -332,6 +332,7 @@ class ObjectsEvaluator final : public TaskEvaluator {
     const metrics::SegmentationResult s =
         metrics::ScoreSegmentation(gt.id, gt.count, found_, static_cast<int>(last_.objects.size()));
     iou_.push_back(s.mean_iou), pq_.push_back(s.pq), f_os_.push_back(s.f_os), f_us_.push_back(s.f_us);
+    for (int k = 0; k < gt.count; ++k) iou_of_[truth.scenario().objects[gt.object_index[k]].name].push_back(s.iou_per_gt[k]);
     precision_.push_back(s.tp + s.fp > 0 ? double(s.tp) / (s.tp + s.fp) : 1.0);
     recall_.push_back(s.tp + s.fn > 0 ? double(s.tp) / (s.tp + s.fn) : 1.0);
     for (int k = 0; k < gt.count; ++k)
@@ -353,6 +354,7 @@ class ObjectsEvaluator final : public TaskEvaluator {
     r->metrics["recall"] = Mean(recall_);
     r->metrics["centroid_error_m"] = Mean(centroid_);
     r->per_frame["iou"] = iou_;
+    for (const auto& [name, iou] : iou_of_) r->per_object[name]["iou"] = Mean(iou);
   }
 
  private:
@@ -360,6 +362,7 @@ class ObjectsEvaluator final : public TaskEvaluator {
   algorithms::ObjectsResult last_;
   std::vector<int> found_;
   std::vector<double> iou_, pq_, f_os_, f_us_, precision_, recall_, centroid_;
+  std::map<std::string, std::vector<double>> iou_of_;  // per scenario object, over the frames it is seen
 };
 
 // ------------------------------------------------------------------------------------ dynamic
@@ -804,6 +807,7 @@ class PipelineEvaluator final : public TaskEvaluator {
     r->metrics["mota"] = m.mota;
     r->metrics["motp_m"] = m.motp_m;
     r->metrics["hota"] = m.hota;
+    r->per_object = per_object_;
   }
 
   void WriteOutputs(const std::filesystem::path& dir, const std::string& stem) const override {
@@ -833,6 +837,8 @@ class PipelineEvaluator final : public TaskEvaluator {
       for (int i : scene.objects[k].pixels) segments[i] = static_cast<int>(k) + 1;
     segmentation_ = metrics::ScoreSegmentation(object_truth.id, object_truth.count, segments,
                                                static_cast<int>(scene.objects.size()));
+    for (int k = 0; k < object_truth.count; ++k)
+      per_object_[scenario_.objects[object_truth.object_index[k]].name]["iou"] = segmentation_.iou_per_gt[k];
     // Objects: each template instance, and each registered scene object, right or not.
     const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
     std::vector<bool> used(scene.objects.size(), false);
@@ -852,6 +858,7 @@ class PipelineEvaluator final : public TaskEvaluator {
         used[k] = used[k] || hit;
       }
       found_.push_back(hit);
+      per_object_[scenario_.objects[o].name]["success_rate"] = hit;
     }
     for (size_t k = 0; k < scene.objects.size(); ++k)
       if (scene.objects[k].template_index >= 0) right_.push_back(used[k]);
@@ -882,6 +889,7 @@ class PipelineEvaluator final : public TaskEvaluator {
   int frames_ = 0;
   double startup_ms_ = 0;
   int hoover_correct_ = 0;
+  std::map<std::string, std::map<std::string, double>> per_object_;  // iou and success_rate per scenario object
   metrics::SegmentationResult segmentation_;
   std::vector<algorithms::SceneObject> objects_;
   std::vector<double> found_, right_;

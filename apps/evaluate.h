@@ -91,6 +91,7 @@ class TruthFrame {
   const sim::SensorFrame& frame() const { return frame_; }
   const sim::FrameTruth& truth() const { return truth_; }
   uint64_t seed() const { return seed_; }
+  const sim::Scenario& scenario() const { return scenario_; }
 
  private:
   const sim::Scenario& scenario_;

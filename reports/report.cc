@@ -161,6 +161,12 @@ std::string ToJson(const Report& report) {
               {"algorithm", r.algorithm}, {"task", r.task},        {"params", params},
               {"metrics", metrics},     {"timing_ms", {{"median", Number(r.median_ms)}, {"p95", Number(r.p95_ms)}}},
               {"per_frame", per_frame}};
+    if (!r.per_object.empty()) {
+      json objects = json::object();
+      for (const auto& [name, values] : r.per_object)
+        for (const auto& [k, v] : values) objects[name][k] = Number(v);
+      j["per_object"] = objects;
+    }
     if (!r.error.empty()) j["error"] = r.error;
     results.push_back(j);
   }
@@ -247,6 +253,12 @@ Report FromJson(const std::string& text, const std::string& where) {
       KINSIM_THROW_UNLESS(v.is_array(), w, ".per_frame.", k, ": expected an array");
       for (const auto& e : v) res.per_frame[k].push_back(ReadNumber(e, w + ".per_frame." + k));
     }
+    if (x.contains("per_object"))
+      for (const auto& [name, values] : Field(x, "per_object", T::object, w).items()) {
+        KINSIM_THROW_UNLESS(values.is_object(), w, ".per_object.", name, ": expected an object");
+        for (const auto& [k, v] : values.items())
+          res.per_object[name][k] = ReadNumber(v, w + ".per_object." + name + "." + k);
+      }
     const json& t = Field(x, "timing_ms", T::object, w);
     res.median_ms = ReadNumber(Field(t, "median", T::number_float, w), w);
     res.p95_ms = ReadNumber(Field(t, "p95", T::number_float, w), w);

@@ -19,6 +19,8 @@ struct Result {
   std::map<std::string, double> params;
   std::map<std::string, double> metrics;  // NaN: undefined (written as null)
   std::map<std::string, std::vector<double>> per_frame;
+  // METRICS.md: per-object values, by scenario object name, then metric (omitted when empty).
+  std::map<std::string, std::map<std::string, double>> per_object;
   double median_ms = 0, p95_ms = 0;  // the algorithm's time per frame
   std::string error;                 // set when the algorithm threw; metrics are then empty
 };

@@ -269,6 +269,10 @@ TEST(Harness, ABoxStoodOnItsEndRegistersAgainstItsLyingTemplate) {
   EXPECT_EQ(best.metrics.at("success_rate"), 1.0);
   EXPECT_EQ(best.metrics.at("precision"), 1.0);
   EXPECT_GT(best.metrics.at("iou"), 0.88);
+  for (const char* crate : {"crate", "crate_on_end"}) {  // METRICS.md's per_object values
+    EXPECT_EQ(best.per_object.at(crate).at("success_rate"), 1.0) << crate;
+    EXPECT_GT(best.per_object.at(crate).at("iou"), 0.88) << crate;
+  }
 }
 
 // room_ball's floor lamp, 3.4 m away behind the box: its pole stands 15 cm behind its
