@@ -19,7 +19,8 @@ std::vector<ParamField> EnvCapOptions::Fields() {
           {"min_fitness", &min_fitness, "registrations with less fitness are not database objects, [0, 1]"},
           {"min_extent", &min_extent, "a registered cluster spans at least this fraction of its template's diameter, [0, 1]"},
           {"max_see_through", &max_see_through,
-           "... nor one where the sensor sees 5 cm or more behind more of the template's points facing it, [0, 1]"},
+           "... nor one where the sensor sees 5 cm behind more of the template's points facing it, or more of them "
+           "lie 5 cm behind a background plane, [0, 1]"},
           {"merge_distance_m", &merge_distance_m, "a cluster this close to a registered template joins it (m), > 0"},
           {"merge_fraction", &merge_fraction, "... with at least this fraction of its points, (0, 1]"},
           {"group_distance_m", &group_distance_m,
@@ -216,16 +217,40 @@ class EnvCap final : public ScenePipeline {
     return seen > 0 ? static_cast<double>(through) / seen : 1.0;
   }
 
+  /// The largest fraction of the template's points, at the registered pose, more than
+  /// margin_m behind a background plane that the piece itself stands in front of: an object
+  /// does not stand through a wall (a patch of wall fits the back of a chair whose seat would
+  /// be inside the wall, hidden from the camera).
+  double ThroughPlanes(const Piece& piece, double margin_m) const {
+    const Template& t = db_.templates[piece.registration.template_index];
+    const Eigen::Isometry3d& camera_from_object = piece.registration.camera_from_object;
+    double worst = 0;
+    for (const Plane& plane : scene_.planes) {
+      const Eigen::Vector3d n = plane.coefficients.head<3>();
+      const double d = plane.coefficients[3];
+      size_t behind = 0;
+      for (const auto& p : piece.points) behind += n.dot(p.cast<double>()) + d < -margin_m;
+      if (behind > 0.05 * piece.points.size()) continue;  // the piece is behind this plane (under a table top)
+      const size_t stride = std::max<size_t>(1, t.points.size() / 2000);
+      size_t through = 0, n_points = 0;
+      for (size_t i = 0; i < t.points.size(); i += stride, ++n_points)
+        through += n.dot(camera_from_object * t.points[i].cast<double>()) + d < -margin_m;
+      worst = std::max(worst, static_cast<double>(through) / std::max<size_t>(1, n_points));
+    }
+    return worst;
+  }
+
   /// A registration good enough for a database object. A fragment (a patch of wall) fits
   /// anywhere on a template: the cluster must span a good part of the template too. And a
-  /// template in front of what the sensor sees is not there.
+  /// template in front of what the sensor sees, or through a wall, is not there.
   bool Accepted(const RgbdFrame& frame, const Piece& piece) const {
     const RegistrationResult& r = piece.registration;
     if (!r.success || r.fitness < o_.min_fitness || piece.points.empty()) return false;
     Eigen::Vector3f lo = piece.points[0], hi = piece.points[0];
     for (const auto& p : piece.points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
     return (hi - lo).norm() >= o_.min_extent * db_.templates[r.template_index].diameter_m &&
-           SeeThrough(frame, r, kSeeThroughMargin) <= o_.max_see_through;
+           SeeThrough(frame, r, kSeeThroughMargin) <= o_.max_see_through &&
+           ThroughPlanes(piece, kSeeThroughMargin) <= o_.max_see_through;
   }
 
   /// Whether two registrations place the same template within group_distance_m.

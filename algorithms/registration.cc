@@ -234,10 +234,7 @@ class FeatureRegistrar final : public Registrar {
 
  private:
   struct Model {
-    int template_index = 0;
-    bool upright = true;  // the template's own rest
-    Eigen::Matrix3f object_from_rest = Eigen::Matrix3f::Identity();
-    Cloud::Ptr cloud;  // in the rest frame  // at voxel_size_m: features and initial alignment
+    Cloud::Ptr cloud;  // at voxel_size_m: features and initial alignment
     Cloud::Ptr fine;   // at voxel_size_m / 2: ICP and scoring
     typename pcl::PointCloud<Feature>::Ptr features;
     std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;  // of fine

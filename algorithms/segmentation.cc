@@ -139,6 +139,26 @@ double LargestPieceArea(const std::vector<int>& pixels,
 }
 
 constexpr double kMinPlaneCosine = 0.17;  // cos 80 deg: the mean over a plane's inliers
+// Points seen 10 cm behind a plane, per plane pixel, in the box of its pixels: 0-0.1 behind a
+// wall or the floor (1-1.5 behind a slab of a far wall that its quantized depth splits off),
+// 3-5 behind the back of a chair or a box's top.
+constexpr double kMaxSeenBehind = 2.0;
+
+/// The points in the box of a plane's pixels seen more than 10 cm behind it, per pixel of the
+/// plane: none for a wall or the floor, whose far side the sensor cannot see.
+double SeenBehind(const PixelCloud& cloud, int width, const std::vector<int>& pixels, const Eigen::Vector4d& c) {
+  if (pixels.empty()) return 0;
+  int u0 = width, u1 = -1, v0 = pixels.front() / width, v1 = pixels.back() / width;
+  for (int i : pixels) u0 = std::min(u0, i % width), u1 = std::max(u1, i % width);
+  const Eigen::Vector3f n = c.head<3>().cast<float>();
+  const float d = static_cast<float>(c[3]);
+  size_t behind = 0;
+  for (size_t k = 0; k < cloud.points.size(); ++k) {
+    const int u = cloud.pixels[k] % width, v = cloud.pixels[k] / width;
+    if (u >= u0 && u <= u1 && v >= v0 && v <= v1) behind += n.dot(cloud.points[k]) + d < -0.1f;
+  }
+  return static_cast<double>(behind) / pixels.size();
+}
 
 std::vector<std::vector<int>> PixelsOfVoxelSets(const internal::PlaneExtraction& ex, const std::vector<int>& set_of_voxel,
                                                 int sets) {
@@ -223,7 +243,9 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
     double cosine = 0;
     for (int i : inliers.indices) cosine += c[3] / std::max(1e-6f, ex.voxels.centroids[i].norm());
     cosine /= inliers.indices.size();
+    // Nor is a surface with much seen behind it (a chair's back and legs) a wall or the floor.
     if (cosine >= kMinPlaneCosine && area >= options.min_area_m2 &&
+        SeenBehind(ex.cloud, frame.depth_m.width(), pixels, c) <= kMaxSeenBehind &&
         LargestPieceArea(pixels, frame.depth_m, frame.depth_camera, c.head<3>()) >= options.min_area_m2) {
       const int id = static_cast<int>(ex.result.planes.size());
       for (int i : inliers.indices) ex.plane_of_voxel[i] = id;

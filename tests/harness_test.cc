@@ -330,6 +330,20 @@ TEST(Harness, ALampInFullViewIsNotCutByAPlaneThroughTheCamera) {
   EXPECT_LT(Find(report, "lamp", "pipeline.ungrouped").metrics.at("iou"), 0.65);  // the shade only
 }
 
+// actor_chair's second seed: the chair's back and its legs on one side lie in one plane,
+// 0.35 m^2 of it, with the wall seen behind it all around: a surface with that much behind it
+// is not background, and the chair stays whole.
+TEST(Harness, AChairsBackIsNotAWall) {
+  TempDir dir;
+  RunOptions o = Options({ResolveScenario("actor_chair")}, dir / "out", "objects.euclidean");
+  o.frames = 1;
+  o.seeds = 2;
+  o.images = false;
+  const auto report = RunSuite(o, algorithms::GlobalRegistry());
+  for (int seed = 0; seed < 2; ++seed)
+    EXPECT_GT(Find(report, "actor_chair", "objects.euclidean", seed).per_object.at("chair").at("iou"), 0.8) << seed;
+}
+
 TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "statistical", 2));
