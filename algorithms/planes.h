@@ -1,5 +1,6 @@
 #pragma once
-/// Task `planes`: background planes (walls, floor, table tops) of one depth frame.
+/// Task `planes`: background planes (walls, floor: large surfaces, seen within 80 degrees, with
+/// nothing seen behind them) of one depth frame.
 
 #include <vector>
 
@@ -34,7 +35,7 @@ struct PlanesOptions {
   double voxel_size_m = 0.01;          // voxel grid edge (m), > 0
   double distance_threshold_m = 0.03;  // inlier distance to the plane (m), > 0
   int max_iterations = 300;            // sample-consensus iterations per plane, >= 1
-  double min_area_m2 = 0.25;           // planes with less surface are not background, >= 0
+  double min_area_m2 = 0.25;           // planes with less surface in one connected piece are not background, >= 0
   int max_planes = 6;                  // at most this many planes are returned, >= 1
   int min_inliers = 400;               // stop when a plane has fewer inlier voxels, >= 3
   int max_sample_points = 6000;        // sample consensus runs on an even subsample this large, >= 100

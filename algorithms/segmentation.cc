@@ -24,7 +24,7 @@ std::vector<ParamField> PlanesOptions::Fields() {
   return {{"voxel_size_m", &voxel_size_m, "voxel grid edge (m), > 0"},
           {"distance_threshold_m", &distance_threshold_m, "inlier distance to the plane (m), > 0"},
           {"max_iterations", &max_iterations, "sample-consensus iterations per plane, >= 1"},
-          {"min_area_m2", &min_area_m2, "smaller planes are not background (m^2), >= 0"},
+          {"min_area_m2", &min_area_m2, "planes with less surface in one connected piece are not background (m^2), >= 0"},
           {"max_planes", &max_planes, "planes returned at most, >= 1"},
           {"min_inliers", &min_inliers, "stop below this many inlier voxels, >= 3"},
           {"max_sample_points", &max_sample_points, "sample consensus runs on at most this many voxels, >= 100"}};
