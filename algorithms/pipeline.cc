@@ -27,6 +27,9 @@ std::vector<ParamField> EnvCapOptions::Fields() {
            "clusters that fail alone but place one template this close are registered together (m; 0 off), >= 0"},
           {"reclaim_distance_m", &reclaim_distance_m,
            "plane pixels this near a registered template (or a depth step, if more) join its object (m; 0 off), >= 0"},
+          {"trim_edge_px", &trim_edge_px,
+           "a registered object's pixels this near a 3 % farther surface and off its template's silhouette are "
+           "the background's (the sensor fattens edges; 0 off), [0, 8]"},
           {"max_tracks", &max_tracks, "dynamic objects followed at once, >= 1"},
           {"stages", &stages, "0: the seed's stage variants, 1: the best of ours"}};
 }
@@ -42,6 +45,8 @@ void EnvCapOptions::Check() const {
                       " must be in (0, 1]");
   KINSIM_THROW_UNLESS(group_distance_m >= 0, "pipeline: group_distance_m = ", group_distance_m, " must be >= 0");
   KINSIM_THROW_UNLESS(reclaim_distance_m >= 0, "pipeline: reclaim_distance_m = ", reclaim_distance_m, " must be >= 0");
+  KINSIM_THROW_UNLESS(trim_edge_px >= 0 && trim_edge_px <= 8, "pipeline: trim_edge_px = ", trim_edge_px,
+                      " must be in [0, 8]");
   KINSIM_THROW_UNLESS(max_tracks >= 1, "pipeline: max_tracks = ", max_tracks, " must be >= 1");
   KINSIM_THROW_UNLESS(stages == 0 || stages == 1, "pipeline: stages = ", stages, " must be 0 or 1");
 }
@@ -77,6 +82,7 @@ class Occupancy {
 constexpr double kSeeThroughMargin = 0.05;  // m: the sensor sees this far behind a template point
 constexpr float kDepthStepAt1m = 1.0f / (8 * 580 * 0.075f);  // the Kinect's depth step at 1 m (m), as z^2
 constexpr float kSurfaceCell = 0.02f;                         // m, of the templates' bucket grids
+constexpr float kFartherSurface = 1.03f;  // a depth this much larger is another surface (the sensor's edge test)
 
 double BoxOverlap(const PixelBox& a, const PixelBox& b) {
   const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
@@ -151,6 +157,7 @@ class EnvCap final : public ScenePipeline {
     for (Piece& piece : pending)
       if (!MergeInto(&found, piece)) rest.push_back(std::move(piece));
     for (Piece& piece : found) Reclaim(frame, &piece);
+    for (Piece& piece : found) Trim(frame, &piece);
     for (Piece& piece : found) Add(std::move(piece), true);
     for (Piece& piece : rest) Add(std::move(piece), false);
   }
@@ -193,6 +200,38 @@ class EnvCap final : public ScenePipeline {
     std::vector<int> joined;
     std::merge(piece->pixels.begin(), piece->pixels.end(), claimed.begin(), claimed.end(), std::back_inserter(joined));
     piece->pixels = std::move(joined);
+  }
+
+  /// Edge pixels of a registered object off its template's silhouette are dropped: block
+  /// matching fattens a foreground edge into the background (KINECT.md step 6), so pixels
+  /// with a surface 3 % farther within trim_edge_px that the registered template does not
+  /// cover are the background's.
+  void Trim(const RgbdFrame& frame, Piece* piece) const {
+    const int reach = o_.trim_edge_px;
+    if (reach <= 0) return;
+    const int w = frame.depth_m.width(), h = frame.depth_m.height();
+    const Template& t = db_.templates[piece->registration.template_index];
+    const Eigen::Isometry3f camera_from_object = piece->registration.camera_from_object.cast<float>();
+    std::vector<uint8_t> covered(static_cast<size_t>(w) * h, 0);
+    for (const auto& q : t.points) {
+      const Eigen::Vector3f p = camera_from_object * q;
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d uv = frame.depth_camera.Project(p.cast<double>());
+      const long u = std::lround(uv.x()), v = std::lround(uv.y());
+      if (u >= 0 && u < w && v >= 0 && v < h) covered[v * w + u] = 1;
+    }
+    const float* depth = frame.depth_m.data();
+    const auto fattened = [&](int i) {
+      const int u = i % w, v = i / w;
+      for (int vv = std::max(0, v - reach); vv <= std::min(h - 1, v + reach); ++vv)
+        for (int uu = std::max(0, u - reach); uu <= std::min(w - 1, u + reach); ++uu)
+          if (depth[vv * w + uu] > kFartherSurface * depth[i]) return true;
+      return false;
+    };
+    size_t kept = 0;
+    for (int i : piece->pixels)
+      if (covered[i] || !fattened(i)) piece->pixels[kept++] = i;
+    piece->pixels.resize(kept);
   }
 
   /// The fraction of the template's points facing the camera, at the registered pose, behind

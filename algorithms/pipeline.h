@@ -56,6 +56,7 @@ struct EnvCapOptions {
   double merge_distance_m = 0.03;  // a cluster lying within this of a registered template joins it (m), > 0
   double merge_fraction = 0.7;     // ... with at least this fraction of its points, (0, 1]
   double reclaim_distance_m = 0.01;  // plane pixels this near a registered template (or a depth step) join it (m), >= 0
+  int trim_edge_px = 2;              // pixels this near a farther surface, off a registered template, are dropped, [0, 8]
   double group_distance_m = 0.1;   // clusters failing alone, placed this close on one template, are registered together (m), >= 0
   int max_tracks = 2;              // dynamic objects followed at once, >= 1
   int stages = 0;                  // 0: the seed's stage variants; 1: the best of ours (set by the variant)

@@ -286,6 +286,10 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
                    [](const algorithms::Params&) {
                      return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"group_distance_m", 0.0}});
                    });
+  registry.Replace({"pipeline.untrimmed", "pipeline", "test: pipeline.envcap.best keeping fattened edges", {}, {}},
+                   [](const algorithms::Params&) {
+                     return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"trim_edge_px", 0.0}});
+                   });
   RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "pipeline.*");
   o.frames = 1;
   o.images = false;
@@ -297,6 +301,10 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
   const auto& ungrouped = Find(report, "room_ball", "pipeline.ungrouped");
   EXPECT_EQ(ungrouped.metrics.at("success_rate"), 0.5);  // the chair only
   EXPECT_LT(ungrouped.metrics.at("iou"), 0.87);
+  // The edges the sensor fattened, off the registered templates, are trimmed.
+  const auto& untrimmed = Find(report, "room_ball", "pipeline.untrimmed");
+  for (const char* object : {"chair", "lamp"})
+    EXPECT_GT(best.per_object.at(object).at("iou"), untrimmed.per_object.at(object).at("iou") + 0.01) << object;
 }
 
 // The floor lamp alone, 3.4 m away, in full view: its pole lines up with strips of the floor
