@@ -60,6 +60,16 @@ const reports::Result& Find(const reports::Report& r, const std::string& scenari
   throw std::runtime_error("no result " + scenario + " " + algorithm);
 }
 
+/// One run per glob (a few variants, not every variant of the tasks), the results together.
+reports::Report RunEach(RunOptions o, const std::vector<std::string>& globs, const algorithms::Registry& registry) {
+  reports::Report all;
+  for (const std::string& glob : globs) {
+    o.algorithms = glob;
+    for (auto& r : RunSuite(o, registry).results) all.results.push_back(std::move(r));
+  }
+  return all;
+}
+
 TEST(Harness, IdealCornerPlanesAreExactAgainstAnalyticTruth) {
   TempDir dir;
   WriteText(dir / "corner.yaml", CornerScenario("corner", "ideal", 1));
@@ -261,7 +271,10 @@ TEST(Harness, ABoxStoodOnItsEndRegistersAgainstItsLyingTemplate) {
             "     pose: {position: [-0.45, 1.9, 0.15], rotation: {rpy_deg: [0, 0, 20]}}}\n"
             "  - {name: crate_on_end, class: stationary, shape: {box: {size: [0.6, 0.35, 0.3]}},\n"
             "     pose: {position: [0.5, 2.1, 0.3], rotation: {rpy_deg: [0, 90, 35]}}}\n");
-  const auto report = RunSuite(Options({dir / "fig6.yaml"}, dir / "out", "*"), algorithms::GlobalRegistry());
+  RunOptions o = Options({dir / "fig6.yaml"}, dir / "out", "");
+  o.images = false;
+  const auto report =
+      RunEach(o, {"objects.euclidean", "register.*t_icp", "pipeline.envcap.best"}, algorithms::GlobalRegistry());
   EXPECT_GT(Find(report, "fig6", "objects.euclidean").metrics.at("iou"), 0.88);  // 0.64 for the lying box with the plane
   EXPECT_EQ(Find(report, "fig6", "register.upright_icp").metrics.at("success_rate"), 0.5);  // the lying one only
   EXPECT_EQ(Find(report, "fig6", "register.rest_icp").metrics.at("success_rate"), 1.0);
@@ -290,10 +303,10 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
                    [](const algorithms::Params&) {
                      return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"trim_edge_px", 0.0}});
                    });
-  RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "pipeline.*");
+  RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "");
   o.frames = 1;
   o.images = false;
-  const auto report = RunSuite(o, registry);
+  const auto report = RunEach(o, {"pipeline.envcap.best", "pipeline.u*"}, registry);
   const auto& best = Find(report, "room_ball", "pipeline.envcap.best");
   EXPECT_EQ(best.metrics.at("success_rate"), 1.0);  // the chair and the lamp, within 5 deg / 5 cm
   EXPECT_EQ(best.metrics.at("precision"), 1.0);
@@ -327,9 +340,10 @@ TEST(Harness, ALampInFullViewIsNotCutByAPlaneThroughTheCamera) {
                    [](const algorithms::Params&) {
                      return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"group_distance_m", 0.0}});
                    });
-  RunOptions o = Options({dir / "lamp.yaml"}, dir / "out", "*");
+  RunOptions o = Options({dir / "lamp.yaml"}, dir / "out", "");
   o.images = false;
-  const auto report = RunSuite(o, registry);
+  const auto report =
+      RunEach(o, {"planes.ransac", "objects.euclidean", "pipeline.envcap.best", "pipeline.ungrouped"}, registry);
   EXPECT_EQ(Find(report, "lamp", "planes.ransac").metrics.at("hoover_noise"), 0.0);
   EXPECT_GT(Find(report, "lamp", "objects.euclidean").metrics.at("iou"), 0.5);  // 0.25 with the plane
   const auto& best = Find(report, "lamp", "pipeline.envcap.best");
