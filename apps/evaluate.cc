@@ -572,29 +572,25 @@ struct Symmetry {
   bool continuous = false;
 };
 
-/// Points over a mesh's whole surface, about `spacing` apart: a 2D Kronecker sequence over
-/// each triangle, so the same mesh gives the same points.
-std::vector<Eigen::Vector3f> SurfaceSamples(const sim::Mesh& mesh, float spacing) {
-  std::vector<Eigen::Vector3f> out;
-  for (const sim::MeshPart& part : mesh.parts)
+/// Points on every triangle of an object's mesh (object frame), about `spacing_m` apart, its
+/// vertices included.
+std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m) {
+  std::vector<Eigen::Vector3f> samples;
+  for (const auto& part : o.mesh->parts)
     for (const auto& t : part.triangles) {
       const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
-      const float area = 0.5f * (b - a).cross(c - a).norm();
-      const int n = std::max(1, static_cast<int>(std::lround(area / (spacing * spacing))));
-      for (int i = 0; i < n; ++i) {
-        float r1 = std::fmod(0.5f + i * 0.7548777f, 1.f), r2 = std::fmod(0.5f + i * 0.5698403f, 1.f);
-        if (r1 + r2 > 1) r1 = 1 - r1, r2 = 1 - r2;
-        out.push_back(a + r1 * (b - a) + r2 * (c - a));
-      }
+      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
     }
-  return out;
+  return samples;
 }
 
 /// The object's symmetries from its whole surface (a template, seen from above, lacks its
 /// underside, and a box stood on its end is the same box either way up).
-Symmetry SymmetryOf(const sim::Mesh& mesh) {
+Symmetry SymmetryOf(const sim::ObjectSpec& object) {
   constexpr float kSpacing = 0.004f;
-  const std::vector<Eigen::Vector3f> surface = SurfaceSamples(mesh, kSpacing);
+  const std::vector<Eigen::Vector3f> surface = SurfaceSamples(object, kSpacing);
   algorithms::BucketGrid grid;
   grid.Build(surface, 4 * kSpacing);
   const size_t stride = std::max<size_t>(1, surface.size() / 1000);
@@ -656,8 +652,8 @@ class RegisterEvaluator final : public TaskEvaluator {
       const std::vector<Eigen::Vector3f> cluster = truth.MeasuredPoints(static_cast<int>(o));
       if (cluster.size() < 50) continue;
       const algorithms::RegistrationResult r =
-          Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected,
-                *scenario_.objects[o].mesh, &scene_);
+          Score(cluster, camera_from_world * truth.truth().world_from_object[o], expected, scenario_.objects[o],
+                &scene_);
       last_.push_back({o, r});
     }
     // Each template object again at the scenario's random_poses new poses, on its own seed
@@ -667,7 +663,7 @@ class RegisterEvaluator final : public TaskEvaluator {
       const auto& object = scenario_.objects[o];
       if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
       for (const PoseView& view : truth.RandomViews(static_cast<int>(o)))
-        Score(view.points, view.camera_from_object, object.name, *object.mesh, &random_);
+        Score(view.points, view.camera_from_object, object.name, object, &random_);
     }
   }
 
@@ -713,16 +709,16 @@ class RegisterEvaluator final : public TaskEvaluator {
     std::vector<double> rotation, translation, add, adds, recall, success, template_ok, fitness, rmse;
   };
 
-  /// Registers `cluster` (timed), scores it against `gt` and the `expected` template (the
-  /// object's `mesh`) and appends the scores to `out`.
+  /// Registers `cluster` (timed), scores it against `gt` and the `expected` template (of
+  /// `object`'s shape) and appends the scores to `out`.
   algorithms::RegistrationResult Score(const std::vector<Eigen::Vector3f>& cluster, const Eigen::Isometry3d& gt,
-                                       const std::string& expected, const sim::Mesh& mesh, Scores* out) {
+                                       const std::string& expected, const sim::ObjectSpec& object, Scores* out) {
     algorithms::RegistrationResult r;
     frame_ms_.push_back(TimeMs([&] { r = algorithm_->Register(cluster, down_); }));
     const algorithms::Template& model = *db_.Find(expected);
     const bool right_template = r.success && db_.templates[r.template_index].name == expected;
     auto sym = symmetry_.find(expected);
-    if (sym == symmetry_.end()) sym = symmetry_.emplace(expected, SymmetryOf(mesh)).first;
+    if (sym == symmetry_.end()) sym = symmetry_.emplace(expected, SymmetryOf(object)).first;
     const double rot = SymmetricRotationErrorDeg(r.camera_from_object.linear(), gt.linear(), sym->second);
     const double trans = metrics::TranslationError(r.camera_from_object.translation(), gt.translation());
     std::vector<Eigen::Vector3d> points;
@@ -848,7 +844,7 @@ class PipelineEvaluator final : public TaskEvaluator {
       const algorithms::Template* model = db_.Find(expected);
       if (!model || truth.MeasuredPoints(static_cast<int>(o)).size() < 50) continue;
       const Eigen::Isometry3d gt = camera_from_world * truth.truth().world_from_object[o];
-      const Symmetry symmetry = SymmetryOf(*scenario_.objects[o].mesh);
+      const Symmetry symmetry = SymmetryOf(scenario_.objects[o]);
       bool hit = false;
       for (size_t k = 0; k < scene.objects.size() && !hit; ++k) {
         const auto& s = scene.objects[k];
@@ -900,20 +896,6 @@ class PipelineEvaluator final : public TaskEvaluator {
 
 // ------------------------------------------------------------------------------------ pose
 
-
-/// Points on every triangle of an object's mesh (object frame), about `spacing_m` apart, its
-/// vertices included.
-std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m) {
-  std::vector<Eigen::Vector3f> samples;
-  for (const auto& part : o.mesh->parts)
-    for (const auto& t : part.triangles) {
-      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
-      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
-    }
-  return samples;
-}
 
 /// The measurement model of an object: its face planes when its mesh is convex (the seed's
 /// analytic polytope), else its triangles (exact distances, looked up through a grid).
