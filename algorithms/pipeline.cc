@@ -84,6 +84,19 @@ constexpr float kDepthStepAt1m = 1.0f / (8 * 580 * 0.075f);  // the Kinect's dep
 constexpr float kSurfaceCell = 0.02f;                         // m, of the templates' bucket grids
 constexpr float kFartherSurface = 1.03f;  // a depth this much larger is another surface (the sensor's edge test)
 
+/// Whether a surface kFartherSurface farther than pixel i's lies within `reach` px of it (a
+/// square window): where block matching may have fattened a foreground edge (KINECT.md step 6).
+bool NearFartherSurface(const Image<float>& depth, int i, int reach) {
+  const int w = depth.width(), h = depth.height(), u = i % w, v = i / w;
+  const float limit = kFartherSurface * depth.data()[i];
+  for (int vv = std::max(0, v - reach); vv <= std::min(h - 1, v + reach); ++vv) {
+    const float* row = depth.row(vv);
+    for (int uu = std::max(0, u - reach); uu <= std::min(w - 1, u + reach); ++uu)
+      if (row[uu] > limit) return true;
+  }
+  return false;
+}
+
 double BoxOverlap(const PixelBox& a, const PixelBox& b) {
   const int x0 = std::max(a.x, b.x), y0 = std::max(a.y, b.y);
   const int x1 = std::min(a.x + a.width, b.x + b.width), y1 = std::min(a.y + a.height, b.y + b.height);
@@ -135,12 +148,19 @@ class EnvCap final : public ScenePipeline {
     scene_ = {};
     scene_.planes = planes_->Segment(frame).planes;
     const int w = frame.depth_m.width();
+    // The object segmenter removes its own background planes; a pixel of ours stays ours.
+    std::vector<uint8_t> background(frame.depth_m.size(), 0);
+    for (const Plane& plane : scene_.planes)
+      for (int i : plane.pixels) background[i] = 1;
     std::vector<Piece> found, pending;
     for (const ObjectSegment& segment : objects_->Segment(frame).objects) {
       Piece piece;
-      piece.pixels = segment.pixels;
-      piece.points.reserve(segment.pixels.size());
+      piece.pixels.reserve(segment.pixels.size());
       for (int i : segment.pixels)
+        if (!background[i]) piece.pixels.push_back(i);
+      if (piece.pixels.empty()) continue;
+      piece.points.reserve(piece.pixels.size());
+      for (int i : piece.pixels)
         piece.points.push_back(frame.depth_camera.Unproject(i % w, i / w, frame.depth_m.data()[i]));
       if (MergeInto(&found, piece)) continue;
       if (static_cast<int>(piece.points.size()) >= o_.min_cluster_points) {
@@ -220,17 +240,9 @@ class EnvCap final : public ScenePipeline {
       const long u = std::lround(uv.x()), v = std::lround(uv.y());
       if (u >= 0 && u < w && v >= 0 && v < h) covered[v * w + u] = 1;
     }
-    const float* depth = frame.depth_m.data();
-    const auto fattened = [&](int i) {
-      const int u = i % w, v = i / w;
-      for (int vv = std::max(0, v - reach); vv <= std::min(h - 1, v + reach); ++vv)
-        for (int uu = std::max(0, u - reach); uu <= std::min(w - 1, u + reach); ++uu)
-          if (depth[vv * w + uu] > kFartherSurface * depth[i]) return true;
-      return false;
-    };
     size_t kept = 0;
     for (int i : piece->pixels)
-      if (covered[i] || !fattened(i)) piece->pixels[kept++] = i;
+      if (covered[i] || !NearFartherSurface(frame.depth_m, i, reach)) piece->pixels[kept++] = i;
     piece->pixels.resize(kept);
   }
 
@@ -316,6 +328,7 @@ class EnvCap final : public ScenePipeline {
     std::vector<Piece>& p = *pending;
     std::vector<char> taken(p.size(), 0);
     for (size_t i = 0; i < p.size(); ++i) {
+      if (taken[i]) continue;  // already registered with an earlier piece
       for (Piece& object : *found) {
         if (!SameSpot(object.registration, p[i].registration)) continue;
         Piece both = Joined(frame, object, p[i]);

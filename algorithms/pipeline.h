@@ -48,18 +48,19 @@ class ScenePipeline : public Algorithm {
 };
 
 struct EnvCapOptions {
-  int min_cluster_points = 200;    // smaller clusters are not registered, >= 10
-  double min_fitness = 0.55;       // a registration below is not a database object, [0, 1]
-  double min_extent = 0.4;         // ... nor one of a cluster spanning less of the template's diameter, [0, 1]
-  double max_see_through = 0.2;    // ... nor one where the sensor sees 5 cm behind more of the template's seen points,
-                                   // or more of its points lie 5 cm behind a background plane, [0, 1]
-  double merge_distance_m = 0.03;  // a cluster lying within this of a registered template joins it (m), > 0
-  double merge_fraction = 0.7;     // ... with at least this fraction of its points, (0, 1]
+  int min_cluster_points = 200;      // smaller clusters are not registered, >= 10
+  double min_fitness = 0.55;         // a registration below is not a database object, [0, 1]
+  double min_extent = 0.4;           // ... nor one of a cluster spanning less of the template's diameter, [0, 1]
+  double max_see_through = 0.2;      // ... nor one where the sensor sees 5 cm behind more of the template's seen
+                                     // points, or more of its points lie 5 cm behind a background plane, [0, 1]
+  double merge_distance_m = 0.03;    // a cluster lying within this of a registered template joins it (m), > 0
+  double merge_fraction = 0.7;       // ... with at least this fraction of its points, (0, 1]
   double reclaim_distance_m = 0.01;  // plane pixels this near a registered template (or a depth step) join it (m), >= 0
   int trim_edge_px = 2;              // pixels this near a farther surface, off a registered template, are dropped, [0, 8]
-  double group_distance_m = 0.1;   // clusters failing alone, placed this close on one template, are registered together (m), >= 0
-  int max_tracks = 2;              // dynamic objects followed at once, >= 1
-  int stages = 0;                  // 0: the seed's stage variants; 1: the best of ours (set by the variant)
+  double group_distance_m = 0.1;     // clusters failing alone, placed this close on one template, are registered
+                                     // together (m), >= 0
+  int max_tracks = 2;                // dynamic objects followed at once, >= 1
+  int stages = 0;                    // 0: the seed's stage variants; 1: the best of ours (set by the variant)
 
   std::vector<ParamField> Fields();
   void Check() const;

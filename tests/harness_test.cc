@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "algorithms/pipeline.h"
 #include "algorithms/planes.h"
 #include "algorithms/registry.h"
 #include "algorithms/register.h"
@@ -318,6 +319,38 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
   const auto& untrimmed = Find(report, "room_ball", "pipeline.untrimmed");
   for (const char* object : {"chair", "lamp"})
     EXPECT_GT(best.per_object.at(object).at("iou"), untrimmed.per_object.at(object).at("iou") + 0.01) << object;
+}
+
+// room_ball's first frame through the best pipeline: every depth pixel belongs to at most one
+// background plane or scene object, once. The lamp's pole, once joined with its shade, was
+// joined a second time and held twice; and the object segmenter's own background planes
+// (RANSAC) left the box pixels that the pipeline's planes (MSAC) had taken.
+TEST(Harness, EveryPixelOfTheSceneIsInOnePlaneOrObjectOnce) {
+  TempDir dir;
+  const sim::Scenario scenario = LoadNamedScenario("room_ball");
+  sim::Simulator simulator(scenario, sim::SimOptions{false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  simulator.Render(0, scenario.seed, &truth, &frames);
+  algorithms::RgbdFrame input = InputFrameOf(scenario.sensors[0]);
+  input.depth_m = frames[0].noisy.depth_m;
+  auto pipeline = algorithms::GlobalRegistry().MakeAs<algorithms::ScenePipeline>("pipeline.envcap.best");
+  pipeline->SetTemplates(BuildTemplates(scenario, dir / "templates"));
+  const algorithms::SceneDescription& scene = pipeline->Frame(input);
+  std::vector<int> owners(input.depth_m.size(), 0);
+  const auto claim = [&](const std::vector<int>& pixels, const std::string& what) {
+    EXPECT_TRUE(std::adjacent_find(pixels.begin(), pixels.end(), std::greater_equal<int>()) == pixels.end())
+        << what << ": pixels not strictly ascending";
+    for (int i : pixels) ++owners[i];
+  };
+  for (size_t k = 0; k < scene.planes.size(); ++k) claim(scene.planes[k].pixels, "plane " + std::to_string(k));
+  int registered = 0;
+  for (size_t k = 0; k < scene.objects.size(); ++k) {
+    claim(scene.objects[k].pixels, "object " + std::to_string(k));
+    registered += scene.objects[k].template_index >= 0;
+  }
+  EXPECT_EQ(registered, 2);  // the chair and the lamp
+  EXPECT_EQ(*std::max_element(owners.begin(), owners.end()), 1);
 }
 
 // The floor lamp alone, 3.4 m away, in full view: its pole lines up with strips of the floor
