@@ -152,10 +152,13 @@ double SeenBehind(const PixelCloud& cloud, int width, const std::vector<int>& pi
   for (int i : pixels) u0 = std::min(u0, i % width), u1 = std::max(u1, i % width);
   const Eigen::Vector3f n = c.head<3>().cast<float>();
   const float d = static_cast<float>(c[3]);
+  // The cloud is in pixel order: only the points of the box's rows are visited.
+  const auto first = std::lower_bound(cloud.pixels.begin(), cloud.pixels.end(), v0 * width);
+  const auto last = std::lower_bound(first, cloud.pixels.end(), (v1 + 1) * width);
   size_t behind = 0;
-  for (size_t k = 0; k < cloud.points.size(); ++k) {
-    const int u = cloud.pixels[k] % width, v = cloud.pixels[k] / width;
-    if (u >= u0 && u <= u1 && v >= v0 && v <= v1) behind += n.dot(cloud.points[k]) + d < -0.1f;
+  for (auto it = first; it != last; ++it) {
+    const int u = *it % width;
+    if (u >= u0 && u <= u1) behind += n.dot(cloud.points[it - cloud.pixels.begin()]) + d < -0.1f;
   }
   return static_cast<double>(behind) / pixels.size();
 }
