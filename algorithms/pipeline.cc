@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <unordered_set>
 
@@ -25,8 +26,14 @@ std::vector<ParamField> EnvCapOptions::Fields() {
           {"merge_fraction", &merge_fraction, "... with at least this fraction of its points, (0, 1]"},
           {"group_distance_m", &group_distance_m,
            "clusters that fail alone but place one template this close are registered together (m; 0 off), >= 0"},
+          {"align_px", &align_px,
+           "a registered template's silhouette is moved up to this far across the image onto its pixels (px; 0 off), "
+           "[0, 20]"},
           {"reclaim_distance_m", &reclaim_distance_m,
-           "plane pixels this near a registered template (or a depth step, if more) join its object (m; 0 off), >= 0"},
+           "pixels no segment holds this near a registered template (or a depth step, if more) join its object "
+           "(m; 0 off), >= 0"},
+          {"reclaim_silhouette_steps", &reclaim_silhouette_steps,
+           "... or, on its template's silhouette, this many depth steps, >= 1"},
           {"trim_edge_px", &trim_edge_px,
            "a registered object's pixels this near a 3 % farther surface and off its template's silhouette are "
            "the background's (the sensor fattens edges; 0 off), [0, 8]"},
@@ -44,7 +51,11 @@ void EnvCapOptions::Check() const {
   KINSIM_THROW_UNLESS(merge_fraction > 0 && merge_fraction <= 1, "pipeline: merge_fraction = ", merge_fraction,
                       " must be in (0, 1]");
   KINSIM_THROW_UNLESS(group_distance_m >= 0, "pipeline: group_distance_m = ", group_distance_m, " must be >= 0");
+  KINSIM_THROW_UNLESS(align_px >= 0 && align_px <= 20, "pipeline: align_px = ", align_px,
+                      " must be in [0, 20]");
   KINSIM_THROW_UNLESS(reclaim_distance_m >= 0, "pipeline: reclaim_distance_m = ", reclaim_distance_m, " must be >= 0");
+  KINSIM_THROW_UNLESS(reclaim_silhouette_steps >= 1, "pipeline: reclaim_silhouette_steps = ", reclaim_silhouette_steps,
+                      " must be >= 1");
   KINSIM_THROW_UNLESS(trim_edge_px >= 0 && trim_edge_px <= 8, "pipeline: trim_edge_px = ", trim_edge_px,
                       " must be in [0, 8]");
   KINSIM_THROW_UNLESS(max_tracks >= 1, "pipeline: max_tracks = ", max_tracks, " must be >= 1");
@@ -176,50 +187,148 @@ class EnvCap final : public ScenePipeline {
     std::vector<Piece> rest;
     for (Piece& piece : pending)
       if (!MergeInto(&found, piece)) rest.push_back(std::move(piece));
-    for (Piece& piece : found) Reclaim(frame, &piece);
+    for (Piece& piece : found) Align(frame, &piece);
+    std::vector<uint8_t> unheld(frame.depth_m.size(), 0);  // pixels with depth, in no piece
+    for (size_t i = 0; i < unheld.size(); ++i) unheld[i] = frame.depth_m.data()[i] > 0;
+    for (const auto* pieces : {&found, &rest})
+      for (const Piece& piece : *pieces)
+        for (int i : piece.pixels) unheld[i] = 0;
+    for (Piece& piece : found) Reclaim(frame, &piece, &unheld);
     for (Piece& piece : found) Trim(frame, &piece);
     for (Piece& piece : found) Add(std::move(piece), true);
     for (Piece& piece : rest) Add(std::move(piece), false);
   }
 
-  /// Background-plane pixels on a registered object's template surface join the object: the
-  /// floor plane's inliers take the bottom few cm of whatever stands on it (a lamp's base).
-  /// On the surface: within reclaim_distance_m, or the depth step at the pixel's range.
-  void Reclaim(const RgbdFrame& frame, Piece* piece) {
+  /// The registered template's silhouette moved across the image onto the piece's pixels.
+  /// The depth's smooth bias (KINECT.md step 7) moves no pixel, but it moves a slanted surface
+  /// along the rays, and a rigid template follows it up or down its slope (a lamp's conical
+  /// shade: 1 cm of depth is 2.5 cm of height). The silhouette, grown by 1 px for the edges the
+  /// sensor fattens, is compared with the piece where the sensor returned depth (no fattening
+  /// reaches into the projector's shadow); it is shifted in quarter pixels up to align_px,
+  /// rows first, then columns, then rows again within 1 px, to the best IoU, and the object
+  /// moves across the camera's x and y to match, at its mean depth.
+  void Align(const RgbdFrame& frame, Piece* piece) const {
+    const int reach = o_.align_px;
+    if (reach <= 0 || piece->pixels.empty()) return;
+    RegistrationResult& r = piece->registration;
+    const PinholeCamera& cam = frame.depth_camera;
+    const int w = frame.depth_m.width(), h = frame.depth_m.height();
+    // The piece's box, with room for the shifts, as masks of the piece and of valid depth.
+    int u0 = w, v0 = h, u1 = -1, v1 = -1;
+    for (int i : piece->pixels)
+      u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+    u0 -= reach + 2, v0 -= reach + 2, u1 += reach + 2, v1 += reach + 2;
+    const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
+    std::vector<uint8_t> mine(static_cast<size_t>(bw) * bh, 0), valid(mine.size(), 0), drawn(mine.size());
+    for (int i : piece->pixels) mine[static_cast<size_t>(i / w - v0) * bw + (i % w - u0)] = 1;
+    for (int v = std::max(0, v0); v <= std::min(h - 1, v1); ++v)
+      for (int u = std::max(0, u0); u <= std::min(w - 1, u1); ++u)
+        valid[static_cast<size_t>(v - v0) * bw + (u - u0)] = frame.depth_m(u, v) > 0;
+    // The template's points in the box's pixel coordinates.
+    const Eigen::Isometry3f camera_from_object = r.camera_from_object.cast<float>();
+    std::vector<Eigen::Vector2f> uv;
+    double depth_sum = 0;
+    for (const auto& q : db_.templates[r.template_index].points) {
+      const Eigen::Vector3f p = camera_from_object * q;
+      if (p.z() <= 0) continue;
+      uv.emplace_back(static_cast<float>(cam.fx * p.x() / p.z() + cam.cx - u0),
+                      static_cast<float>(cam.fy * p.y() / p.z() + cam.cy - v0));
+      depth_sum += p.z();
+    }
+    if (uv.empty()) return;
+    const auto iou = [&](float du, float dv) {
+      std::fill(drawn.begin(), drawn.end(), 0);
+      for (const auto& p : uv) {
+        const long u = std::lround(p.x() + du), v = std::lround(p.y() + dv);
+        if (u >= 1 && v >= 1 && u < bw - 1 && v < bh - 1) drawn[static_cast<size_t>(v) * bw + u] = 1;
+      }
+      long both = 0, either = 0;
+      for (int v = 1; v < bh - 1; ++v) {
+        const uint8_t* up = &drawn[static_cast<size_t>(v - 1) * bw];
+        const uint8_t* at = up + bw;
+        const uint8_t* down = at + bw;
+        const size_t row = static_cast<size_t>(v) * bw;
+        for (int u = 1; u < bw - 1; ++u) {
+          const uint8_t grown = (up[u - 1] | up[u] | up[u + 1] | at[u - 1] | at[u] | at[u + 1] | down[u - 1] | down[u] |
+                                 down[u + 1]) & valid[row + u];
+          both += grown & mine[row + u], either += grown | mine[row + u];
+        }
+      }
+      return either > 0 ? static_cast<double>(both) / either : 0.0;
+    };
+    float du = 0, dv = 0;
+    double best = iou(0, 0);
+    const auto search = [&](bool rows, float from, int steps) {
+      for (int k = 1; k <= steps; ++k)
+        for (const float shift : {from + 0.25f * k, from - 0.25f * k}) {
+          const double s = rows ? iou(du, shift) : iou(shift, dv);
+          if (s > best) best = s, (rows ? dv : du) = shift;
+        }
+    };
+    search(true, 0, 4 * reach);
+    search(false, 0, 4 * reach);
+    search(true, dv, 4);
+    const double depth = depth_sum / uv.size();
+    r.camera_from_object.translation() += Eigen::Vector3d(du * depth / cam.fx, dv * depth / cam.fy, 0);
+  }
+
+  /// Pixels no segment holds, on a registered object's template surface, join the object: the
+  /// floor plane's inliers take the bottom few cm of whatever stands on it (a lamp's base), and
+  /// the object segmenter's own planes and small clusters leave pixels to no one. On the
+  /// surface: within reclaim_distance_m or one depth step at the pixel's range; on the
+  /// template's silhouette, within reclaim_silhouette_steps depth steps (at 3.5 m a step is
+  /// 3.7 cm, and the depth's bias moves a foot seen there off its template by about one more).
+  void Reclaim(const RgbdFrame& frame, Piece* piece, std::vector<uint8_t>* unheld) {
     if (o_.reclaim_distance_m <= 0 || piece->pixels.empty()) return;
-    const int w = frame.depth_m.width();
+    const int w = frame.depth_m.width(), h = frame.depth_m.height();
     // Only near the object's pixels: their box, grown by a quarter and 8 px.
-    int u0 = w, v0 = frame.depth_m.height(), u1 = -1, v1 = -1;
-    for (int i : piece->pixels) u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+    int u0 = w, v0 = h, u1 = -1, v1 = -1;
+    for (int i : piece->pixels)
+      u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
     const int gu = 8 + (u1 - u0) / 4, gv = 8 + (v1 - v0) / 4;
-    u0 -= gu, u1 += gu, v0 -= gv, v1 += gv;
+    u0 = std::max(0, u0 - gu), u1 = std::min(w - 1, u1 + gu), v0 = std::max(0, v0 - gv), v1 = std::min(h - 1, v1 + gv);
     const RegistrationResult& r = piece->registration;
     const Eigen::Isometry3f object_from_camera = r.camera_from_object.inverse().cast<float>();
     const BucketGrid& surface = surfaces_[r.template_index];
-    std::vector<int> claimed;
-    for (Plane& plane : scene_.planes) {
-      size_t kept = 0;
-      for (int i : plane.pixels) {
-        const int u = i % w, v = i / w;
-        bool on = false;
-        if (u >= u0 && u <= u1 && v >= v0 && v <= v1) {
-          const float z = frame.depth_m.data()[i];
-          const float reach = std::max(static_cast<float>(o_.reclaim_distance_m), kDepthStepAt1m * z * z);
-          on = surface.Nearest(object_from_camera * frame.depth_camera.Unproject(u, v, z), reach * reach) >= 0;
-        }
-        if (on) {
-          claimed.push_back(i);
-        } else {
-          plane.pixels[kept++] = i;
-        }
+    const std::vector<uint8_t> covered = Silhouette(frame, r);
+    const float near = static_cast<float>(o_.reclaim_distance_m);
+    const float on_silhouette = static_cast<float>(o_.reclaim_silhouette_steps);
+    std::vector<int> claimed;  // ascending
+    for (int v = v0; v <= v1; ++v)
+      for (int u = u0; u <= u1; ++u) {
+        const int i = v * w + u;
+        if (!(*unheld)[i]) continue;
+        const float z = frame.depth_m.data()[i];
+        const float reach = std::max(near, (covered[i] ? on_silhouette : 1.f) * kDepthStepAt1m * z * z);
+        if (surface.Nearest(object_from_camera * frame.depth_camera.Unproject(u, v, z), reach * reach) < 0) continue;
+        claimed.push_back(i);
+        (*unheld)[i] = 0;
       }
-      plane.pixels.resize(kept);
-    }
     if (claimed.empty()) return;
-    std::sort(claimed.begin(), claimed.end());
+    for (Plane& plane : scene_.planes) {
+      std::vector<int> kept;
+      kept.reserve(plane.pixels.size());
+      std::set_difference(plane.pixels.begin(), plane.pixels.end(), claimed.begin(), claimed.end(), std::back_inserter(kept));
+      plane.pixels = std::move(kept);
+    }
     std::vector<int> joined;
     std::merge(piece->pixels.begin(), piece->pixels.end(), claimed.begin(), claimed.end(), std::back_inserter(joined));
     piece->pixels = std::move(joined);
+  }
+
+  /// The depth pixels the registered template's points fall on.
+  std::vector<uint8_t> Silhouette(const RgbdFrame& frame, const RegistrationResult& r) const {
+    const int w = frame.depth_m.width(), h = frame.depth_m.height();
+    const Eigen::Isometry3f camera_from_object = r.camera_from_object.cast<float>();
+    std::vector<uint8_t> covered(static_cast<size_t>(w) * h, 0);
+    for (const auto& q : db_.templates[r.template_index].points) {
+      const Eigen::Vector3f p = camera_from_object * q;
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d uv = frame.depth_camera.Project(p.cast<double>());
+      const long u = std::lround(uv.x()), v = std::lround(uv.y());
+      if (u >= 0 && u < w && v >= 0 && v < h) covered[v * w + u] = 1;
+    }
+    return covered;
   }
 
   /// Edge pixels of a registered object off its template's silhouette are dropped: block
@@ -229,17 +338,7 @@ class EnvCap final : public ScenePipeline {
   void Trim(const RgbdFrame& frame, Piece* piece) const {
     const int reach = o_.trim_edge_px;
     if (reach <= 0) return;
-    const int w = frame.depth_m.width(), h = frame.depth_m.height();
-    const Template& t = db_.templates[piece->registration.template_index];
-    const Eigen::Isometry3f camera_from_object = piece->registration.camera_from_object.cast<float>();
-    std::vector<uint8_t> covered(static_cast<size_t>(w) * h, 0);
-    for (const auto& q : t.points) {
-      const Eigen::Vector3f p = camera_from_object * q;
-      if (p.z() <= 0) continue;
-      const Eigen::Vector2d uv = frame.depth_camera.Project(p.cast<double>());
-      const long u = std::lround(uv.x()), v = std::lround(uv.y());
-      if (u >= 0 && u < w && v >= 0 && v < h) covered[v * w + u] = 1;
-    }
+    const std::vector<uint8_t> covered = Silhouette(frame, piece->registration);
     size_t kept = 0;
     for (int i : piece->pixels)
       if (covered[i] || !NearFartherSurface(frame.depth_m, i, reach)) piece->pixels[kept++] = i;
@@ -443,6 +542,8 @@ void RegisterPipeline(Registry& registry) {
   EnvCapOptions best = seed;
   best.stages = 1;
   best.min_fitness = 0.75;  // register.rest_icp's inliers widen with the depth step
+  best.align_px = 6;
+  best.reclaim_silhouette_steps = 2;
   AddVariant<ScenePipeline, EnvCap>(registry, "pipeline.envcap.best",
                                     "the same system with planes.msac, register.rest_icp, dynamic.mog2 and "
                                     "track.meanshift.kalman",

@@ -55,7 +55,11 @@ struct EnvCapOptions {
                                      // points, or more of its points lie 5 cm behind a background plane, [0, 1]
   double merge_distance_m = 0.03;    // a cluster lying within this of a registered template joins it (m), > 0
   double merge_fraction = 0.7;       // ... with at least this fraction of its points, (0, 1]
-  double reclaim_distance_m = 0.01;  // plane pixels this near a registered template (or a depth step) join it (m), >= 0
+  int align_px = 0;                  // a registered template's silhouette moves this far across the image onto
+                                     // its pixels (px; 0 off), [0, 20]
+  double reclaim_distance_m = 0.01;  // pixels no segment holds this near a registered template (or a depth step)
+                                     // join it (m), >= 0
+  double reclaim_silhouette_steps = 1;  // ... or, on the template's silhouette, this many depth steps, >= 1
   int trim_edge_px = 2;              // pixels this near a farther surface, off a registered template, are dropped, [0, 8]
   double group_distance_m = 0.1;     // clusters failing alone, placed this close on one template, are registered
                                      // together (m), >= 0

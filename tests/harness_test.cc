@@ -304,6 +304,10 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
                    [](const algorithms::Params&) {
                      return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"trim_edge_px", 0.0}});
                    });
+  registry.Replace({"pipeline.unaligned", "pipeline", "test: pipeline.envcap.best, poses as registered", {}, {}},
+                   [](const algorithms::Params&) {
+                     return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"align_px", 0.0}});
+                   });
   RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "");
   o.frames = 1;
   o.images = false;
@@ -319,6 +323,12 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
   const auto& untrimmed = Find(report, "room_ball", "pipeline.untrimmed");
   for (const char* object : {"chair", "lamp"})
     EXPECT_GT(best.per_object.at(object).at("iou"), untrimmed.per_object.at(object).at("iou") + 0.01) << object;
+  // The depth's bias puts the lamp's registered shade 2 cm low, up its conical slope; moved
+  // onto its pixels, the lamp is at the IoU, and the chair gains too.
+  const auto& unaligned = Find(report, "room_ball", "pipeline.unaligned");
+  EXPECT_GE(best.per_object.at("lamp").at("iou"), 0.9);
+  EXPECT_GT(best.per_object.at("lamp").at("iou"), unaligned.per_object.at("lamp").at("iou") + 0.03);
+  EXPECT_GT(best.per_object.at("chair").at("iou"), unaligned.per_object.at("chair").at("iou") + 0.01);
 }
 
 // room_ball's first frame through the best pipeline: every depth pixel belongs to at most one
