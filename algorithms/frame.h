@@ -11,6 +11,10 @@
 
 namespace kinsim::algorithms {
 
+/// The Kinect's depth step at 1 m (m): 1/8 px of disparity at f = 580 px and a 7.5 cm
+/// baseline; at range z it is this times z^2 (3.5 cm at 3.5 m).
+constexpr double kKinectDepthStepAt1m = 1.0 / (8 * 580 * 0.075);
+
 /// A pinhole camera (OpenCV frame: x right, y down, z forward).
 struct PinholeCamera {
   int width = 640;

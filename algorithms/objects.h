@@ -35,7 +35,7 @@ struct EuclideanOptions {
   // falls apart. Depth gaps are shrunk where depth_steps steps exceed the radius, so that
   // they count as one radius: z' = 2 z* - z*^2 / z past z* (0 turns this off).
   double depth_steps = 1.5;            // >= 0
-  double depth_step_at_1m_m = 1.0 / (8 * 580 * 0.075);  // step(z) = this * z^2 (1/8 px disparity, f 580 px, b 7.5 cm), > 0
+  double depth_step_at_1m_m = kKinectDepthStepAt1m;  // step(z) = this * z^2, > 0
   int min_cluster_voxels = 60;         // smaller clusters are noise, >= 1
   int max_cluster_voxels = 200000;     // larger ones are not objects, >= min_cluster_voxels
   double max_range_m = 6.0;            // points beyond are ignored (m), > 0

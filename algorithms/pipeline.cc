@@ -91,7 +91,7 @@ class Occupancy {
 };
 
 constexpr double kSeeThroughMargin = 0.05;  // m: the sensor sees this far behind a template point
-constexpr float kDepthStepAt1m = 1.0f / (8 * 580 * 0.075f);  // the Kinect's depth step at 1 m (m), as z^2
+constexpr float kDepthStepAt1m = static_cast<float>(kKinectDepthStepAt1m);  // m, grows as z^2
 constexpr float kSurfaceCell = 0.02f;                         // m, of the templates' bucket grids
 constexpr float kFartherSurface = 1.03f;  // a depth this much larger is another surface (the sensor's edge test)
 

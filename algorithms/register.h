@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "algorithms/frame.h"
 #include "algorithms/registry.h"
 #include "algorithms/templates.h"
 
@@ -70,7 +71,7 @@ struct UprightOptions {
   double max_distance_m = 0.05;      // correspondence distance of the final ICP (m), > 0
   double inlier_distance_m = 0.01;   // fitness / inlier RMSE distance (m), > 0
   double inlier_depth_steps = 1;     // ... or this many depth steps at the point's range, where more (0 off), >= 0
-  double depth_step_at_1m_m = 1.0 / (8 * 580 * 0.075);  // the sensor's depth step at 1 m; it grows as z^2, > 0
+  double depth_step_at_1m_m = kKinectDepthStepAt1m;  // the sensor's depth step at 1 m; it grows as z^2, > 0
   // Objects knocked over or stood on end (seed 000 Fig. 6: a box standing on its end against
   // a template lying flat): besides upright, the template resting on each side whose support
   // holds its centroid, tried when upright fits less than rest_fitness.
