@@ -2,6 +2,7 @@
 #include "algorithms/pipeline.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -106,6 +107,14 @@ bool NearFartherSurface(const Image<float>& depth, int i, int reach) {
       if (row[uu] > limit) return true;
   }
   return false;
+}
+
+/// The first and last column and row of pixels (v * w + u), as {u0, v0, u1, v1}.
+std::array<int, 4> BoxOf(const std::vector<int>& pixels, int w) {
+  std::array<int, 4> b = {w, std::numeric_limits<int>::max(), -1, -1};
+  for (int i : pixels)
+    b[0] = std::min(b[0], i % w), b[1] = std::min(b[1], i / w), b[2] = std::max(b[2], i % w), b[3] = std::max(b[3], i / w);
+  return b;
 }
 
 double BoxOverlap(const PixelBox& a, const PixelBox& b) {
@@ -214,9 +223,7 @@ class EnvCap final : public ScenePipeline {
     const PinholeCamera& cam = frame.depth_camera;
     const int w = frame.depth_m.width(), h = frame.depth_m.height();
     // The piece's box, with room for the shifts, as masks of the piece and of valid depth.
-    int u0 = w, v0 = h, u1 = -1, v1 = -1;
-    for (int i : piece->pixels)
-      u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+    auto [u0, v0, u1, v1] = BoxOf(piece->pixels, w);
     u0 -= reach + 2, v0 -= reach + 2, u1 += reach + 2, v1 += reach + 2;
     const int bw = u1 - u0 + 1, bh = v1 - v0 + 1;
     std::vector<uint8_t> mine(static_cast<size_t>(bw) * bh, 0), valid(mine.size(), 0), drawn(mine.size());
@@ -282,9 +289,7 @@ class EnvCap final : public ScenePipeline {
     if (o_.reclaim_distance_m <= 0 || piece->pixels.empty()) return;
     const int w = frame.depth_m.width(), h = frame.depth_m.height();
     // Only near the object's pixels: their box, grown by a quarter and 8 px.
-    int u0 = w, v0 = h, u1 = -1, v1 = -1;
-    for (int i : piece->pixels)
-      u0 = std::min(u0, i % w), u1 = std::max(u1, i % w), v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+    auto [u0, v0, u1, v1] = BoxOf(piece->pixels, w);
     const int gu = 8 + (u1 - u0) / 4, gv = 8 + (v1 - v0) / 4;
     u0 = std::max(0, u0 - gu), u1 = std::min(w - 1, u1 + gu), v0 = std::max(0, v0 - gv), v1 = std::min(h - 1, v1 + gv);
     const RegistrationResult& r = piece->registration;

@@ -59,7 +59,7 @@ struct EnvCapOptions {
                                      // its pixels (px; 0 off), [0, 20]
   double reclaim_distance_m = 0.01;  // pixels no segment holds this near a registered template (or a depth step)
                                      // join it (m), >= 0
-  double reclaim_silhouette_steps = 1;  // ... or, on the template's silhouette, this many depth steps, >= 1
+  double reclaim_silhouette_steps = 1;  // ... or, on its silhouette, this many depth steps, >= 1
   int trim_edge_px = 2;              // pixels this near a farther surface, off a registered template, are dropped, [0, 8]
   double group_distance_m = 0.1;     // clusters failing alone, placed this close on one template, are registered
                                      // together (m), >= 0

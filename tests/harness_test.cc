@@ -323,8 +323,9 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
   const auto& untrimmed = Find(report, "room_ball", "pipeline.untrimmed");
   for (const char* object : {"chair", "lamp"})
     EXPECT_GT(best.per_object.at(object).at("iou"), untrimmed.per_object.at(object).at("iou") + 0.01) << object;
-  // The depth's bias puts the lamp's registered shade 2 cm low, up its conical slope; moved
-  // onto its pixels, the lamp is at the IoU, and the chair gains too.
+  // The depth's bias moves the lamp's conical shade along the rays and the registered lamp
+  // 1-2 cm down its slope; moved onto its pixels, the lamp reaches the IoU, and the
+  // chair gains too.
   const auto& unaligned = Find(report, "room_ball", "pipeline.unaligned");
   EXPECT_GE(best.per_object.at("lamp").at("iou"), 0.9);
   EXPECT_GT(best.per_object.at("lamp").at("iou"), unaligned.per_object.at("lamp").at("iou") + 0.03);
