@@ -202,8 +202,11 @@ class EnvCap final : public ScenePipeline {
     for (const auto* pieces : {&found, &rest})
       for (const Piece& piece : *pieces)
         for (int i : piece.pixels) unheld[i] = 0;
-    for (Piece& piece : found) Reclaim(frame, &piece, &unheld);
-    for (Piece& piece : found) Trim(frame, &piece);
+    for (Piece& piece : found) {
+      const std::vector<uint8_t> silhouette = Silhouette(frame, piece.registration);
+      Reclaim(frame, silhouette, &piece, &unheld);
+      Trim(frame, silhouette, &piece);
+    }
     for (Piece& piece : found) Add(std::move(piece), true);
     for (Piece& piece : rest) Add(std::move(piece), false);
   }
@@ -285,7 +288,8 @@ class EnvCap final : public ScenePipeline {
   /// surface: within reclaim_distance_m or one depth step at the pixel's range; on the
   /// template's silhouette, within reclaim_silhouette_steps depth steps (at 3.5 m a step is
   /// 3.7 cm, and the depth's bias moves a foot seen there off its template by about one more).
-  void Reclaim(const RgbdFrame& frame, Piece* piece, std::vector<uint8_t>* unheld) {
+  void Reclaim(const RgbdFrame& frame, const std::vector<uint8_t>& silhouette, Piece* piece,
+               std::vector<uint8_t>* unheld) {
     if (o_.reclaim_distance_m <= 0 || piece->pixels.empty()) return;
     const int w = frame.depth_m.width(), h = frame.depth_m.height();
     // Only near the object's pixels: their box, grown by a quarter and 8 px.
@@ -295,7 +299,6 @@ class EnvCap final : public ScenePipeline {
     const RegistrationResult& r = piece->registration;
     const Eigen::Isometry3f object_from_camera = r.camera_from_object.inverse().cast<float>();
     const BucketGrid& surface = surfaces_[r.template_index];
-    const std::vector<uint8_t> covered = Silhouette(frame, r);
     const float near = static_cast<float>(o_.reclaim_distance_m);
     const float on_silhouette = static_cast<float>(o_.reclaim_silhouette_steps);
     std::vector<int> claimed;  // ascending
@@ -304,7 +307,7 @@ class EnvCap final : public ScenePipeline {
         const int i = v * w + u;
         if (!(*unheld)[i]) continue;
         const float z = frame.depth_m.data()[i];
-        const float reach = std::max(near, (covered[i] ? on_silhouette : 1.f) * kDepthStepAt1m * z * z);
+        const float reach = std::max(near, (silhouette[i] ? on_silhouette : 1.f) * kDepthStepAt1m * z * z);
         if (surface.Nearest(object_from_camera * frame.depth_camera.Unproject(u, v, z), reach * reach) < 0) continue;
         claimed.push_back(i);
         (*unheld)[i] = 0;
@@ -340,13 +343,12 @@ class EnvCap final : public ScenePipeline {
   /// matching fattens a foreground edge into the background (KINECT.md step 6), so pixels
   /// with a surface 3 % farther within trim_edge_px that the registered template does not
   /// cover are the background's.
-  void Trim(const RgbdFrame& frame, Piece* piece) const {
+  void Trim(const RgbdFrame& frame, const std::vector<uint8_t>& silhouette, Piece* piece) const {
     const int reach = o_.trim_edge_px;
     if (reach <= 0) return;
-    const std::vector<uint8_t> covered = Silhouette(frame, piece->registration);
     size_t kept = 0;
     for (int i : piece->pixels)
-      if (covered[i] || !NearFartherSurface(frame.depth_m, i, reach)) piece->pixels[kept++] = i;
+      if (silhouette[i] || !NearFartherSurface(frame.depth_m, i, reach)) piece->pixels[kept++] = i;
     piece->pixels.resize(kept);
   }
 
