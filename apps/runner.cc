@@ -1,13 +1,17 @@
 #include "apps/runner.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <set>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <tbb/global_control.h>
 
 #include "apps/evaluate.h"
 #include "apps/paths.h"
@@ -99,6 +103,40 @@ struct Job {
   int scenario = 0;
   int seed_index = 0;
 };
+
+/// What one job adds to the report.
+struct JobOutput {
+  std::vector<reports::Result> results;
+  std::vector<reports::Figure> figures;
+  int frames = 0;
+  double render_ms = 0, algorithms_ms = 0;
+};
+
+/// Runs body(i, worker) for i in [0, count) on `workers` threads, each taking the next index
+/// (so items run in about the given order). The first exception (in index order) is rethrown
+/// once every worker has stopped; after one, no new item starts.
+template <typename Body>
+void ForEachParallel(size_t count, int workers, const Body& body) {
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::vector<std::exception_ptr> errors(count);
+  auto work = [&](int w) {
+    for (size_t i; !failed && (i = next++) < count;) {
+      try {
+        body(i, w);
+      } catch (...) {
+        errors[i] = std::current_exception();
+        failed = true;
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 1; w < workers && static_cast<size_t>(w) < count; ++w) threads.emplace_back(work, w);
+  work(0);
+  for (auto& t : threads) t.join();
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
 
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -204,48 +242,93 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
   report.seeds = options.seeds;
   if (options.shard_count > 1) report.shard = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
 
+  for (auto& scenario : scenarios)
+    if (options.frames) scenario.frames = *options.frames;
   std::vector<Job> jobs;
   for (int s = 0, j = 0; s < static_cast<int>(scenarios.size()); ++s)
     for (int k = 0; k < options.seeds; ++k, ++j)
       if (j % options.shard_count == options.shard_index - 1) jobs.push_back({s, k});
 
-  double render_ms = 0, algorithms_ms = 0;
-  std::set<std::string> templates_built;
-  for (const Job& job : jobs) {
-    sim::Scenario& scenario = scenarios[job.scenario];
-    if (options.frames) scenario.frames = *options.frames;
-    const uint64_t seed = scenario.seed + static_cast<uint64_t>(job.seed_index);
-    // The template database: built once per scenario into --out, loaded by registration.
-    algorithms::TemplateDatabase templates;
-    const bool wants_templates = std::any_of(variants.begin(), variants.end(), [&](const auto* v) {
-      return (v->task == "register" || v->task == "pipeline") && HasTruthFor(v->task, scenario);
-    });
-    if (wants_templates) {
-      const fs::path dir = options.out / "templates" / FileSafe(scenario.name);
-      if (templates_built.insert(scenario.name).second) fs::remove_all(dir);  // never a stale one
-      BuildTemplates(scenario, dir);
-      templates = algorithms::LoadTemplateDatabase(dir);
+  // What each job will run, known before any work: its variants, and a cost estimate that
+  // orders the jobs longest first (two workers then finish together) and drives the ETA.
+  std::vector<std::vector<const algorithms::VariantInfo*>> job_variants(jobs.size());
+  std::vector<double> cost(jobs.size(), 0.0);
+  std::vector<bool> wants_templates(scenarios.size(), false);
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const sim::Scenario& scenario = scenarios[jobs[j].scenario];
+    for (const auto* v : variants)
+      if (HasTruthFor(v->task, scenario)) {
+        job_variants[j].push_back(v);
+        if (v->task == "register" || v->task == "pipeline") wants_templates[jobs[j].scenario] = true;
+      }
+    // In frame-variant units, measured on the ci suite: a pose variant's 1000 initial states
+    // cost about 80 of them on every seed, a random pose about 2 on the scenario's own seed.
+    // (A hint of the task specs to come; a wrong one only costs idle time at the end.)
+    for (const auto* v : job_variants[j]) {
+      cost[j] += scenario.frames + (v->task == "pose" ? 80.0 : 0.0);
+      if (jobs[j].seed_index == 0) cost[j] += 2.0 * scenario.random_poses;
     }
+  }
+  std::vector<size_t> order(jobs.size());
+  for (size_t j = 0; j < order.size(); ++j) order[j] = j;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return cost[a] > cost[b]; });
+  double total_cost = 0;
+  for (double c : cost) total_cost += c;
+
+  const int workers = static_cast<int>(std::max<size_t>(
+      1, std::min<size_t>(jobs.size(), tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism))));
+  RunProgress progress(workers, total_cost, options.quiet);
+
+  // The template databases: built once per scenario into --out (never a stale one), before
+  // the jobs that load them.
+  std::vector<int> template_scenarios;
+  for (int s = 0; s < static_cast<int>(scenarios.size()); ++s)
+    if (wants_templates[s]) template_scenarios.push_back(s);
+  const auto template_dir = [&](int s) { return options.out / "templates" / FileSafe(scenarios[s].name); };
+  ForEachParallel(template_scenarios.size(), workers, [&](size_t i, int w) {
+    const int s = template_scenarios[i];
+    progress.Set(w, scenarios[s].name, "templates");
+    fs::remove_all(template_dir(s));
+    BuildTemplates(scenarios[s], template_dir(s));
+    progress.Idle(w);
+  });
+
+  std::vector<JobOutput> outputs(jobs.size());
+  ForEachParallel(order.size(), workers, [&](size_t i, int w) {
+    const size_t j = order[i];
+    const Job& job = jobs[j];
+    const sim::Scenario& scenario = scenarios[job.scenario];
+    if (job_variants[j].empty()) return;
+    const uint64_t seed = scenario.seed + static_cast<uint64_t>(job.seed_index);
+    const std::string label = scenario.name + " seed " + std::to_string(seed);
+    JobOutput& out = outputs[j];
+    algorithms::TemplateDatabase templates;
+    if (wants_templates[job.scenario]) templates = algorithms::LoadTemplateDatabase(template_dir(job.scenario));
     std::vector<std::unique_ptr<TaskEvaluator>> evaluators;
     std::vector<const algorithms::VariantInfo*> used;
-    for (const auto* v : variants)
+    for (const auto* v : job_variants[j])
       if (auto e = MakeEvaluator(registry, *v, scenario, templates)) evaluators.push_back(std::move(e)), used.push_back(v);
-    if (evaluators.empty()) continue;
+    const double n = static_cast<double>(job_variants[j].size());
+    if (evaluators.empty()) {
+      progress.Add(cost[j]);
+      return;
+    }
 
     sim::Simulator simulator(scenario);
     const sim::SensorSpec& sensor = scenario.sensors[0];
     const int snapshot = scenario.frames / 2;
     std::vector<sim::SensorFrame> frames;
     sim::FrameTruth truth;
-    std::optional<Progress> progress;
-    if (!options.quiet) progress.emplace(scenario.name + " seed " + std::to_string(seed), scenario.frames);
     algorithms::RgbdFrame input = InputFrameOf(sensor);  // buffers swapped with the simulator's, frame by frame
+    progress.Set(w, label, "depth calibration");
     const algorithms::DepthCalibration calibration =
         scenario.depth_calibration ? CalibrateDepth(sensor) : algorithms::DepthCalibration();
+    progress.Set(w, label, "frame");
     for (int i = 0; i < scenario.frames; ++i) {
+      progress.Step(w, i + 1, scenario.frames);  // working on frame i + 1 of them
       const auto r0 = Clock::now();
       simulator.Render(i, seed, &truth, &frames);
-      render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
+      out.render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
       sim::SensorFrame& f = frames[0];
       input.index = i;
       input.time_s = truth.time_s;
@@ -263,25 +346,26 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
         WritePng(dir / "rgb.png", bgr);
         WritePng(dir / "depth.png", DepthColour(input.depth_m, max_m));
         WritePng(dir / "error.png", ErrorMap(input.depth_m, f.ideal.depth_m));
-        report.figures.push_back({scenario.name, "RGB, frame " + std::to_string(i), rel + "rgb.png"});
-        report.figures.push_back({scenario.name, "measured depth (0-" + std::to_string(int(max_m)) + " m)", rel + "depth.png"});
-        report.figures.push_back({scenario.name, "|measured - ideal| depth, 0-50 mm", rel + "error.png"});
+        out.figures.push_back({scenario.name, "RGB, frame " + std::to_string(i), rel + "rgb.png"});
+        out.figures.push_back({scenario.name, "measured depth (0-" + std::to_string(int(max_m)) + " m)", rel + "depth.png"});
+        out.figures.push_back({scenario.name, "|measured - ideal| depth, 0-50 mm", rel + "error.png"});
         for (size_t k = 0; k < evaluators.size(); ++k) {
           cv::Mat canvas = evaluators[k]->DrawsOnDepth() ? DepthGrey(input.depth_m, max_m) : bgr.clone();
           evaluators[k]->Draw(&canvas);
           const std::string file = FileSafe(used[k]->name) + ".png";
           WritePng(dir / file, canvas);
-          report.figures.push_back({scenario.name, used[k]->name, rel + file});
+          out.figures.push_back({scenario.name, used[k]->name, rel + file});
         }
       }
-      ++report.frames;
-      if (progress) progress->Update(i + 1);
+      ++out.frames;
+      progress.Add(n);
     }
     for (size_t k = 0; k < evaluators.size(); ++k) {
+      progress.Set(w, label, "scoring " + used[k]->name);
       if (job.seed_index == 0) {
         evaluators[k]->WriteOutputs(options.out / "scenes" / FileSafe(scenario.name), FileSafe(used[k]->name));
       }
-      for (double ms : evaluators[k]->frame_ms()) algorithms_ms += ms;
+      for (double ms : evaluators[k]->frame_ms()) out.algorithms_ms += ms;
       reports::Result r;
       r.scenario = scenario.name;
       r.seed_index = job.seed_index;
@@ -292,8 +376,20 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       evaluators[k]->Finish(&r);
       r.median_ms = Percentile(evaluators[k]->frame_ms(), 0.5);
       r.p95_ms = Percentile(evaluators[k]->frame_ms(), 0.95);
-      report.results.push_back(std::move(r));
+      out.results.push_back(std::move(r));
     }
+    progress.Add(cost[j] - n * scenario.frames);
+    progress.Idle(w);
+  });
+
+  // In job order, whatever order the workers finished in.
+  double render_ms = 0, algorithms_ms = 0;
+  for (JobOutput& out : outputs) {
+    for (auto& r : out.results) report.results.push_back(std::move(r));
+    for (auto& f : out.figures) report.figures.push_back(std::move(f));
+    report.frames += out.frames;
+    render_ms += out.render_ms;
+    algorithms_ms += out.algorithms_ms;
   }
   reports::SortResults(&report);
   report.wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - wall0).count();
