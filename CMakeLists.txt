@@ -52,14 +52,22 @@ pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 set(KINSIM_SCENARIO_DIR "${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Same scenario + seed, same numbers from any x86-64 build: GCC would otherwise fuse a * b + c
+# into one FMA where -march allows it (x86-64-v3) and not where it does not, and the last bit
+# differs. Off, a vectorised loop gives the scalar loop's IEEE results whatever the ISA.
+add_compile_options(-ffp-contract=off)
 # Our copies of inline library code (Eigen's aligned_malloc, ...) stay ours. Exported, they
 # interpose on PCL's own copies: under ASan, or with AVX, Eigen allocates differently from how
 # Debian's PCL was built, and PCL freed our allocations (found by ASan in RANSAC).
 add_compile_options(-fvisibility=hidden -fvisibility-inlines-hidden)
 
-# The per-pixel noise loops gain about 20 % from AVX2/FMA. Used when this machine runs them;
-# -DKINSIM_MARCH= (empty) builds for any x86-64.
-set(KINSIM_MARCH "auto" CACHE STRING "-march for kinsim's own code: auto, empty, or a value such as x86-64-v3")
+# Built for baseline x86-64 by default, so that every x86-64 machine that builds kinsim builds
+# the same code and gets the same numbers: with -march=x86-64-v3, Eigen's AVX packets change
+# the order of its reductions and its FMA intrinsics the rounding, and Scaling Series and ICP
+# results move (pose.icp on triangle_planar). -DKINSIM_MARCH=x86-64-v3 (or auto: v3 where this
+# machine runs it) is faster in the per-pixel noise loops, but its numbers are its own: the
+# committed baseline and frame digests are the default build's.
+set(KINSIM_MARCH "" CACHE STRING "-march for kinsim's own code: empty (baseline x86-64, the default), auto, or a value such as x86-64-v3")
 if(KINSIM_MARCH STREQUAL "auto")
   include(CheckCXXSourceRuns)
   set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")

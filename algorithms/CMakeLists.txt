@@ -18,7 +18,7 @@ target_include_directories(kinsim_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS
 target_compile_definitions(kinsim_registration PRIVATE ${PCL_DEFINITIONS})
 
 kinsim_add_library(kinsim_tracking
-  SRCS tracking.cc colorseg.cc
+  SRCS tracking.cc colorseg.cc opencv_cpu.cc
   PUBLIC_LINK_LIBS kinsim_algorithms_core
   PRIVATE_LINK_LIBS opencv_core opencv_imgproc opencv_video)
 

@@ -6,6 +6,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "algorithms/opencv_cpu.h"
+
 namespace kinsim::algorithms {
 
 std::vector<ParamField> ColorSegOptions::Fields() {
@@ -30,7 +32,7 @@ namespace {
 
 class ColorThreshold final : public ColorSegmenter {
  public:
-  explicit ColorThreshold(const ColorSegOptions& o) : o_(o) {}
+  explicit ColorThreshold(const ColorSegOptions& o) : o_(o) { PinOpenCvCpu(); }
 
   ColorSegResult Segment(const RgbdFrame& frame, const Rgb8& reference) override {
     ColorSegResult result;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
 
 #include <Eigen/Geometry>
 
@@ -15,6 +16,8 @@
 #include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/sample_consensus_prerejective.h>
+#include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
+#include <pcl/registration/transformation_estimation_svd.h>
 #include <pcl/search/kdtree.h>
 
 #include "algorithms/buckets.h"
@@ -94,6 +97,33 @@ namespace {
 
 using PointT = pcl::PointNormal;
 using Cloud = pcl::PointCloud<PointT>;
+
+/// PCL's linearised point-to-plane step, which solves its 6 x 6 normal equations by inverting
+/// them: on a degenerate set of correspondences (a planar patch, target normals that cancel
+/// to zero in a thin shell's voxels) the step is NaN and the next iteration hands NaN points
+/// to the k-d tree, whose assertion aborts the process. Such a step falls back to the
+/// point-to-point (SVD) step on the same correspondences.
+class SafePointToPlane final : public pcl::registration::TransformationEstimationPointToPlaneLLS<PointT, PointT> {
+ public:
+  using Base = pcl::registration::TransformationEstimationPointToPlaneLLS<PointT, PointT>;
+  using Base::estimateRigidTransformation;
+  void estimateRigidTransformation(const pcl::PointCloud<PointT>& source, const pcl::PointCloud<PointT>& target,
+                                   const pcl::Correspondences& correspondences, Matrix4& transform) const override {
+    Base::estimateRigidTransformation(source, target, correspondences, transform);
+    if (transform.allFinite()) return;
+    pcl::registration::TransformationEstimationSVD<PointT, PointT>().estimateRigidTransformation(
+        source, target, correspondences, transform);
+  }
+};
+
+/// PCL's SAC-IA and prerejective RANSAC draw from the C library's one global rand(): two
+/// registrations in parallel (the harness runs jobs on every core) would interleave their draws
+/// and neither would be reproducible. Every draw sequence, whatever the feature type, seeds
+/// and runs under this one lock.
+std::mutex& GlobalRandMutex() {
+  static std::mutex m;
+  return m;
+}
 
 /// Voxel-grid centroids of `points`, with the mean of `normals` per voxel when given.
 Cloud::Ptr Downsample(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>* normals,
@@ -252,7 +282,8 @@ class FeatureRegistrar final : public Registrar {
   Eigen::Matrix4f InitialAlignment(const Cloud::Ptr& keypoints,
                                    const typename pcl::PointCloud<Feature>::Ptr& features, const Model& m) {
     Cloud aligned;
-    std::srand(static_cast<unsigned>(o_.seed));  // PCL's sample consensus draws from rand()
+    const std::lock_guard<std::mutex> lock(GlobalRandMutex());
+    std::srand(static_cast<unsigned>(o_.seed));
     if (o_.alignment == 0) {
       pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> ia;
       ia.setMinSampleDistance(static_cast<float>(2 * o_.normal_radius_m));
@@ -287,6 +318,7 @@ class FeatureRegistrar final : public Registrar {
       return RunIcp(icp, source, target, guess, iterations);
     }
     pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
+    icp.setTransformationEstimation(std::make_shared<SafePointToPlane>());
     return RunIcp(icp, source, target, guess, iterations);
   }
 

@@ -8,6 +8,7 @@
 
 #include "algorithms/dynamic.h"
 #include "algorithms/kalman.h"
+#include "algorithms/opencv_cpu.h"
 #include "algorithms/track.h"
 
 namespace kinsim::algorithms {
@@ -88,7 +89,7 @@ std::vector<PixelBox> BoxesOfMask(const cv::Mat& mask, const DynamicOptions& o) 
 /// Difference of successive grey frames, threshold, erosion, boxes (the seed's detector).
 class FrameDiff final : public DynamicDetector {
  public:
-  explicit FrameDiff(const DynamicOptions& o) : o_(o) {}
+  explicit FrameDiff(const DynamicOptions& o) : o_(o) { PinOpenCvCpu(); }
   DynamicResult Detect(const RgbdFrame& frame) override {
     if (frame.rgb.empty()) return {};
     cv::cvtColor(RgbMat(frame), grey_, cv::COLOR_RGB2GRAY);
@@ -111,7 +112,7 @@ class FrameDiff final : public DynamicDetector {
 class Mog2 final : public DynamicDetector {
  public:
   explicit Mog2(const DynamicOptions& o)
-      : o_(o), mog_(cv::createBackgroundSubtractorMOG2(o.history, o.threshold, /*detectShadows=*/false)) {}
+      : o_(o), mog_((PinOpenCvCpu(), cv::createBackgroundSubtractorMOG2(o.history, o.threshold, /*detectShadows=*/false))) {}
   DynamicResult Detect(const RgbdFrame& frame) override {
     if (frame.rgb.empty()) return {};
     mog_->apply(RgbMat(frame), mask_);
@@ -130,7 +131,7 @@ class Mog2 final : public DynamicDetector {
 /// the depth pixels that project into the window with the target's hue.
 class HueTracker final : public Tracker {
  public:
-  HueTracker(const TrackOptions& o, bool camshift) : o_(o), camshift_(camshift) {}
+  HueTracker(const TrackOptions& o, bool camshift) : o_(o), camshift_(camshift) { PinOpenCvCpu(); }
 
   TrackState Start(const RgbdFrame& frame, const PixelBox& box) override {
     lost_for_good_ = true;

@@ -6,6 +6,7 @@
 #include <tbb/parallel_reduce.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -37,11 +38,22 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
   last_embree_error = std::string(ErrorName(code)) + (message ? std::string(": ") + message : "");
 }
 
+/// The kernels Embree casts with. Left to itself it picks them by the CPU (SSE4.2, AVX, AVX2
+/// or AVX-512), and they disagree now and then on a ray that grazes an edge: a primary or a
+/// shadow ray hits on one and misses on another (1 pixel in 45 frames of actor_chair between
+/// SSE4.2 and AVX2), which is enough to move a RANSAC draw downstream. So the ISA is pinned:
+/// AVX2 wherever the CPU has it (every x86-64-v3 machine, AVX-512 ones included), else SSE4.2;
+/// KINSIM_EMBREE_ISA (sse4.2, avx, avx2, avx512) overrides it.
+std::string EmbreeIsa() {
+  if (const char* isa = std::getenv("KINSIM_EMBREE_ISA"); isa != nullptr && *isa != '\0') return isa;
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? "avx2" : "sse4.2";
+}
+
 /// RAII Embree device whose errors become exceptions.
 class Device {
  public:
   Device() {
-    device_ = rtcNewDevice("verbose=0");
+    device_ = rtcNewDevice(("verbose=0,isa=" + EmbreeIsa()).c_str());
     if (device_ == nullptr) throw RuntimeError("Embree: cannot create a device");
     rtcSetDeviceErrorFunction(device_, OnEmbreeError, nullptr);
   }
@@ -132,7 +144,11 @@ struct RayScene::Impl {
   };
   std::vector<FlatGeometry> flat;
   std::vector<int> object_of_geom;  // geomID -> object (flat mode)
+  std::vector<int> flat_of_geom;    // geomID -> index into `flat` (flat mode)
   std::vector<bool> moving;
+  // geometry_from_world of each object at the current time, in double: the object's frame in
+  // instance mode, the identity in flat mode (whose vertices are placed in the world).
+  std::vector<Eigen::Isometry3d> geometry_from_world;
 
   Impl(const Scenario& s, MotionMode m) : scenario(s), mode(m) {}
 
@@ -163,27 +179,59 @@ struct RayScene::Impl {
     }
     for (size_t p = 0; p < mesh.parts.size(); ++p) {
       const MeshPart& part = mesh.parts[p];
+      // Triangles of zero area (collinear vertices, as the apex of a cone can make) have no
+      // surface: Embree's float arithmetic still reports hits on some, with a normal that is
+      // rounding noise, so they are left out of its buffers.
+      std::vector<Eigen::Vector3f> placed(part.positions.size());
+      for (size_t i = 0; i < part.positions.size(); ++i) placed[i] = xf * part.positions[i];
+      std::vector<uint32_t> kept;
+      kept.reserve(part.triangles.size() * 3);
+      for (const auto& tri : part.triangles) {
+        const Eigen::Vector3d a = placed[tri[0]].cast<double>();
+        const Eigen::Vector3d e1 = placed[tri[1]].cast<double>() - a, e2 = placed[tri[2]].cast<double>() - a;
+        if (e1.cross(e2).squaredNorm() == 0.0) continue;
+        kept.insert(kept.end(), {tri[0], tri[1], tri[2]});
+      }
+      if (kept.empty()) continue;
       RTCGeometry g = NewGeometry(RTC_GEOMETRY_TYPE_TRIANGLE);
       float* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), part.positions.size()));
+          g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), placed.size()));
       uint32_t* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), part.triangles.size()));
+          g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), kept.size() / 3));
       device.ThrowIfError("mesh buffers");
-      for (size_t i = 0; i < part.positions.size(); ++i)
-        Eigen::Map<Eigen::Vector3f>(v + 3 * i) = xf * part.positions[i];
-      std::memcpy(idx, part.triangles.data(), part.triangles.size() * 3 * sizeof(uint32_t));
+      for (size_t i = 0; i < placed.size(); ++i) Eigen::Map<Eigen::Vector3f>(v + 3 * i) = placed[i];
+      std::memcpy(idx, kept.data(), kept.size() * sizeof(uint32_t));
       rtcSetGeometryBuildQuality(g, quality);
       rtcCommitGeometry(g);
       const unsigned id = rtcAttachGeometry(scene, g);
       device.ThrowIfError("mesh geometry");
       Register(id, g, o, static_cast<int>(p), v);
+      Buffers(o, id) = {v, idx};
     }
+  }
+
+  /// The vertex and index buffers Embree intersects for geometry `geom_id` of object `o`.
+  struct GeometryBuffers {
+    const float* vertices = nullptr;   // the geometry's frame: the object's (instances) or the world's
+    const uint32_t* triangles = nullptr;
+  };
+  std::vector<std::vector<GeometryBuffers>> buffers;  // [object][geomID] (instances), [0][geomID] (flat)
+  GeometryBuffers& Buffers(int o, unsigned geom_id) {
+    const size_t slot = mode == MotionMode::kInstances ? static_cast<size_t>(o) : 0;
+    if (buffers.size() <= slot) buffers.resize(slot + 1);
+    if (buffers[slot].size() <= geom_id) buffers[slot].resize(geom_id + 1);
+    return buffers[slot][geom_id];
+  }
+  const GeometryBuffers& Buffers(int o, unsigned geom_id) const {
+    return buffers[mode == MotionMode::kInstances ? static_cast<size_t>(o) : 0][geom_id];
   }
 
   void Register(unsigned geom_id, RTCGeometry g, int object, int part, float* vertices) {
     if (mode != MotionMode::kGeometryUpdates) return;
     if (object_of_geom.size() <= geom_id) object_of_geom.resize(geom_id + 1, -1);
     object_of_geom[geom_id] = object;
+    if (flat_of_geom.size() <= geom_id) flat_of_geom.resize(geom_id + 1, -1);
+    flat_of_geom[geom_id] = static_cast<int>(flat.size());
     flat.push_back({g, object, part, vertices});
   }
 
@@ -223,6 +271,9 @@ struct RayScene::Impl {
     const int n = static_cast<int>(scenario.objects.size());
     poses->resize(n);
     for (int o = 0; o < n; ++o) (*poses)[o] = WorldFromObject(scenario.objects[o], t);
+    geometry_from_world.resize(n);
+    for (int o = 0; o < n; ++o)
+      geometry_from_world[o] = mode == MotionMode::kInstances ? (*poses)[o].inverse() : Eigen::Isometry3d::Identity();
     if (mode == MotionMode::kInstances) {
       for (int o = 0; o < n; ++o) {
         if (!first && !moving[o]) continue;
@@ -250,6 +301,49 @@ struct RayScene::Impl {
     device.ThrowIfError("rtcCommitScene");
   }
 
+  /// The hit that Embree found on lane k, recomputed exactly: its distance along the ray
+  /// `org + t dir` (world frame, double) and its geometric normal in the geometry's frame.
+  /// Embree's own t divides by approximate reciprocals (rcpps and a Newton step) whose last
+  /// bits differ between its SSE, AVX2 and AVX-512 kernels and between CPU vendors, and so did
+  /// a millimetre of depth now and then; this is plain IEEE double arithmetic in a fixed order.
+  /// Returns false when the primitive is degenerate (then Embree's values stand).
+  bool ExactHit(const Packet::Hit& hit, int k, int o, const Eigen::Vector3d& org, const Eigen::Vector3d& dir,
+                double* t, Eigen::Vector3d* normal) const {
+    const Eigen::Isometry3d& g_from_w = geometry_from_world[o];
+    const Eigen::Vector3d go = g_from_w * org;
+    const Eigen::Vector3d gd = g_from_w.linear() * dir;
+    const Mesh& mesh = *scenario.objects[o].mesh;
+    if (mesh.exact_sphere_radius) {
+      const float* centre = mode == MotionMode::kGeometryUpdates ? flat[flat_of_geom[hit.geomID[k]]].vertices : nullptr;
+      const Eigen::Vector3d c = centre ? Eigen::Vector3d(centre[0], centre[1], centre[2]) : Eigen::Vector3d::Zero();
+      const double r = *mesh.exact_sphere_radius;
+      const Eigen::Vector3d oc = go - c;
+      const double a = gd.dot(gd), b = gd.dot(oc), cc = oc.dot(oc) - r * r;
+      const double disc = b * b - a * cc;
+      if (!(disc >= 0.0) || !(a > 0.0)) return false;
+      const double root = std::sqrt(disc);
+      double tt = (-b - root) / a;
+      if (tt < 0.0) tt = (-b + root) / a;  // the camera inside the sphere
+      *t = tt;
+      *normal = oc + tt * gd;
+      return true;
+    }
+    const GeometryBuffers& g = Buffers(o, hit.geomID[k]);
+    const uint32_t* tri = g.triangles + 3 * static_cast<size_t>(hit.primID[k]);
+    Eigen::Vector3d v[3];
+    for (int j = 0; j < 3; ++j) {
+      const float* p = g.vertices + 3 * static_cast<size_t>(tri[j]);
+      v[j] = Eigen::Vector3d(p[0], p[1], p[2]);
+    }
+    // Moeller-Trumbore: t = e2 . (s x e1) / (e1 . (dir x e2)).
+    const Eigen::Vector3d e1 = v[1] - v[0], e2 = v[2] - v[0];
+    const double det = e1.dot(gd.cross(e2));
+    *normal = e1.cross(e2);
+    if (det == 0.0 || normal->squaredNorm() == 0.0) return false;
+    *t = e2.dot((go - v[0]).cross(e1)) / det;
+    return std::isfinite(*t);
+  }
+
   int ObjectOf(const Packet::Hit& hit, int k) const {
     return mode == MotionMode::kInstances ? static_cast<int>(hit.instID[0][k])
                                           : object_of_geom[hit.geomID[k]];
@@ -259,7 +353,7 @@ struct RayScene::Impl {
   /// kBlockW x kBlockH pixel block; with kFull writes every output, else only counts returns.
   template <bool kFull>
   size_t CastBlockRows(const SensorSpec& sensor,
-                       const std::vector<Eigen::Matrix3f>& camera_from_object_rotation,
+                       const std::vector<Eigen::Matrix3d>& camera_from_geometry_rotation,
                        int b0,
                        int b1,
                        DepthRender* out) const {
@@ -268,6 +362,8 @@ struct RayScene::Impl {
     const Eigen::Isometry3f world_from_cam = sensor.world_from_depth.cast<float>();
     const Eigen::Matrix3f r_wc = world_from_cam.linear();
     const Eigen::Vector3f origin = world_from_cam.translation();
+    const Eigen::Matrix3d r_wc_d = sensor.world_from_depth.linear();
+    const Eigen::Vector3d origin_d = sensor.world_from_depth.translation();
     const Eigen::Vector3f projector = kp.WorldFromProjector(sensor.world_from_depth).translation().cast<float>();
     const float zmin = static_cast<float>(kp.depth_min_m), zmax = static_cast<float>(kp.depth_max_m);
     const float inv_fx = static_cast<float>(1.0 / k.fx), inv_fy = static_cast<float>(1.0 / k.fy);
@@ -282,6 +378,8 @@ struct RayScene::Impl {
     alignas(64) int valid[kLanes];
     alignas(64) int svalid[kLanes];
     int lane_u[kLanes], lane_v[kLanes];
+    float lane_t[kLanes];
+    Eigen::Vector3f lane_n[kLanes];
     size_t returns = 0;
     for (int b = b0; b < b1; ++b) {
       for (int u0 = 0; u0 < k.width; u0 += kBlockW) {
@@ -307,8 +405,29 @@ struct RayScene::Impl {
         // Shadow rays from each in-range hit towards the projector; t in [eps, 1 - eps].
         bool any = false;
         for (int i = 0; i < kLanes; ++i) {
-          const float t = rh.ray.tfar[i];  // the ray direction has unit camera z: t is depth
-          const bool in_range = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID && t >= zmin && t <= zmax;
+          const bool hit = valid[i] && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+          lane_t[i] = rh.ray.tfar[i];
+          if (hit && kFull) {
+            // The ray of unit camera z, in double: its parameter t is the z depth.
+            const Eigen::Vector3d ray_cam((lane_u[i] - k.cx) / k.fx, (lane_v[i] - k.cy) / k.fy, 1.0);
+            const Eigen::Vector3d dir = r_wc_d * ray_cam;
+            const int o = ObjectOf(rh.hit, i);
+            double t_exact;
+            Eigen::Vector3d n_geometry;
+            if (ExactHit(rh.hit, i, o, origin_d, dir, &t_exact, &n_geometry)) {
+              lane_t[i] = static_cast<float>(t_exact);
+              Eigen::Vector3d n = camera_from_geometry_rotation[o] * n_geometry;
+              if (n.dot(ray_cam) > 0.0) n = -n;
+              lane_n[i] = n.normalized().cast<float>();
+            } else {
+              Eigen::Vector3f n = camera_from_geometry_rotation[o].cast<float>() *
+                                  Eigen::Vector3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
+              if (n.dot(ray_cam.cast<float>()) > 0) n = -n;
+              lane_n[i] = n.normalized();
+            }
+          }
+          const float t = lane_t[i];  // the ray direction has unit camera z: t is depth
+          const bool in_range = hit && t >= zmin && t <= zmax;
           svalid[i] = (in_range && shadow) ? -1 : 0;
           any = any || svalid[i];
           const float ts = in_range ? t : 0.f;  // keep inactive lanes finite: Embree reads them
@@ -333,19 +452,15 @@ struct RayScene::Impl {
           const bool returned = valid[i] && !shadowed;
           returns += returned;
           if constexpr (kFull) {
-            out->depth_m(u, v) = returned ? rh.ray.tfar[i] : 0.f;
+            out->depth_m(u, v) = returned ? lane_t[i] : 0.f;
             out->shadowed(u, v) = shadowed ? 1 : 0;
             if (rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {
               out->label(u, v) = 0;
               out->normal_camera(u, v).setZero();
               continue;
             }
-            const int o = ObjectOf(rh.hit, i);
-            out->label(u, v) = static_cast<uint16_t>(o + 1);
-            Eigen::Vector3f n = camera_from_object_rotation[o] * Eigen::Vector3f(rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]);
-            const Eigen::Vector3f ray_cam((static_cast<float>(u) - cx) * inv_fx, (static_cast<float>(v) - cy) * inv_fy, 1.f);
-            if (n.dot(ray_cam) > 0) n = -n;
-            out->normal_camera(u, v) = n.normalized();
+            out->label(u, v) = static_cast<uint16_t>(ObjectOf(rh.hit, i) + 1);
+            out->normal_camera(u, v) = lane_n[i];
           }
         }
       }
@@ -356,11 +471,11 @@ struct RayScene::Impl {
   // Rotation taking each object's hit normals into the camera frame.
   void CameraFromObjectRotations(const SensorSpec& sensor,
                                  const std::vector<Eigen::Isometry3d>& poses,
-                                 std::vector<Eigen::Matrix3f>* out) const {
+                                 std::vector<Eigen::Matrix3d>* out) const {
     const Eigen::Matrix3d r_cw = sensor.world_from_depth.linear().transpose();
     out->resize(poses.size());
     for (size_t o = 0; o < poses.size(); ++o)
-      (*out)[o] = (mode == MotionMode::kInstances ? Eigen::Matrix3d(r_cw * poses[o].linear()) : r_cw).cast<float>();
+      (*out)[o] = mode == MotionMode::kInstances ? Eigen::Matrix3d(r_cw * poses[o].linear()) : r_cw;
   }
 };
 
@@ -382,7 +497,7 @@ void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
     out->normal_camera = Image<Eigen::Vector3f>(k.width, k.height, Eigen::Vector3f::Zero());
     out->shadowed = Image<uint8_t>(k.width, k.height);
   }
-  std::vector<Eigen::Matrix3f> rotations;
+  std::vector<Eigen::Matrix3d> rotations;
   impl_->CameraFromObjectRotations(sensor, poses_, &rotations);
   const int block_rows = (k.height + kBlockH - 1) / kBlockH;
   tbb::parallel_for(tbb::blocked_range<int>(0, block_rows, 2), [&](const tbb::blocked_range<int>& r) {
@@ -457,7 +572,7 @@ void RayScene::OtherProjectors(const std::vector<SensorSpec>& sensors, size_t se
 }
 
 size_t RayScene::CastBare(const SensorSpec& sensor) const {
-  const std::vector<Eigen::Matrix3f> none;
+  const std::vector<Eigen::Matrix3d> none;
   return tbb::parallel_reduce(
       tbb::blocked_range<int>(0, (sensor.params.depth.height + kBlockH - 1) / kBlockH, 2), size_t{0},
       [&](const tbb::blocked_range<int>& r, size_t acc) {

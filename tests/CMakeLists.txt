@@ -6,7 +6,7 @@ target_include_directories(kinsim_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 set(KINSIM_TEST_DEFS KINSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KINSIM_BINARY="$<TARGET_FILE:kinsim>")
 
 kinsim_add_test(sim_test
-  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc dataset_test.cc
+  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc dataset_test.cc determinism_test.cc
   LINK_LIBS kinsim_sim kinsim_harness opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json TBB::tbb
   LABELS quick)
 target_compile_definitions(sim_test PRIVATE ${KINSIM_TEST_DEFS})

@@ -304,6 +304,30 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   EXPECT_THROW(calibration.Add(Image<float>(10, 10), Image<float>(10, 10)), InputError);
 }
 
+// ------------------------------------------------------------------------------- register
+
+// Point-to-plane ICP on a template whose normals are all zero (the voxel normals of a thin
+// shell cancel so): PCL's linearised step inverts a zero 6 x 6 system, and its NaN pose put
+// NaN points into the k-d tree, whose assertion aborted kinsim (room_ball's lamp). The step
+// now falls back to point-to-point, and the registration ends on a finite pose.
+TEST(PointToPlaneRegistration, ASingularStepFallsBackInsteadOfAborting) {
+  Template crate = CrateTemplate();
+  for (auto& n : crate.normals) n.setZero();
+  auto a = GlobalRegistry().MakeAs<Registrar>("register.fpfh_sacia_icp_plane");
+  a->SetTemplates(TemplateDatabase{{crate}});
+  // The crate 2 m in front of the camera, turned 20 degrees: its three camera-facing sides.
+  const Eigen::Isometry3f camera_from_object =
+      Eigen::Translation3f(0.1f, 0.2f, 2.0f) * Eigen::AngleAxisf(0.35f, Eigen::Vector3f::UnitY());
+  const Template full = CrateTemplate();
+  std::vector<Eigen::Vector3f> cluster;
+  for (size_t i = 0; i < full.points.size(); ++i) {
+    const Eigen::Vector3f p = camera_from_object * full.points[i];
+    if ((camera_from_object.linear() * full.normals[i]).dot(p) < 0) cluster.push_back(p);
+  }
+  const RegistrationResult r = a->Register(cluster, Eigen::Vector3f::UnitY());
+  ASSERT_TRUE(r.camera_from_object.matrix().allFinite());
+}
+
 // ------------------------------------------------------------------------------------ objects
 
 // A pole 4 cm thick hanging 3.5 m away in front of a wall, where the depth step (35 mm)
