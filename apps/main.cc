@@ -23,6 +23,7 @@
 #include "core/check.h"
 #include "sim/dataset.h"
 #include "sim/noise.h"
+#include "sim/raycaster.h"
 
 namespace kinsim {
 namespace {
@@ -152,6 +153,7 @@ int Main(int argc, char** argv) {
     return 2;
   }
 
+  sim::EmbreeIsa();  // a bad KINSIM_EMBREE_ISA is refused before anything is written
   std::unique_ptr<tbb::global_control> threads;
   if (common.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, common.threads);

@@ -38,17 +38,6 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
   last_embree_error = std::string(ErrorName(code)) + (message ? std::string(": ") + message : "");
 }
 
-/// The kernels Embree casts with. Left to itself it picks them by the CPU (SSE4.2, AVX, AVX2
-/// or AVX-512), and they disagree now and then on a ray that grazes an edge: a primary or a
-/// shadow ray hits on one and misses on another (1 pixel in 45 frames of actor_chair between
-/// SSE4.2 and AVX2), which is enough to move a RANSAC draw downstream. So the ISA is pinned:
-/// AVX2 wherever the CPU has it (every x86-64-v3 machine, AVX-512 ones included), else SSE4.2;
-/// KINSIM_EMBREE_ISA (sse4.2, avx, avx2, avx512) overrides it.
-std::string EmbreeIsa() {
-  if (const char* isa = std::getenv("KINSIM_EMBREE_ISA"); isa != nullptr && *isa != '\0') return isa;
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? "avx2" : "sse4.2";
-}
-
 /// RAII Embree device whose errors become exceptions.
 class Device {
  public:
@@ -126,6 +115,22 @@ constexpr int kBlockH = kLanes / kBlockW;
 constexpr float kShadowEpsilon = 1e-4f;  // fraction of the surface-to-projector distance
 
 }  // namespace
+
+// Embree, left to itself, picks its kernels by the CPU (SSE4.2, AVX, AVX2
+// or AVX-512), and they disagree now and then on a ray that grazes an edge: a primary or a
+// shadow ray hits on one and misses on another (1 pixel in 45 frames of actor_chair between
+// SSE4.2 and AVX2), which is enough to move a RANSAC draw downstream. So the ISA is pinned:
+// AVX2 wherever the CPU has it (every x86-64-v3 machine, AVX-512 ones included), else SSE4.2;
+// KINSIM_EMBREE_ISA (sse4.2, avx, avx2, avx512) overrides it.
+std::string EmbreeIsa() {
+  if (const char* isa = std::getenv("KINSIM_EMBREE_ISA"); isa != nullptr && *isa != '\0') {
+    const std::string value = isa;
+    KINSIM_THROW_UNLESS(value == "sse4.2" || value == "avx" || value == "avx2" || value == "avx512",
+                        "KINSIM_EMBREE_ISA='", value, "': must be sse4.2, avx, avx2 or avx512");
+    return value;
+  }
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") ? "avx2" : "sse4.2";
+}
 
 struct RayScene::Impl {
   const Scenario& scenario;

@@ -3,6 +3,7 @@
 /// the projector shadow, in coherent 8-wide packets, rows spread over TBB.
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -29,6 +30,11 @@ struct DepthRender {
   /// the own return (rho cos(theta) / r^2, 1/m^2); empty unless OtherProjectors filled it.
   Image<float> ir_other;
 };
+
+/// The Embree ISA every device is created with: KINSIM_EMBREE_ISA if set, else avx2 where the
+/// CPU has AVX2 and FMA, else sse4.2 (pinned so that results do not depend on the CPU; see the
+/// README). Throws InputError for a KINSIM_EMBREE_ISA other than sse4.2, avx, avx2, avx512.
+std::string EmbreeIsa();
 
 /// How moving objects are updated each frame.
 enum class MotionMode {

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "apps/paths.h"
+#include "core/check.h"
+#include "sim/raycaster.h"
 #include "sim/simulator.h"
 
 namespace kinsim {
@@ -90,6 +92,17 @@ TEST(Determinism, DepthDoesNotCarryTheArithmeticOfEmbreesKernels) {
       const std::vector<FrameDigest> d = Digests(scenario, {0, 20});
       for (size_t i = 0; i < d.size(); ++i) EXPECT_TRUE(d[i] == reference[i]) << Hex(d[i]) << " vs " << Hex(reference[i]);
     }
+  }
+}
+
+TEST(Determinism, AnUnknownEmbreeIsaIsAnInputErrorNamingTheVariable) {
+  EmbreeIsa pin("avx9");
+  const sim::Scenario scenario = harness::LoadNamedScenario("wall");
+  try {
+    sim::RayScene scene(scenario);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "KINSIM_EMBREE_ISA='avx9': must be sse4.2, avx, avx2 or avx512");
   }
 }
 
