@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "apps/paths.h"
 #include "core/check.h"
 #include "sim/raycaster.h"
 #include "sim/simulator.h"
+#include "tests/test_util.h"
 
 namespace kinsim {
 namespace {
@@ -42,9 +42,14 @@ std::string Hex(const FrameDigest& d) {
   return buf;
 }
 
+/// A scenario of scenarios/ by name (its meshes resolve from there).
+sim::Scenario LoadBundled(const std::string& name) {
+  return sim::LoadScenario(testing::SourceDir() / "scenarios" / (name + ".yaml"));
+}
+
 std::vector<FrameDigest> Digests(const std::string& scenario_name, const std::vector<int>& indices,
                                  const std::string& noise = "") {
-  sim::Scenario scenario = harness::LoadNamedScenario(scenario_name);
+  sim::Scenario scenario = LoadBundled(scenario_name);
   if (!noise.empty()) scenario.sensors[0].noise = noise;
   sim::Simulator simulator(scenario);
   std::vector<FrameDigest> out;
@@ -97,7 +102,7 @@ TEST(Determinism, DepthDoesNotCarryTheArithmeticOfEmbreesKernels) {
 
 TEST(Determinism, AnUnknownEmbreeIsaIsAnInputErrorNamingTheVariable) {
   EmbreeIsa pin("avx9");
-  const sim::Scenario scenario = harness::LoadNamedScenario("wall");
+  const sim::Scenario scenario = LoadBundled("wall");
   try {
     sim::RayScene scene(scenario);
     FAIL() << "no error";

@@ -60,8 +60,19 @@ const Params kExact = {{"smooth_radius_rad", 0.0}};
 // at which a Kinect loses them: the outline that ICP matches takes all of them in.
 const Params kExactOutline = {{"smooth_radius_rad", 0.0}, {"max_incidence_deg", 90.0}};
 
+/// The pose variants alone: this binary links the pose library only (and is cheap to build
+/// under the sanitizers).
+Registry& PoseRegistry() {
+  static Registry* registry = [] {
+    auto* r = new Registry;
+    RegisterPose(*r);
+    return r;
+  }();
+  return *registry;
+}
+
 std::unique_ptr<PoseEstimator> Estimator() {
-  return GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
+  return PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
 }
 
 const Eigen::Vector2d kA(-0.1, -0.06), kB(0.12, -0.06), kC(0.0, 0.11);
@@ -103,7 +114,7 @@ TEST(PoseIcp, RecoversABoxFromNearbyStarts) {
   // degrees off.
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
-  auto icp = GlobalRegistry().MakeAs<PoseEstimator>("pose.icp.6dof", kExact);
+  auto icp = PoseRegistry().MakeAs<PoseEstimator>("pose.icp.6dof", kExact);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
   int near_failures = 0, far_failures = 0;
@@ -186,8 +197,8 @@ TEST(ScalingSeries, RecoversABoxIn6DofOverManySeeds) {
 TEST(ScalingSeriesIcp, RefinesTheSeriesToTheExactPoseIn6Dof) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
-  auto series = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
-  auto refined = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
+  auto series = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof", kExact);
+  auto refined = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
   std::mt19937_64 rng(17);
   int failures = 0;
   double series_rot = 0, refined_rot = 0;
@@ -213,7 +224,7 @@ TEST(ScalingSeries, OutliersDoNotPullTheRobustLikelihoodOff) {
   const Eigen::Vector3d size(0.3, 0.2, 0.15);
   const PoseModel model = PoseModel::Box(size);
   auto robust = Estimator();
-  auto plain = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof",
+  auto plain = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series.6dof",
                                                       {{"outlier_distance_m", 100.0}, {"smooth_radius_rad", 0.0}});
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -328,7 +339,7 @@ TEST(MeshModel, SeriesAndIcpRecoverANonConvexObjectIn6Dof) {
   for (const auto& p : l.Points(Eigen::Isometry3d(Eigen::Translation3d(0, 0, 5)) * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())))
     samples.push_back((Eigen::AngleAxisf(M_PI, Eigen::Vector3f::UnitX()) * (p - Eigen::Vector3f(0, 0, 5))));
   const PoseModel grid = PoseModel::Surface(samples, 0.005, 0.03);
-  auto estimator = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
+  auto estimator = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", kExactOutline);
   std::mt19937_64 rng(23);
   int failures = 0;
   double mesh_error = 0, grid_error = 0;
@@ -467,8 +478,8 @@ TEST(ScalingSeriesIcp, TheOutlinePinsABoxWhoseSideIsEdgeOn) {
   // off the box's side, the outline cut there too.
   const Eigen::Vector3d size(0.3, 0.4, 0.3);
   const PoseModel model = PoseModel::Box(size);
-  const auto with = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {});
-  const auto without = GlobalRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {{"silhouette_weight", 0.0}});
+  const auto with = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {});
+  const auto without = PoseRegistry().MakeAs<PoseEstimator>("pose.scaling_series_icp.6dof", {{"silhouette_weight", 0.0}});
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   const Eigen::Vector4d full(-1, 1, -1, 1);

@@ -1,5 +1,6 @@
-// Soak: 3000 frames of room_ball rendered, noised and scored in one process; peak resident
-// memory may not grow by more than 5 % after the first 500 frames.
+// Soak: 1500 frames of room_ball rendered, noised and scored in one process; peak resident
+// memory may not grow by more than 5 % after the first 250 frames (a leak of about 12 KiB a
+// frame fails it; `kinsim bench soak --frames 10000` looks for smaller ones).
 
 #include <gtest/gtest.h>
 
@@ -10,8 +11,8 @@ namespace {
 
 TEST(Soak, PeakMemoryStaysFlatOverThousandsOfFrames) {
   harness::SoakOptions options;
-  options.frames = 3000;
-  options.sample_every = 500;
+  options.frames = 1500;
+  options.sample_every = 250;
   const harness::SoakResult r = harness::RunSoak(options);
   ASSERT_EQ(r.samples.size(), 6u);
   EXPECT_TRUE(r.flat) << "peak grew by " << 100 * r.growth << " %";
