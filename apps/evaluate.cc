@@ -1178,26 +1178,205 @@ class ColorSegEvaluator final : public TaskEvaluator {
 
 }  // namespace
 
+namespace {
+
+using metrics::Direction;
+constexpr Direction kLower = Direction::kLower, kHigher = Direction::kHigher;
+
+bool AnyObject(const sim::Scenario& scenario, bool (*pred)(const sim::ObjectSpec&)) {
+  return std::any_of(scenario.objects.begin(), scenario.objects.end(), pred);
+}
+bool IsStationary(const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary; }
+bool IsStationaryTemplate(const sim::ObjectSpec& o) { return IsStationary(o) && o.is_template; }
+
+bool PlanesTruth(const sim::Scenario& s) { return AnyObject(s, IsPlanar); }
+bool ObjectsTruth(const sim::Scenario& s) { return AnyObject(s, IsStationary); }
+bool MovingObjectTruth(const sim::Scenario& s) { return s.frames >= 2 && AnyObject(s, IsMoving); }
+bool TemplateObjectTruth(const sim::Scenario& s) { return AnyObject(s, IsStationaryTemplate); }
+bool RegisterTruth(const sim::Scenario& s) {
+  for (size_t o = 0; o < s.objects.size(); ++o)
+    if (IsStationary(s.objects[o]) && !TemplateOf(s, static_cast<int>(o)).empty()) return true;
+  return false;
+}
+bool PipelineTruth(const sim::Scenario& s) {
+  return PlanesTruth(s) && (HasTruthFor("register", s) || HasTruthFor("track", s));
+}
+
+std::unique_ptr<TaskEvaluator> MakePlanes(const EvaluatorInputs& in) {
+  return std::make_unique<PlanesEvaluator>(in.registry.MakeAs<algorithms::PlaneSegmenter>(in.variant.name));
+}
+std::unique_ptr<TaskEvaluator> MakeObjects(const EvaluatorInputs& in) {
+  return std::make_unique<ObjectsEvaluator>(in.registry.MakeAs<algorithms::ObjectSegmenter>(in.variant.name));
+}
+std::unique_ptr<TaskEvaluator> MakeDynamic(const EvaluatorInputs& in) {
+  return std::make_unique<DynamicEvaluator>(in.registry.MakeAs<algorithms::DynamicDetector>(in.variant.name));
+}
+std::unique_ptr<TaskEvaluator> MakeTrack(const EvaluatorInputs& in) {
+  return std::make_unique<TrackEvaluator>(in.registry, in.variant.name, in.scenario);
+}
+std::unique_ptr<TaskEvaluator> MakeRegister(const EvaluatorInputs& in) {
+  return std::make_unique<RegisterEvaluator>(in.registry.MakeAs<algorithms::Registrar>(in.variant.name), in.templates,
+                                             in.scenario);
+}
+std::unique_ptr<TaskEvaluator> MakePose(const EvaluatorInputs& in) {
+  return std::make_unique<PoseEvaluator>(in.registry.MakeAs<algorithms::PoseEstimator>(in.variant.name),
+                                         static_cast<int>(in.variant.params.at("dof")), in.scenario);
+}
+std::unique_ptr<TaskEvaluator> MakeColorSeg(const EvaluatorInputs& in) {
+  return std::make_unique<ColorSegEvaluator>(in.registry.MakeAs<algorithms::ColorSegmenter>(in.variant.name),
+                                             in.scenario);
+}
+std::unique_ptr<TaskEvaluator> MakePipeline(const EvaluatorInputs& in) {
+  return std::make_unique<PipelineEvaluator>(in.registry.MakeAs<algorithms::ScenePipeline>(in.variant.name),
+                                             in.templates, in.scenario);
+}
+
+// Metric specs shared by several tasks.
+MetricSpec Iou(const std::string& doc) { return {"iou", kHigher, "", true, doc}; }
+MetricSpec Precision(const std::string& doc) { return {"precision", kHigher, "", true, doc}; }
+MetricSpec Recall(const std::string& doc) { return {"recall", kHigher, "", true, doc}; }
+const MetricSpec kPq{"pq", kHigher, "", true, "panoptic quality, a match at IoU > 0.5"};
+const MetricSpec kMota{"mota", kHigher, "", true, "CLEAR MOT accuracy, 1 - (FN + FP + IDSW) / GT"};
+const MetricSpec kMotp{"motp_m", kLower, "m", true, "CLEAR MOT precision: mean matched 3D distance"};
+const MetricSpec kHota{"hota", kHigher, "", true, "HOTA over alpha 0.05..0.95, distance similarity"};
+const MetricSpec kRotation{"rotation_error_deg", kLower, "deg", true, "geodesic rotation error, up to symmetry"};
+const MetricSpec kTranslation{"translation_error_m", kLower, "m", true, "translation error"};
+const MetricSpec kAdd{"add_m", kLower, "m", true, "ADD: mean model point distance"};
+const MetricSpec kAdds{"adds_m", kLower, "m", true, "ADD-S: mean nearest model point distance"};
+const MetricSpec kAddRecall{"add_recall", kHigher, "", true, "fraction with ADD < 0.1 diameter (BOP)"};
+const MetricSpec kRandomSuccess{"random_success_rate", kHigher, "", true,
+                                "success rate over the scenario's random_poses (its own seed)"};
+const MetricSpec kRandomRotation{"random_rotation_error_deg", kLower, "deg", true,
+                                 "median rotation error over the random poses"};
+const MetricSpec kRandomTranslation{"random_translation_error_m", kLower, "m", true,
+                                    "median translation error over the random poses"};
+
+std::vector<TaskSpec> BuildTaskSpecs() {
+  std::vector<TaskSpec> t;
+  t.push_back({"planes", "background planes (seed 000): a region per depth pixel, a plane per region", false,
+               PlanesTruth, MakePlanes,
+               {{"hoover_correct", kHigher, "", true, "Hoover correct detections at T = 0.8 (count)"},
+                {"hoover_over", kLower, "", true, "Hoover over-segmentations"},
+                {"hoover_under", kLower, "", true, "Hoover under-segmentations"},
+                {"hoover_missed", kLower, "", true, "Hoover missed regions"},
+                {"hoover_noise", kLower, "", true, "Hoover noise regions"},
+                {"normal_error_deg", kLower, "deg", true, "normal angle error of correct planes"},
+                {"offset_error_m", kLower, "m", true, "plane offset error of correct planes"}}});
+  t.push_back({"objects", "stationary objects (seed 000): an instance id per depth pixel", false, ObjectsTruth,
+               MakeObjects,
+               {Iou("mean IoU of each true object with its best segment"), kPq,
+                {"f_os", kLower, "", true, "over-segmentation F_os (Richtsfeld)"},
+                {"f_us", kLower, "", true, "under-segmentation F_us (Richtsfeld)"},
+                Precision("segments matching an object at IoU > 0.5 / segments"),
+                Recall("objects matched at IoU > 0.5 / objects"),
+                {"centroid_error_m", kLower, "m", true, "matched segment's centroid to the visible surface's"}}});
+  t.push_back({"dynamic", "moving objects (seed 000): boxes in the RGB image", false, MovingObjectTruth, MakeDynamic,
+               {Iou("mean IoU of matched boxes"), Precision("boxes matched at IoU 0.5 / boxes"),
+                Recall("moving objects matched at IoU 0.5 / visible moving objects")}});
+  t.push_back({"track", "tracking moving objects (seed 000): a 3D position per object and frame", false, MovingObjectTruth,
+               MakeTrack,
+               {{"rmse_m", kLower, "m", true, "3D centroid trajectory RMSE"},
+                {"jitter_m", kLower, "m/frame^2", true, "RMS second difference of the error"},
+                {"center_error_px", kLower, "px", true, "2D centre error in the RGB image"},
+                {"lost_frames", kLower, "frames", true, "frames where a visible target had no estimate"},
+                kMota, kMotp,
+                {"idf1", kHigher, "", true, "IDF1 = IDTP / (IDTP + IDFP/2 + IDFN/2)"},
+                kHota}});
+  t.push_back({"register", "template registration (seed 000): each object's ground-truth segment against the "
+               "template database", true, RegisterTruth, MakeRegister,
+               {kRotation, kTranslation, kAdd, kAdds, kAddRecall,
+                {"success_rate", kHigher, "", true, "right template within 5 deg and 5 cm"},
+                {"template_accuracy", kHigher, "", true, "fraction registered to the right template"},
+                // The registrar's own report, not a score against truth: written, not gated.
+                {"fitness", kHigher, "", false, "the registrar's own fitness (PCL/Open3D)"},
+                {"inlier_rmse_m", kLower, "m", false, "the registrar's own inlier RMSE"},
+                kRandomSuccess,
+                {"random_template_accuracy", kHigher, "", true, "right template over the random poses"},
+                kRandomRotation, kRandomTranslation},
+               0, 2});
+  t.push_back({"pose", "pose estimation (seed 003): an object's segment, a model and an initial region", false,
+               TemplateObjectTruth, MakePose,
+               {kRotation, kTranslation,
+                {"success_rate", kHigher, "", true, "within 5 deg and 5 cm over the initial states"},
+                kAdd, kAdds, kAddRecall,
+                {"adds_recall", kHigher, "", true, "fraction with ADD-S < 0.1 diameter"},
+                kRandomSuccess, kRandomRotation, kRandomTranslation,
+                {"relative_error_x", kLower, "", true, "|est - gt| / |gt| of x (seed 003)"},
+                {"relative_error_y", kLower, "", true, "|est - gt| / |gt| of y"},
+                {"relative_error_theta", kLower, "", true, "|est - gt| / |gt| of the yaw (3 DOF)"},
+                {"abs_error_x", kLower, "m", true, "|est - gt| of x"},
+                {"abs_error_y", kLower, "m", true, "|est - gt| of y"},
+                {"abs_error_theta", kLower, "deg", true, "|est - gt| of the yaw (3 DOF)"}},
+               80, 2});
+  t.push_back({"colorseg", "colour segmentation (seed 003): the object's pixels in the RGB image", false,
+               TemplateObjectTruth, MakeColorSeg,
+               {Iou("IoU of the segment with the object's true pixels"), Precision("true pixels / segment pixels"),
+                Recall("segment pixels / true pixels")}});
+  t.push_back({"pipeline", "seed 000's whole system: planes, objects, registration and tracking from frames alone",
+               true, PipelineTruth, MakePipeline,
+               {{"hoover_correct", kHigher, "", true, "Hoover correct background planes"},
+                Iou("mean IoU of scene objects (planes and objects)"), kPq,
+                {"success_rate", kHigher, "", true, "template objects found and registered within 5 deg, 5 cm"},
+                Precision("registered objects that are right / registered objects"),
+                kMota, kMotp, kHota}});
+  return t;
+}
+
+}  // namespace
+
+const std::vector<TaskSpec>& TaskSpecs() {
+  static const std::vector<TaskSpec> specs = BuildTaskSpecs();
+  return specs;
+}
+
+const TaskSpec* FindTaskSpec(const std::string& task) {
+  for (const auto& t : TaskSpecs())
+    if (t.name == task) return &t;
+  return nullptr;
+}
+
+const TaskSpec& TaskSpecOf(const std::string& task) {
+  if (const TaskSpec* t = FindTaskSpec(task)) return *t;
+  throw std::logic_error("task '" + task + "' has no spec (apps/evaluate.cc, TaskSpecs)");
+}
+
+const MetricSpec* FindMetric(const TaskSpec& task, const std::string& key) {
+  for (const auto& m : task.metrics)
+    if (m.key == key) return &m;
+  return nullptr;
+}
+
+const MetricSpec& MetricOf(const std::string& task, const std::string& key) {
+  const MetricSpec* m = FindMetric(TaskSpecOf(task), key);
+  if (!m) throw std::logic_error("task '" + task + "' wrote metric '" + key + "', which its spec does not declare");
+  return *m;
+}
+
+std::string MetricsListing() {
+  std::string out;
+  char line[512];
+  for (const auto& t : TaskSpecs()) {
+    out += t.name + ": " + t.doc + "\n";
+    for (const auto& m : t.metrics) {
+      std::snprintf(line, sizeof line, "  %-28s %-6s %-9s %-8s %s\n", m.key.c_str(),
+                    m.direction == Direction::kLower ? "lower" : "higher", m.unit.empty() ? "-" : m.unit.c_str(),
+                    m.gated ? "gated" : "ungated", m.doc.c_str());
+      out += line;
+    }
+  }
+  return out;
+}
+
+reports::MetricInfo MetricInfoFor(const std::string& task, const std::string& key) {
+  const MetricSpec& m = MetricOf(task, key);
+  return {m.direction, m.gated};
+}
+
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario) {
   if (!scenario.tasks.empty() && std::find(scenario.tasks.begin(), scenario.tasks.end(), task) == scenario.tasks.end())
     return false;
-  const auto any = [&](auto pred) { return std::any_of(scenario.objects.begin(), scenario.objects.end(), pred); };
-  if (task == "planes") return any(IsPlanar);
-  if (task == "objects")
-    return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary; });
-  if (task == "dynamic" || task == "track") return scenario.frames >= 2 && any(IsMoving);
-  if (task == "pose" || task == "colorseg")
-    return any([](const sim::ObjectSpec& o) { return o.object_class == sim::ObjectClass::kStationary && o.is_template; });
-  if (task == "pipeline")
-    return any(IsPlanar) && (HasTruthFor("register", scenario) || HasTruthFor("track", scenario));
-  if (task == "register") {
-    for (size_t o = 0; o < scenario.objects.size(); ++o)
-      if (scenario.objects[o].object_class == sim::ObjectClass::kStationary &&
-          !TemplateOf(scenario, static_cast<int>(o)).empty())
-        return true;
-    return false;
-  }
-  return false;
+  const TaskSpec* spec = FindTaskSpec(task);
+  return spec && spec->has_truth(scenario);
 }
 
 std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registry,
@@ -1205,25 +1384,7 @@ std::unique_ptr<TaskEvaluator> MakeEvaluator(const algorithms::Registry& registr
                                              const sim::Scenario& scenario,
                                              const algorithms::TemplateDatabase& templates) {
   if (!HasTruthFor(variant.task, scenario)) return nullptr;
-  if (variant.task == "planes")
-    return std::make_unique<PlanesEvaluator>(registry.MakeAs<algorithms::PlaneSegmenter>(variant.name));
-  if (variant.task == "objects")
-    return std::make_unique<ObjectsEvaluator>(registry.MakeAs<algorithms::ObjectSegmenter>(variant.name));
-  if (variant.task == "dynamic")
-    return std::make_unique<DynamicEvaluator>(registry.MakeAs<algorithms::DynamicDetector>(variant.name));
-  if (variant.task == "register")
-    return std::make_unique<RegisterEvaluator>(registry.MakeAs<algorithms::Registrar>(variant.name), templates,
-                                               scenario);
-  if (variant.task == "colorseg")
-    return std::make_unique<ColorSegEvaluator>(registry.MakeAs<algorithms::ColorSegmenter>(variant.name), scenario);
-  if (variant.task == "pipeline")
-    return std::make_unique<PipelineEvaluator>(registry.MakeAs<algorithms::ScenePipeline>(variant.name), templates,
-                                               scenario);
-  if (variant.task == "pose")
-    return std::make_unique<PoseEvaluator>(registry.MakeAs<algorithms::PoseEstimator>(variant.name),
-                                           static_cast<int>(variant.params.at("dof")), scenario);
-  if (variant.task == "track") return std::make_unique<TrackEvaluator>(registry, variant.name, scenario);
-  return nullptr;
+  return TaskSpecOf(variant.task).make_evaluator({registry, variant, scenario, templates});
 }
 
 }  // namespace kinsim::harness

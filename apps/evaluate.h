@@ -18,6 +18,7 @@
 #include "algorithms/pose.h"
 #include "algorithms/registry.h"
 #include "algorithms/templates.h"
+#include "apps/tasks.h"
 #include "reports/report.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
@@ -154,7 +155,8 @@ inline int PoseTrialsFor(int dof) { return dof == 6 ? 200 : 1000; }
 /// 2 and 3 DOF search the world floor plane (x, y, yaw); 6 DOF everything.
 std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials);
 
-/// Whether the scenario has ground truth for the task (and the frames it needs).
+/// Whether the scenario has ground truth for the task (and the frames it needs): its spec's
+/// has_truth, within the scenario's `tasks:` list when it has one.
 bool HasTruthFor(const std::string& task, const sim::Scenario& scenario);
 
 /// An evaluator of the variant on the scenario; nullptr for a task the harness cannot score.

@@ -20,6 +20,7 @@
 #include "algorithms/registry.h"
 #include "apps/report_noise.h"
 #include "apps/soak.h"
+#include "apps/tasks.h"
 #include "core/check.h"
 #include "sim/dataset.h"
 #include "sim/noise.h"
@@ -207,13 +208,8 @@ int Main(int argc, char** argv) {
       return 0;
     }
     if (what == "metrics") {
-      std::printf("see METRICS.md; keys with their direction:\n");
-      for (const char* k : {"hoover_correct", "hoover_over", "hoover_under", "hoover_missed", "hoover_noise",
-                            "normal_error_deg", "offset_error_m", "iou", "pq", "f_os", "f_us", "centroid_error_m",
-                            "precision", "recall", "rmse_m", "center_error_px", "jitter_m", "mota", "motp_m", "idf1",
-                            "hota", "lost_frames", "rotation_error_deg", "translation_error_m", "add_m", "adds_m",
-                            "add_recall", "adds_recall", "success_rate"})
-        std::printf("  %-22s %s\n", k, metrics::MetricDirection(k) == metrics::Direction::kLower ? "lower is better" : "higher is better");
+      // Every key each task's evaluator writes, from the task specs (METRICS.md defines them).
+      std::fputs(harness::MetricsListing().c_str(), stdout);
       return 0;
     }
     if (what == "noise") {

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "apps/tasks.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
 
@@ -73,9 +74,10 @@ std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report) {
   std::vector<BaselineEntry> out;
   for (const auto& a : reports::Aggregates(report))
     for (const auto& [k, s] : a.metrics) {
-      if (!metrics::IsGated(k) || s.n == 0) continue;
+      const MetricSpec& m = MetricOf(a.task, k);
+      if (!m.gated || s.n == 0) continue;
       const double tolerance = std::max(3.0 * s.std, 1e-3 * std::abs(s.mean) + 1e-6);
-      out.push_back({a.scenario, a.algorithm, k, s.mean, metrics::MetricDirection(k), tolerance});
+      out.push_back({a.scenario, a.algorithm, k, s.mean, m.direction, tolerance});
     }
   return out;
 }
@@ -89,6 +91,15 @@ std::vector<Verdict> Compare(const std::vector<BaselineEntry>& baseline, const r
     v.kind = Verdict::Kind::kMissing;
     for (const auto& a : aggregates) {
       if (a.scenario != b.scenario || a.algorithm != b.algorithm) continue;
+      // The baseline's direction is the spec's (a hand-edited file cannot turn a metric round).
+      const MetricSpec* spec = FindMetric(TaskSpecOf(a.task), b.metric);
+      KINSIM_THROW_UNLESS(spec, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric, "' is not a metric of task ",
+                          a.task, " (kinsim list metrics)");
+      KINSIM_THROW_UNLESS(spec->gated, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric,
+                          "' is not gated (kinsim list metrics); remove it or run --update");
+      KINSIM_THROW_UNLESS(spec->direction == b.direction, "baseline ", b.scenario, " ", b.algorithm, " ", b.metric,
+                          ": direction '", b.direction == metrics::Direction::kLower ? "lower" : "higher",
+                          "' disagrees with the metric's spec (kinsim list metrics)");
       const auto it = a.metrics.find(b.metric);
       if (it == a.metrics.end() || it->second.n == 0) break;
       v.now = it->second.mean;

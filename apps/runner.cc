@@ -222,7 +222,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
   }
   {
     std::set<std::string> tasks;
-    for (const auto* v : registry.Match("*")) tasks.insert(v->task);
+    for (const auto& t : TaskSpecs()) tasks.insert(t.name);
     std::string known;
     for (const auto& t : tasks) known += (known.empty() ? "" : ", ") + t;
     for (const auto& s : scenarios)
@@ -259,14 +259,13 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     for (const auto* v : variants)
       if (HasTruthFor(v->task, scenario)) {
         job_variants[j].push_back(v);
-        if (v->task == "register" || v->task == "pipeline") wants_templates[jobs[j].scenario] = true;
+        if (TaskSpecOf(v->task).needs_templates) wants_templates[jobs[j].scenario] = true;
       }
-    // In frame-variant units, measured on the ci suite: a pose variant's 1000 initial states
-    // cost about 80 of them on every seed, a random pose about 2 on the scenario's own seed.
-    // (A hint of the task specs to come; a wrong one only costs idle time at the end.)
+    // The task specs' estimates (a wrong one only costs idle time at the end).
     for (const auto* v : job_variants[j]) {
-      cost[j] += scenario.frames + (v->task == "pose" ? 80.0 : 0.0);
-      if (jobs[j].seed_index == 0) cost[j] += 2.0 * scenario.random_poses;
+      const TaskSpec& task = TaskSpecOf(v->task);
+      cost[j] += scenario.frames + task.cost_per_seed;
+      if (jobs[j].seed_index == 0) cost[j] += task.cost_per_random_pose * scenario.random_poses;
     }
   }
   std::vector<size_t> order(jobs.size());
@@ -402,7 +401,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
 reports::Report RunAndWrite(const RunOptions& options, const algorithms::Registry& registry) {
   reports::Report report = RunSuite(options, registry);
   const auto t0 = Clock::now();
-  reports::WriteReport(report, options.out);
+  reports::WriteReport(report, options.out, MetricInfoFor);
   report.harness_ms += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return report;
 }
@@ -427,6 +426,13 @@ reports::Report MergeShards(const std::vector<fs::path>& shard_dirs, const fs::p
     if (i == 0) count = n;
     KINSIM_THROW_UNLESS(n == count, where, ": shard ", s.shard, " is not one of ", count);
     KINSIM_THROW_UNLESS(seen.insert(index).second, where, ": shard ", index, "/", n, " given twice");
+    for (const auto& r : s.results) {  // the report writer takes each key's direction from its spec
+      const TaskSpec* task = FindTaskSpec(r.task);
+      KINSIM_THROW_UNLESS(task, where, ": ", r.scenario, " ", r.algorithm, ": unknown task '", r.task, "'");
+      for (const auto& [key, value] : r.metrics)
+        KINSIM_THROW_UNLESS(FindMetric(*task, key), where, ": ", r.scenario, " ", r.algorithm, ": '", key,
+                            "' is not a metric of task ", r.task, " (kinsim list metrics)");
+    }
   }
   KINSIM_THROW_UNLESS(static_cast<int>(seen.size()) == count, "merge: ", seen.size(), " of ", count,
                       " shards given; all are needed");
@@ -460,7 +466,7 @@ reports::Report MergeShards(const std::vector<fs::path>& shard_dirs, const fs::p
     const auto rb = std::find(merged.scenarios.begin(), merged.scenarios.end(), b.scenario);
     return ra < rb;
   });
-  reports::WriteReport(merged, out);
+  reports::WriteReport(merged, out, MetricInfoFor);
   return merged;
 }
 

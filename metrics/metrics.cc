@@ -394,45 +394,4 @@ MotResult ScoreMot(const std::vector<MotFrame>& frames, double max_distance_m) {
   return r;
 }
 
-namespace {
-struct KeyInfo {
-  const char* key;
-  Direction direction;
-  bool gated;
-};
-constexpr KeyInfo kKeys[] = {
-    {"hoover_correct", Direction::kHigher, true}, {"hoover_over", Direction::kLower, true},
-    {"hoover_under", Direction::kLower, true},    {"hoover_missed", Direction::kLower, true},
-    {"hoover_noise", Direction::kLower, true},    {"normal_error_deg", Direction::kLower, true},
-    {"offset_error_m", Direction::kLower, true},  {"iou", Direction::kHigher, true},
-    {"pq", Direction::kHigher, true},             {"f_os", Direction::kLower, true},
-    {"f_us", Direction::kLower, true},            {"centroid_error_m", Direction::kLower, true},
-    {"rotation_error_deg", Direction::kLower, true}, {"translation_error_m", Direction::kLower, true},
-    {"add_m", Direction::kLower, true},           {"adds_m", Direction::kLower, true},
-    {"add_recall", Direction::kHigher, true},     {"adds_recall", Direction::kHigher, true},     {"template_accuracy", Direction::kHigher, true},     {"success_rate", Direction::kHigher, true},
-    {"fitness", Direction::kHigher, true},        {"inlier_rmse_m", Direction::kLower, true},
-    {"random_success_rate", Direction::kHigher, true}, {"random_template_accuracy", Direction::kHigher, true},
-    {"random_rotation_error_deg", Direction::kLower, true}, {"random_translation_error_m", Direction::kLower, true},
-    {"precision", Direction::kHigher, true},      {"recall", Direction::kHigher, true},
-    {"rmse_m", Direction::kLower, true},          {"center_error_px", Direction::kLower, true},
-    {"jitter_m", Direction::kLower, true},        {"mota", Direction::kHigher, true},
-    {"motp_m", Direction::kLower, true},          {"idf1", Direction::kHigher, true},
-    {"hota", Direction::kHigher, true},           {"lost_frames", Direction::kLower, true},
-    {"ms_per_frame", Direction::kLower, false},   {"peak_mib", Direction::kLower, false},
-};
-}  // namespace
-
-Direction MetricDirection(const std::string& key) {
-  for (const auto& k : kKeys)
-    if (key == k.key) return k.direction;
-  if (key.rfind("relative_error_", 0) == 0 || key.rfind("abs_error_", 0) == 0) return Direction::kLower;
-  throw InputError("unknown metric key '" + key + "'");
-}
-
-bool IsGated(const std::string& key) {
-  for (const auto& k : kKeys)
-    if (key == k.key) return k.gated;
-  return key.rfind("relative_error_", 0) == 0 || key.rfind("abs_error_", 0) == 0;
-}
-
 }  // namespace kinsim::metrics

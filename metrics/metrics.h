@@ -111,10 +111,8 @@ std::vector<int> AssignMinCost(const std::vector<std::vector<double>>& cost);
 
 // ---------------------------------------------------------------- keys
 
+/// Which way a metric improves. Each task's keys, with their direction, unit and whether the
+/// regression gate compares them, are in its spec (apps/tasks.h, `kinsim list metrics`).
 enum class Direction { kLower, kHigher };
-/// The direction of a METRICS.md key; throws InputError for an unknown key.
-Direction MetricDirection(const std::string& key);
-/// True for keys that a regression baseline gates (not timings, not raw counts of frames).
-bool IsGated(const std::string& key);
 
 }  // namespace kinsim::metrics

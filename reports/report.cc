@@ -72,15 +72,10 @@ std::vector<TaskTable> Tables(const std::vector<Aggregate>& aggregates) {
 }
 
 /// Whether row `a` holds the best value of `key` among the rows of its scenario.
-bool IsBest(const TaskTable& t, const Aggregate& a, const std::string& key) {
+bool IsBest(const TaskTable& t, const Aggregate& a, const std::string& key, MetricInfoOf info) {
   const auto it = a.metrics.find(key);
   if (it == a.metrics.end() || it->second.n == 0) return false;
-  bool lower = true;
-  try {
-    lower = metrics::MetricDirection(key) == metrics::Direction::kLower;
-  } catch (const InputError&) {
-    return false;
-  }
+  const bool lower = info(t.task, key).direction == metrics::Direction::kLower;
   int rivals = 0;
   for (const Aggregate* b : t.rows) {
     if (b->scenario != a.scenario || b == &a) continue;
@@ -274,7 +269,7 @@ Report FromJson(const std::string& text, const std::string& where) {
   return r;
 }
 
-std::string ToMarkdown(const Report& report) {
+std::string ToMarkdown(const Report& report, MetricInfoOf info) {
   std::ostringstream md;
   md << "# kinsim report: " << (report.suite.empty() ? "scenarios" : report.suite) << "\n\n";
   md << "kinsim " << report.kinsim_version << ", git " << report.git_sha << ", " << report.seeds << " seed"
@@ -291,7 +286,7 @@ std::string ToMarkdown(const Report& report) {
       md << "| " << a->scenario << " | " << a->algorithm << " |";
       for (const auto& k : t.keys) {
         const std::string c = Cell(report, *a, k);
-        md << ' ' << (IsBest(t, *a, k) ? "**" + c + "**" : c) << " |";
+        md << ' ' << (IsBest(t, *a, k, info) ? "**" + c + "**" : c) << " |";
       }
       md << ' ' << Format(a->median_ms) << " |\n";
     }
@@ -308,7 +303,7 @@ std::string ToMarkdown(const Report& report) {
   return md.str();
 }
 
-std::string ToHtml(const Report& report, const fs::path& dir) {
+std::string ToHtml(const Report& report, const fs::path& dir, MetricInfoOf info) {
   std::ostringstream h;
   h << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>kinsim report</title>\n"
        "<style>body{font-family:sans-serif;margin:2em}table{border-collapse:collapse;margin-bottom:1.5em}"
@@ -325,7 +320,7 @@ std::string ToHtml(const Report& report, const fs::path& dir) {
       h << "<tr><td>" << Escape(a->scenario) << "</td><td>" << Escape(a->algorithm) << "</td>";
       for (const auto& k : t.keys) {
         const std::string c = Escape(Cell(report, *a, k));
-        h << "<td>" << (IsBest(t, *a, k) ? "<b>" + c + "</b>" : c) << "</td>";
+        h << "<td>" << (IsBest(t, *a, k, info) ? "<b>" + c + "</b>" : c) << "</td>";
       }
       h << "<td>" << Format(a->median_ms) << "</td></tr>\n";
     }
@@ -367,7 +362,7 @@ std::string ToJunit(const std::string& suite_name, const std::vector<Check>& che
   return x.str();
 }
 
-std::vector<Check> RunChecks(const Report& report) {
+std::vector<Check> RunChecks(const Report& report, MetricInfoOf info) {
   std::vector<Check> checks;
   std::set<std::pair<std::string, std::string>> errored;
   for (const auto& r : report.results)
@@ -379,7 +374,7 @@ std::vector<Check> RunChecks(const Report& report) {
       continue;
     }
     for (const auto& [k, s] : a.metrics) {
-      if (!metrics::IsGated(k)) continue;
+      if (!info(a.task, k).gated) continue;
       checks.push_back({cls, k, false, "mean " + Format(s.mean) + " over " + std::to_string(s.n) + " seed(s)"});
     }
   }
@@ -432,14 +427,14 @@ std::vector<Figure> WritePlots(const Report& report, const fs::path& dir) {
 
 }  // namespace
 
-void WriteReport(const Report& report, const fs::path& dir) {
+void WriteReport(const Report& report, const fs::path& dir, MetricInfoOf info) {
   fs::create_directories(dir);
   Report with_plots = report;
   for (auto& f : WritePlots(report, dir)) with_plots.figures.push_back(std::move(f));
   WriteFileAtomic(dir / "report.json", ToJson(report));
-  WriteFileAtomic(dir / "report.md", ToMarkdown(report));
-  WriteFileAtomic(dir / "report.html", ToHtml(with_plots, dir));
-  WriteFileAtomic(dir / "junit.xml", ToJunit(report.suite, RunChecks(report), report.wall_ms / 1000));
+  WriteFileAtomic(dir / "report.md", ToMarkdown(report, info));
+  WriteFileAtomic(dir / "report.html", ToHtml(with_plots, dir, info));
+  WriteFileAtomic(dir / "junit.xml", ToJunit(report.suite, RunChecks(report, info), report.wall_ms / 1000));
 }
 
 }  // namespace kinsim::reports

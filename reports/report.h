@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "metrics/metrics.h"
+
 namespace kinsim::reports {
 
 /// One algorithm on one scenario at one seed.
@@ -67,9 +69,17 @@ std::string ToJson(const Report& report);
 /// Parses report.json. Throws InputError naming `where` and the bad field.
 Report FromJson(const std::string& text, const std::string& where);
 
-std::string ToMarkdown(const Report& report);
+/// A metric key's direction and whether the gate compares it. The harness answers from its
+/// task specs (apps/tasks.h); this layer does not know the tasks.
+struct MetricInfo {
+  metrics::Direction direction = metrics::Direction::kLower;
+  bool gated = true;
+};
+using MetricInfoOf = MetricInfo (*)(const std::string& task, const std::string& key);
+
+std::string ToMarkdown(const Report& report, MetricInfoOf info);
 /// report.html for a report in `dir`: figures that do not exist there are left out.
-std::string ToHtml(const Report& report, const std::filesystem::path& dir);
+std::string ToHtml(const Report& report, const std::filesystem::path& dir, MetricInfoOf info);
 
 /// One JUnit test case of a report or a regression check.
 struct Check {
@@ -81,10 +91,10 @@ struct Check {
 std::string ToJunit(const std::string& suite_name, const std::vector<Check>& checks, double seconds);
 /// The checks of a plain run: one per scenario x algorithm x gated metric; a failure when the
 /// algorithm threw or a gated metric is undefined while it has ground truth.
-std::vector<Check> RunChecks(const Report& report);
+std::vector<Check> RunChecks(const Report& report, MetricInfoOf info);
 
 /// Writes report.json, report.md, report.html and junit.xml into `dir` (atomically each).
-void WriteReport(const Report& report, const std::filesystem::path& dir);
+void WriteReport(const Report& report, const std::filesystem::path& dir, MetricInfoOf info);
 
 // report.json follows reports/report.schema.json (checked by tests/harness_test.cc).
 

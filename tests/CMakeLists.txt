@@ -5,12 +5,20 @@ target_include_directories(kinsim_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 
 set(KINSIM_TEST_DEFS KINSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KINSIM_BINARY="$<TARGET_FILE:kinsim>")
 
+# The simulator alone (no algorithms, no harness): CI also runs it under the sanitizers.
 kinsim_add_test(sim_test
-  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc dataset_test.cc determinism_test.cc
-  LINK_LIBS kinsim_sim kinsim_harness opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json TBB::tbb
+  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc determinism_test.cc
+  LINK_LIBS kinsim_sim nlohmann_json::nlohmann_json TBB::tbb
   LABELS quick)
 target_compile_definitions(sim_test PRIVATE ${KINSIM_TEST_DEFS})
-add_dependencies(sim_test kinsim)
+
+# Datasets written by the real binary (render, resume, formats).
+kinsim_add_test(dataset_test
+  SRCS dataset_test.cc
+  LINK_LIBS kinsim_sim kinsim_core opencv_core opencv_imgcodecs nlohmann_json::nlohmann_json
+  LABELS quick)
+target_compile_definitions(dataset_test PRIVATE ${KINSIM_TEST_DEFS})
+add_dependencies(dataset_test kinsim)
 
 # KINECT.md's checks of the noise models (statistics over seeds): the accuracy label.
 kinsim_add_test(noise_test
@@ -52,12 +60,12 @@ target_compile_definitions(harness_test PRIVATE ${KINSIM_TEST_DEFS})
 # Every registered variant against its task interface.
 kinsim_add_test(algorithms_test
   SRCS algorithms_test.cc
-  LINK_LIBS kinsim_algorithms kinsim_sim kinsim_metrics GTest::gmock
+  LINK_LIBS kinsim_algorithms kinsim_harness kinsim_sim kinsim_metrics GTest::gmock
   LABELS quick)
 target_compile_definitions(algorithms_test PRIVATE ${KINSIM_TEST_DEFS})
 
 # Scaling Series pose estimation on synthetic clouds.
 kinsim_add_test(pose_test
   SRCS pose_test.cc
-  LINK_LIBS kinsim_algorithms kinsim_metrics
+  LINK_LIBS kinsim_pose kinsim_metrics
   LABELS quick)

@@ -1,6 +1,7 @@
 // Conformance of every registered variant to its task interface (STYLE.md: one TEST_P over
 // all of them), and the registry itself.
 #include <algorithm>
+#include <map>
 #include <random>
 #include <sstream>
 
@@ -19,6 +20,7 @@
 #include "algorithms/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
+#include "apps/tasks.h"
 #include "metrics/metrics.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
@@ -87,76 +89,147 @@ Template CrateTemplate() {
   return crate;
 }
 
-/// Runs a variant over the frames through its task interface; the digest of all it returned.
-std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
-  const Registry& r = GlobalRegistry();
+/// A task's conformance driver: runs a variant over frames through the task's interface and
+/// returns the digest of all it returned; `blank` is what two blank frames must give (a digest,
+/// or its start when `blank_is_prefix`).
+struct TaskDriver {
+  std::string (*run)(const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames);
+  std::string blank;
+  bool blank_is_prefix = false;
+};
+
+std::ostringstream DigestStream() {
   std::ostringstream out;
   out.precision(17);
-  if (info.task == "planes") {
-    auto a = r.MakeAs<PlaneSegmenter>(info.name);
-    for (const auto& f : frames)
-      for (const auto& p : a->Segment(f).planes) out << p.coefficients.transpose() << ' ' << p.pixels.size() << ';';
-  } else if (info.task == "objects") {
-    auto a = r.MakeAs<ObjectSegmenter>(info.name);
-    for (const auto& f : frames)
-      for (const auto& o : a->Segment(f).objects) out << o.centroid_m.transpose() << ' ' << o.pixels.size() << ';';
-  } else if (info.task == "dynamic") {
-    auto a = r.MakeAs<DynamicDetector>(info.name);
-    for (const auto& f : frames) {
-      for (const auto& b : a->Detect(f).boxes) out << Digest(b) << ';';
-      out << '|';
-    }
-  } else if (info.task == "track") {
-    auto a = r.MakeAs<Tracker>(info.name);
-    for (size_t i = 0; i < frames.size(); ++i) {
-      const TrackState s = i == 0 ? a->Start(frames[0], PixelBox{120, 150, 120, 120}) : a->Update(frames[i]);
-      out << s.valid << ' ' << Digest(s.box) << ' ' << s.has_position << ' ' << s.position_m.transpose() << ';';
-    }
-  } else if (info.task == "register") {
-    // A box template (the crate's size) against the frame's points right of centre.
-    const Template crate = CrateTemplate();
-    auto a = r.MakeAs<Registrar>(info.name);
-    a->SetTemplates(TemplateDatabase{{crate}});
-    for (const auto& f : frames) {
-      std::vector<Eigen::Vector3f> cluster;
-      for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
-        if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) cluster.push_back(p);
-      const RegistrationResult res = a->Register(cluster, f.down);
-      out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' ' << res.fitness
-          << ';';
-    }
-  } else if (info.task == "colorseg") {
-    // The orange ball's colour.
-    auto a = r.MakeAs<ColorSegmenter>(info.name);
-    for (const auto& f : frames) out << a->Segment(f, Rgb8{230, 90, 10}).pixels.size() << ';';
-  } else if (info.task == "pose") {
-    // The crate as a box model, searched around a rough guess of its pose.
-    auto a = r.MakeAs<PoseEstimator>(info.name);
-    const PoseModel crate = PoseModel::Box({0.5, 0.5, 0.6});
-    for (const auto& f : frames) {
-      std::vector<Eigen::Vector3f> points;
-      for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
-        if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) points.push_back(p);
-      PoseRegion region;
-      region.center.translation() = Eigen::Vector3d(0.6, 0.4, 2.2);
-      const PoseEstimate e = a->Estimate(points, crate, region, /*seed=*/5);
-      out << e.success << ' ' << e.camera_from_object.matrix() << ' ' << e.evaluations << ';';
-    }
-  } else if (info.task == "pipeline") {
-    // The whole system with the crate as its database: planes, objects, tracks per frame.
-    auto a = r.MakeAs<ScenePipeline>(info.name);
-    a->SetTemplates(TemplateDatabase{{CrateTemplate()}});
-    for (const auto& f : frames) {
-      const SceneDescription& scene = a->Frame(f);
-      out << scene.planes.size() << ' ' << scene.objects.size() << ' ' << scene.tracks.size();
-      for (const auto& o : scene.objects) out << ' ' << o.template_index << ' ' << o.camera_from_object.matrix();
-      for (const auto& t : scene.tracks) out << ' ' << t.id << ' ' << t.state.position_m.transpose();
-      out << ';';
-    }
-  } else {
+  return out;
+}
+
+/// The points right of centre and nearer than 2.6 m: the crate of Frames()' scene.
+std::vector<Eigen::Vector3f> CratePoints(const RgbdFrame& f) {
+  std::vector<Eigen::Vector3f> points;
+  for (const auto& p : CloudFromDepth(f.depth_m, f.depth_camera).points)
+    if (p.x() > 0.3f && p.z() < 2.6f && p.y() < 0.6f) points.push_back(p);
+  return points;
+}
+
+/// One driver per task; a task of harness::TaskSpecs() without one fails EveryTaskHasADriver.
+const std::map<std::string, TaskDriver>& Drivers() {
+  static const std::map<std::string, TaskDriver> drivers = {
+      {"planes",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          auto out = DigestStream();
+          auto a = r.MakeAs<PlaneSegmenter>(info.name);
+          for (const auto& f : frames)
+            for (const auto& p : a->Segment(f).planes) out << p.coefficients.transpose() << ' ' << p.pixels.size() << ';';
+          return out.str();
+        },
+        ""}},
+      {"objects",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          auto out = DigestStream();
+          auto a = r.MakeAs<ObjectSegmenter>(info.name);
+          for (const auto& f : frames)
+            for (const auto& o : a->Segment(f).objects) out << o.centroid_m.transpose() << ' ' << o.pixels.size() << ';';
+          return out.str();
+        },
+        ""}},
+      {"dynamic",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          auto out = DigestStream();
+          auto a = r.MakeAs<DynamicDetector>(info.name);
+          for (const auto& f : frames) {
+            for (const auto& b : a->Detect(f).boxes) out << Digest(b) << ';';
+            out << '|';
+          }
+          return out.str();
+        },
+        "||"}},
+      {"track",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          auto out = DigestStream();
+          auto a = r.MakeAs<Tracker>(info.name);
+          for (size_t i = 0; i < frames.size(); ++i) {
+            const TrackState s = i == 0 ? a->Start(frames[0], PixelBox{120, 150, 120, 120}) : a->Update(frames[i]);
+            out << s.valid << ' ' << Digest(s.box) << ' ' << s.has_position << ' ' << s.position_m.transpose() << ';';
+          }
+          return out.str();
+        },
+        "0 ", true}},  // lost: no hue to follow
+      {"register",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // A box template (the crate's size) against the crate's points.
+          auto out = DigestStream();
+          auto a = r.MakeAs<Registrar>(info.name);
+          a->SetTemplates(TemplateDatabase{{CrateTemplate()}});
+          for (const auto& f : frames) {
+            const RegistrationResult res = a->Register(CratePoints(f), f.down);
+            out << res.success << ' ' << res.template_index << ' ' << res.camera_from_object.matrix() << ' '
+                << res.fitness << ';';
+          }
+          return out.str();
+        },
+        "0 -1 ", true}},  // no points: no registration
+      {"colorseg",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The orange ball's colour.
+          auto out = DigestStream();
+          auto a = r.MakeAs<ColorSegmenter>(info.name);
+          for (const auto& f : frames) out << a->Segment(f, Rgb8{230, 90, 10}).pixels.size() << ';';
+          return out.str();
+        },
+        "0;0;"}},  // black frames match no orange
+      {"pose",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The crate as a box model, searched around a rough guess of its pose.
+          auto out = DigestStream();
+          auto a = r.MakeAs<PoseEstimator>(info.name);
+          const PoseModel crate = PoseModel::Box({0.5, 0.5, 0.6});
+          for (const auto& f : frames) {
+            PoseRegion region;
+            region.center.translation() = Eigen::Vector3d(0.6, 0.4, 2.2);
+            const PoseEstimate e = a->Estimate(CratePoints(f), crate, region, /*seed=*/5);
+            out << e.success << ' ' << e.camera_from_object.matrix() << ' ' << e.evaluations << ';';
+          }
+          return out.str();
+        },
+        "0 ", true}},  // no points: no estimate
+      {"pipeline",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The whole system with the crate as its database: planes, objects, tracks per frame.
+          auto out = DigestStream();
+          auto a = r.MakeAs<ScenePipeline>(info.name);
+          a->SetTemplates(TemplateDatabase{{CrateTemplate()}});
+          for (const auto& f : frames) {
+            const SceneDescription& scene = a->Frame(f);
+            out << scene.planes.size() << ' ' << scene.objects.size() << ' ' << scene.tracks.size();
+            for (const auto& o : scene.objects) out << ' ' << o.template_index << ' ' << o.camera_from_object.matrix();
+            for (const auto& t : scene.tracks) out << ' ' << t.id << ' ' << t.state.position_m.transpose();
+            out << ';';
+          }
+          return out.str();
+        },
+        "0 0 0;0 0 0;"}},  // nothing in blank frames
+  };
+  return drivers;
+}
+
+/// Runs a variant over the frames through its task's driver.
+std::string RunVariant(const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+  const auto it = Drivers().find(info.task);
+  if (it == Drivers().end()) {
     ADD_FAILURE() << "no conformance driver for task " << info.task;
+    return "";
   }
-  return out.str();
+  return it->second.run(GlobalRegistry(), info, frames);
+}
+
+TEST(Conformance, EveryTaskHasADriverAndEveryVariantATask) {
+  for (const auto& t : harness::TaskSpecs()) {
+    EXPECT_TRUE(Drivers().count(t.name)) << "task " << t.name << " has no conformance driver";
+    EXPECT_FALSE(GlobalRegistry().Match(t.name + ".*").empty()) << "task " << t.name << " has no variant";
+  }
+  for (const auto& [task, driver] : Drivers()) EXPECT_TRUE(harness::FindTaskSpec(task)) << task;
+  for (const auto* v : GlobalRegistry().All()) EXPECT_TRUE(harness::FindTaskSpec(v->task)) << v->name;
 }
 
 class Conformance : public ::testing::TestWithParam<std::string> {
@@ -197,21 +270,11 @@ TEST_P(Conformance, EmptyInputGivesAnEmptyResultWithoutCrashing) {
     f.rgb = Image<Rgb8>(640, 480);
   }
   const std::string digest = RunVariant(info(), blank);
-  if (info().task == "colorseg") {
-    EXPECT_EQ(digest, "0;0;");  // black frames match no orange
-  } else if (info().task == "pose") {
-    EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // no points: no estimate
-  } else if (info().task == "register") {
-    EXPECT_THAT(digest, ::testing::StartsWith("0 -1 "));  // no points: no registration
-  } else if (info().task == "planes" || info().task == "objects") {
-    EXPECT_EQ(digest, "");
-  } else if (info().task == "dynamic") {
-    EXPECT_EQ(digest, "||");
-  } else if (info().task == "pipeline") {
-    EXPECT_EQ(digest, "0 0 0;0 0 0;");  // nothing in blank frames
-  } else if (info().task == "track") {
-    EXPECT_THAT(digest, ::testing::StartsWith("0 "));  // lost: no hue to follow
-  }
+  const TaskDriver& driver = Drivers().at(info().task);
+  if (driver.blank_is_prefix)
+    EXPECT_THAT(digest, ::testing::StartsWith(driver.blank));
+  else
+    EXPECT_EQ(digest, driver.blank);
 }
 
 TEST_P(Conformance, DeterministicAcrossInstances) {

@@ -468,6 +468,20 @@ TEST(Harness, ShardedRunMergesIntoTheUnshardedReport) {
   // A missing shard is refused.
   EXPECT_THROW(MergeShards({shard_dirs[0], shard_dirs[2]}, dir / "bad"), InputError);
   EXPECT_FALSE(fs::exists(dir / "bad"));
+  // So is a shard whose report holds a key its task does not write.
+  const fs::path shard1 = shard_dirs[0] / "report.json";
+  std::string text = ReadFile(shard1);
+  ASSERT_NE(text.find("\"hoover_correct\""), std::string::npos);
+  for (size_t at; (at = text.find("\"hoover_correct\"")) != std::string::npos;)
+    text.replace(at, 16, "\"hoover_correkt\"");
+  WriteText(shard1, text);
+  try {
+    MergeShards(shard_dirs, dir / "bad");
+    ADD_FAILURE() << "merged a shard with an unknown metric";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("'hoover_correkt' is not a metric of task planes"));
+  }
+  EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
 // Jobs (scenario x seed) run in parallel on the worker threads: the report's metrics, per-frame
@@ -640,6 +654,31 @@ TEST(Regress, MalformedBaselinesAreInputErrors) {
   }
 }
 
+TEST(Regress, ABaselineMustAgreeWithTheTaskSpecs) {
+  reports::Report report;
+  reports::Result r;
+  r.scenario = "a";
+  r.algorithm = "planes.ransac";
+  r.task = "planes";
+  r.metrics["hoover_correct"] = 3;
+  report.results.push_back(r);
+  const auto entry = [](const std::string& metric, metrics::Direction d) {
+    return BaselineEntry{"a", "planes.ransac", metric, 3.0, d, 0.1};
+  };
+  EXPECT_EQ(Compare({entry("hoover_correct", metrics::Direction::kHigher)}, report)[0].kind, Verdict::Kind::kOk);
+  EXPECT_THROW(
+      {
+        try {
+          Compare({entry("hoover_correct", metrics::Direction::kLower)}, report);
+        } catch (const InputError& e) {
+          EXPECT_THAT(e.what(), ::testing::HasSubstr("hoover_correct: direction 'lower' disagrees with the metric's spec"));
+          throw;
+        }
+      },
+      InputError);
+  EXPECT_THROW(Compare({entry("iou", metrics::Direction::kHigher)}, report), InputError);  // not a planes metric
+}
+
 // ------------------------------------------------------------------ report files
 
 /// A small JSON-schema check: type, required, properties, additionalProperties, items.
@@ -696,6 +735,47 @@ bool WellFormedXml(const std::string& xml, std::string* error) {
   }
   if (!stack.empty()) return *error = "unclosed <" + stack.back() + ">", false;
   return true;
+}
+
+TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
+  // A scene with ground truth for every task: planes, a template crate (objects, register,
+  // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
+  // random_* keys are written too.
+  TempDir dir;
+  std::string scene = CornerScenario("all", "statistical", 3);
+  scene.replace(scene.find("{name: crate, class: stationary,"), 32, "{name: crate, class: stationary, template: true,");
+  WriteText(dir / "all.yaml", scene +
+                                  "  - {name: ball, class: dynamic, shape: {sphere: {radius: 0.11}}, material: {color: "
+                                  "[1.0, 0.35, 0.0]}, motion: {ballistic: {position: [-0.3, 2.0, 1.2], velocity: [0.3, "
+                                  "0, 0]}}}\nrandom_poses: 2\n");
+  // One fast variant per task is enough to see its keys (a task's variants share its evaluator;
+  // pose at 3 DOF writes the most).
+  const std::map<std::string, std::string> variant_of = {
+      {"planes", "planes.ransac"},     {"objects", "objects.euclidean"}, {"dynamic", "dynamic.framediff"},
+      {"track", "track.meanshift"},    {"register", "register.upright_icp"}, {"pose", "pose.icp.3dof"},
+      {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}};
+  std::vector<std::string> globs;
+  for (const auto& t : TaskSpecs()) {
+    ASSERT_TRUE(variant_of.count(t.name)) << "add a variant of task " << t.name << " to this test";
+    globs.push_back(variant_of.at(t.name));
+  }
+  RunOptions o = Options({dir / "all.yaml"}, dir / "out", "");
+  o.images = false;
+  const auto report = RunEach(o, globs, algorithms::GlobalRegistry());
+  const std::string listed = MetricsListing();  // what `kinsim list metrics` prints
+  std::set<std::string> tasks_seen;
+  for (const auto& r : report.results) {
+    ASSERT_TRUE(r.error.empty()) << r.algorithm << ": " << r.error;
+    tasks_seen.insert(r.task);
+    const TaskSpec& spec = TaskSpecOf(r.task);
+    for (const auto& [key, value] : r.metrics) {
+      EXPECT_TRUE(FindMetric(spec, key)) << r.task << " wrote " << key << ", which its spec does not declare";
+      EXPECT_THAT(listed, ::testing::HasSubstr("  " + key + " ")) << key;
+    }
+    // ... and every key the spec declares is written (none is dead).
+    for (const auto& m : spec.metrics) EXPECT_TRUE(r.metrics.count(m.key)) << r.algorithm << " did not write " << m.key;
+  }
+  EXPECT_EQ(tasks_seen.size(), TaskSpecs().size());
 }
 
 TEST(Reports, JsonFollowsItsSchemaJunitParsesAndHtmlLinksExist) {

@@ -216,14 +216,5 @@ TEST(Mot, DegenerateCases) {
   EXPECT_NEAR(half.hota, 10.0 / 19.0, 1e-12);
 }
 
-TEST(MetricKeys, DirectionsFollowMetricsMd) {
-  EXPECT_EQ(MetricDirection("iou"), Direction::kHigher);
-  EXPECT_EQ(MetricDirection("normal_error_deg"), Direction::kLower);
-  EXPECT_EQ(MetricDirection("relative_error_theta"), Direction::kLower);
-  EXPECT_THROW(MetricDirection("no_such_metric"), InputError);
-  EXPECT_FALSE(IsGated("ms_per_frame"));
-  EXPECT_TRUE(IsGated("hota"));
-}
-
 }  // namespace
 }  // namespace kinsim::metrics
