@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
-#include <mutex>
 
 #include <Eigen/Geometry>
 
@@ -23,6 +22,7 @@
 #include "algorithms/buckets.h"
 #include "algorithms/frame.h"
 #include "algorithms/register.h"
+#include "core/rng.h"
 
 namespace kinsim::algorithms {
 
@@ -116,14 +116,171 @@ class SafePointToPlane final : public pcl::registration::TransformationEstimatio
   }
 };
 
-/// PCL's SAC-IA and prerejective RANSAC draw from the C library's one global rand(): two
-/// registrations in parallel (the harness runs jobs on every core) would interleave their draws
-/// and neither would be reproducible. Every draw sequence, whatever the feature type, seeds
-/// and runs under this one lock.
-std::mutex& GlobalRandMutex() {
-  static std::mutex m;
-  return m;
-}
+/// PCL's SAC-IA, drawing from its own CRand instead of the C library's one global rand():
+/// the same loop as PCL 1.13's computeTransformation, selectSamples and findSimilarFeatures
+/// (which call rand() and are not virtual), so that registrations on several threads are
+/// each what they are alone. The draws are those srand(seed) then rand() would give.
+template <class Feature>
+class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> {
+ public:
+  explicit SeededSacIa(unsigned seed) : rand_(seed) {}
+
+  /// setTargetFeatures, with the features' k-d tree built once per template instead of per call.
+  void SetTargetFeatures(const typename pcl::PointCloud<Feature>::ConstPtr& features,
+                         const typename pcl::KdTreeFLANN<Feature>::Ptr& tree) {
+    this->target_features_ = features;
+    this->feature_tree_ = tree;
+  }
+
+ private:
+  using Base = pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature>;
+
+  void computeTransformation(Cloud& output, const Eigen::Matrix4f& guess) override {
+    if (!this->input_features_ || !this->target_features_ || this->input_->size() != this->input_features_->size() ||
+        this->target_->size() != this->target_features_->size())
+      return;
+    if (!this->error_functor_)
+      this->error_functor_.reset(new typename Base::TruncatedError(static_cast<float>(this->corr_dist_threshold_)));
+    pcl::Indices samples, matches(this->nr_samples_), nn(this->k_correspondences_);
+    std::vector<float> nn_d2(this->k_correspondences_);
+    Cloud moved;
+    float lowest = 0;
+    this->final_transformation_ = guess;
+    this->converged_ = false;
+    int i = 0;
+    if (!guess.isApprox(Eigen::Matrix4f::Identity(), 0.01f)) {
+      pcl::transformPointCloud(*this->input_, moved, this->final_transformation_);
+      lowest = this->computeErrorMetric(moved, static_cast<float>(this->corr_dist_threshold_));
+      i = 1;
+    }
+    for (; i < this->max_iterations_; ++i) {
+      SelectSamples(*this->input_, samples);
+      for (size_t k = 0; k < samples.size(); ++k) {  // a random one of the k most similar features
+        this->feature_tree_->nearestKSearch(*this->input_features_, samples[k], this->k_correspondences_, nn, nn_d2);
+        matches[k] = nn[rand_.Index(this->k_correspondences_)];
+      }
+      this->transformation_estimation_->estimateRigidTransformation(*this->input_, samples, *this->target_, matches,
+                                                                    this->transformation_);
+      pcl::transformPointCloud(*this->input_, moved, this->transformation_);
+      const float error = this->computeErrorMetric(moved, static_cast<float>(this->corr_dist_threshold_));
+      if (i == 0 || error < lowest) {
+        lowest = error;
+        this->final_transformation_ = this->transformation_;
+        this->converged_ = true;
+      }
+    }
+    pcl::transformPointCloud(*this->input_, output, this->final_transformation_);
+  }
+
+  /// nr_samples_ distinct points at least min_sample_distance_ apart; the distance halves
+  /// after 3 n draws without a new sample.
+  void SelectSamples(const Cloud& cloud, pcl::Indices& samples) {
+    const size_t want = static_cast<size_t>(this->nr_samples_);
+    samples.clear();
+    if (want > cloud.size()) return;
+    size_t misses = 0;
+    while (samples.size() < want) {
+      const int index = rand_.Index(static_cast<int>(cloud.size()));
+      bool ok = true;
+      for (const int other : samples)
+        if (index == other || pcl::euclideanDistance(cloud[index], cloud[other]) < this->min_sample_distance_) {
+          ok = false;
+          break;
+        }
+      if (ok) samples.push_back(index), misses = 0;
+      else ++misses;
+      if (misses >= 3 * cloud.size()) this->min_sample_distance_ *= 0.5f, misses = 0;
+    }
+  }
+
+  CRand rand_;
+};
+
+/// PCL's SampleConsensusPrerejective, drawing from its own CRand (as SeededSacIa).
+template <class Feature>
+class SeededPrerejective final : public pcl::SampleConsensusPrerejective<PointT, PointT, Feature> {
+ public:
+  explicit SeededPrerejective(unsigned seed) : rand_(seed) {}
+
+  /// setTargetFeatures, with the features' k-d tree built once per template instead of per call.
+  void SetTargetFeatures(const typename pcl::PointCloud<Feature>::ConstPtr& features,
+                         const typename pcl::KdTreeFLANN<Feature>::Ptr& tree) {
+    this->target_features_ = features;
+    this->feature_tree_ = tree;
+  }
+
+ private:
+  void computeTransformation(Cloud& output, const Eigen::Matrix4f& guess) override {
+    const float similarity = this->correspondence_rejector_poly_->getSimilarityThreshold();
+    if (!this->input_features_ || !this->target_features_ || this->input_->size() != this->input_features_->size() ||
+        this->target_->size() != this->target_features_->size() || this->inlier_fraction_ < 0.0f ||
+        this->inlier_fraction_ > 1.0f || similarity < 0.0f || similarity >= 1.0f || this->k_correspondences_ <= 0)
+      return;
+    this->correspondence_rejector_poly_->setInputSource(this->input_);
+    this->correspondence_rejector_poly_->setInputTarget(this->target_);
+    this->correspondence_rejector_poly_->setCardinality(this->nr_samples_);
+    this->final_transformation_ = guess;
+    this->inliers_.clear();
+    float lowest = std::numeric_limits<float>::max();
+    this->converged_ = false;
+    pcl::Indices inliers;
+    float error = 0;
+    const auto inlier_fraction = [&] { return static_cast<float>(inliers.size()) / static_cast<float>(this->input_->size()); };
+    if (!guess.isApprox(Eigen::Matrix4f::Identity(), 0.01f)) {
+      this->getFitness(inliers, error);
+      if (inlier_fraction() >= this->inlier_fraction_ && error < lowest)
+        this->inliers_ = inliers, lowest = error, this->converged_ = true;
+    }
+    std::vector<pcl::Indices> similar(this->input_->size());  // the k most similar features, per source point
+    std::vector<float> nn_d2(this->k_correspondences_);
+    pcl::Indices samples, matches;
+    for (int i = 0; i < this->max_iterations_; ++i) {
+      SelectSamples(static_cast<int>(this->input_->size()), samples);
+      matches.resize(samples.size());
+      for (size_t k = 0; k < samples.size(); ++k) {
+        const int idx = samples[k];
+        if (similar[idx].empty())
+          this->feature_tree_->nearestKSearch(*this->input_features_, idx, this->k_correspondences_, similar[idx], nn_d2);
+        matches[k] = this->k_correspondences_ == 1 ? similar[idx][0] : similar[idx][rand_.Index(this->k_correspondences_)];
+      }
+      if (!this->correspondence_rejector_poly_->thresholdPolygon(samples, matches)) continue;
+      this->transformation_estimation_->estimateRigidTransformation(*this->input_, samples, *this->target_, matches,
+                                                                    this->transformation_);
+      const Eigen::Matrix4f previous = this->final_transformation_;
+      this->final_transformation_ = this->transformation_;  // getFitness scores final_transformation_
+      this->getFitness(inliers, error);
+      this->final_transformation_ = previous;
+      if (inlier_fraction() >= this->inlier_fraction_ && error < lowest) {
+        this->inliers_ = inliers, lowest = error, this->converged_ = true;
+        this->final_transformation_ = this->transformation_;
+      }
+    }
+    if (this->converged_) pcl::transformPointCloud(*this->input_, output, this->final_transformation_);
+  }
+
+  /// nr_samples_ distinct indices in [0, n), sorted: each draw skips the ones already taken.
+  void SelectSamples(int n, pcl::Indices& samples) {
+    const int want = this->nr_samples_;
+    samples.clear();
+    if (want > n) return;
+    samples.resize(want);
+    for (int i = 0; i < want; ++i) {
+      samples[i] = rand_.Index(n - i);
+      for (int j = 0; j < i; ++j) {
+        if (samples[i] >= samples[j]) {
+          ++samples[i];
+        } else {
+          const int value = samples[i];
+          for (int k = i; k > j; --k) samples[k] = samples[k - 1];
+          samples[j] = value;
+          break;
+        }
+      }
+    }
+  }
+
+  CRand rand_;
+};
 
 /// Voxel-grid centroids of `points`, with the mean of `normals` per voxel when given.
 Cloud::Ptr Downsample(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>* normals,
@@ -206,7 +363,13 @@ class FeatureRegistrar final : public Registrar {
       m.fine = Downsample(t.points, &t.normals, o_.voxel_size_m / 2);
       m.features = Features<Feature>(m.cloud, m.cloud, o_.feature_radius_m);
       m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
-      if (!m.fine->empty()) m.tree->setInputCloud(m.fine);
+      // The k-d trees of every alignment against this template, built once here: PCL would
+      // rebuild them at each call (ICP twice).
+      m.cloud_search = std::make_shared<pcl::search::KdTree<PointT>>();
+      m.fine_search = std::make_shared<pcl::search::KdTree<PointT>>();
+      m.feature_tree = std::make_shared<pcl::KdTreeFLANN<Feature>>();
+      if (!m.fine->empty()) m.tree->setInputCloud(m.fine), m.fine_search->setInputCloud(m.fine);
+      if (!m.cloud->empty()) m.cloud_search->setInputCloud(m.cloud), m.feature_tree->setInputCloud(m.features);
       models_.push_back(std::move(m));
     }
   }
@@ -244,14 +407,14 @@ class FeatureRegistrar final : public Registrar {
                                 Eigen::AngleAxisf(static_cast<float>(2 * M_PI * turn / o_.turns), Eigen::Vector3f::UnitZ()) *
                                 Eigen::Translation3f(-pivot.head<3>());
         const Eigen::Matrix4f start = about.matrix() * guess;
-        const Eigen::Matrix4f refined = Icp(coarse_source, m.fine, start, o_.coarse_icp_iterations);
+        const Eigen::Matrix4f refined = Icp(coarse_source, m, start, o_.coarse_icp_iterations);
         const double fitness = Fitness(*coarse_source, m, refined).first;
         if (fitness > best_fitness) best_fitness = fitness, best_model = static_cast<int>(k), best_guess = refined;
       }
     }
     if (best_model < 0) return best;
     const Model& m = models_[best_model];
-    const Eigen::Matrix4f refined = Icp(icp_source, m.fine, best_guess, o_.icp_iterations);
+    const Eigen::Matrix4f refined = Icp(icp_source, m, best_guess, o_.icp_iterations);
     const auto [fitness, rmse] = Fitness(*fine, m, refined);
     best.success = true;
     best.message.clear();
@@ -268,6 +431,8 @@ class FeatureRegistrar final : public Registrar {
     Cloud::Ptr fine;   // at voxel_size_m / 2: ICP and scoring
     typename pcl::PointCloud<Feature>::Ptr features;
     std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;  // of fine
+    std::shared_ptr<pcl::search::KdTree<PointT>> cloud_search, fine_search;
+    typename pcl::KdTreeFLANN<Feature>::Ptr feature_tree;  // of features
   };
 
   static Cloud::Ptr EvenSubsample(const Cloud::Ptr& cloud, int max_points) {
@@ -282,21 +447,20 @@ class FeatureRegistrar final : public Registrar {
   Eigen::Matrix4f InitialAlignment(const Cloud::Ptr& keypoints,
                                    const typename pcl::PointCloud<Feature>::Ptr& features, const Model& m) {
     Cloud aligned;
-    const std::lock_guard<std::mutex> lock(GlobalRandMutex());
-    std::srand(static_cast<unsigned>(o_.seed));
     if (o_.alignment == 0) {
-      pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> ia;
+      SeededSacIa<Feature> ia(static_cast<unsigned>(o_.seed));
       ia.setMinSampleDistance(static_cast<float>(2 * o_.normal_radius_m));
       ia.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
       ia.setMaximumIterations(o_.ia_iterations);
       ia.setInputSource(keypoints);
       ia.setSourceFeatures(features);
       ia.setInputTarget(m.cloud);
-      ia.setTargetFeatures(m.features);
+      ia.setSearchMethodTarget(m.cloud_search, true);
+      ia.SetTargetFeatures(m.features, m.feature_tree);
       ia.align(aligned);
       return ia.getFinalTransformation();
     }
-    pcl::SampleConsensusPrerejective<PointT, PointT, Feature> pr;
+    SeededPrerejective<Feature> pr(static_cast<unsigned>(o_.seed));
     pr.setMaximumIterations(20 * o_.ia_iterations);
     pr.setNumberOfSamples(3);
     pr.setCorrespondenceRandomness(5);
@@ -306,20 +470,21 @@ class FeatureRegistrar final : public Registrar {
     pr.setInputSource(keypoints);
     pr.setSourceFeatures(features);
     pr.setInputTarget(m.cloud);
-    pr.setTargetFeatures(m.features);
+    pr.setSearchMethodTarget(m.cloud_search, true);
+    pr.SetTargetFeatures(m.features, m.feature_tree);
     pr.align(aligned);
     return pr.getFinalTransformation();
   }
 
-  Eigen::Matrix4f Icp(const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& guess,
-                      int iterations) {
+  /// ICP of `source` onto the template's fine cloud.
+  Eigen::Matrix4f Icp(const Cloud::Ptr& source, const Model& m, const Eigen::Matrix4f& guess, int iterations) {
     if (o_.icp == 0) {
       pcl::IterativeClosestPoint<PointT, PointT> icp;
-      return RunIcp(icp, source, target, guess, iterations);
+      return RunIcp(icp, source, m, guess, iterations);
     }
     pcl::IterativeClosestPointWithNormals<PointT, PointT> icp;
     icp.setTransformationEstimation(std::make_shared<SafePointToPlane>());
-    return RunIcp(icp, source, target, guess, iterations);
+    return RunIcp(icp, source, m, guess, iterations);
   }
 
   /// Fraction of `source` within inlier_distance_m of the template after `object_from_camera`,
@@ -339,10 +504,11 @@ class FeatureRegistrar final : public Registrar {
   }
 
   template <class IcpT>
-  Eigen::Matrix4f RunIcp(IcpT& icp, const Cloud::Ptr& source, const Cloud::Ptr& target, const Eigen::Matrix4f& guess,
+  Eigen::Matrix4f RunIcp(IcpT& icp, const Cloud::Ptr& source, const Model& m, const Eigen::Matrix4f& guess,
                          int iterations) {
     icp.setInputSource(source);
-    icp.setInputTarget(target);
+    icp.setInputTarget(m.fine);
+    icp.setSearchMethodTarget(m.fine_search, true);
     icp.setMaxCorrespondenceDistance(o_.icp_max_distance_m);
     icp.setMaximumIterations(iterations);
     icp.setTransformationEpsilon(1e-8);   // (0.1 mm)^2 between iterations: converged

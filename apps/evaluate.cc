@@ -7,6 +7,8 @@
 #include <map>
 #include <random>
 
+#include <tbb/task_arena.h>
+
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -124,8 +126,44 @@ TruthFrame::TruthFrame(const sim::Scenario& scenario, const sim::FrameTruth& tru
                        const algorithms::RgbdFrame& input, uint64_t seed)
     : scenario_(scenario), truth_(truth), frame_(frame), input_(input), seed_(seed) {}
 
+namespace {
+
+/// Runs `make` once per `once`, whichever evaluator asks first; the others wait for it. The
+/// work is isolated: a thread waiting inside it for its own parallel loops does not pick up
+/// another evaluator, which could ask for the same truth and wait on itself.
+template <class Make>
+void Once(std::once_flag& once, const Make& make) {
+  std::call_once(once, [&] { tbb::this_task_arena::isolate(make); });
+}
+
+}  // namespace
+
 const PlaneTruth& TruthFrame::planes() {
-  if (planes_) return *planes_;
+  Once(planes_once_, [&] { planes_ = MakePlanes(); });
+  return *planes_;
+}
+
+const ObjectTruth& TruthFrame::objects() {
+  Once(objects_once_, [&] { objects_ = MakeObjects(); });
+  return *objects_;
+}
+
+const std::vector<MovingTruth>& TruthFrame::moving() {
+  Once(moving_once_, [&] { moving_ = MakeMoving(); });
+  return *moving_;
+}
+
+const std::vector<PoseView>& TruthFrame::RandomViews(int object_index) {
+  RandomViewsSlot* slot;
+  {
+    const std::lock_guard<std::mutex> lock(random_views_mutex_);
+    slot = &random_views_[object_index];  // std::map: the address stays
+  }
+  Once(slot->once, [&] { slot->views = RandomPoseViews(scenario_, object_index, scenario_.random_poses, seed_); });
+  return slot->views;
+}
+
+PlaneTruth TruthFrame::MakePlanes() const {
   PlaneTruth t;
   const auto& ideal = frame_.ideal;
   const int w = ideal.depth_m.width(), h = ideal.depth_m.height();
@@ -171,12 +209,10 @@ const PlaneTruth& TruthFrame::planes() {
   // Faces too small to count are no region.
   for (int& r : t.region)
     if (r && counts[r] < kMinPlaneRegionPx) r = 0;
-  planes_ = std::move(t);
-  return *planes_;
+  return t;
 }
 
-const ObjectTruth& TruthFrame::objects() {
-  if (objects_) return *objects_;
+ObjectTruth TruthFrame::MakeObjects() const {
   ObjectTruth t;
   const auto& ideal = frame_.ideal;
   const int w = ideal.depth_m.width(), h = ideal.depth_m.height();
@@ -206,15 +242,7 @@ const ObjectTruth& TruthFrame::objects() {
       ++n[id - 1];
     }
   for (int k = 0; k < t.count; ++k) t.centroid_m.push_back(sums[k] / std::max(1, n[k]));
-  objects_ = std::move(t);
-  return *objects_;
-}
-
-const std::vector<PoseView>& TruthFrame::RandomViews(int object_index) {
-  auto it = random_views_.find(object_index);
-  if (it == random_views_.end())
-    it = random_views_.emplace(object_index, RandomPoseViews(scenario_, object_index, scenario_.random_poses, seed_)).first;
-  return it->second;
+  return t;
 }
 
 std::vector<Eigen::Vector3f> TruthFrame::MeasuredPoints(int object_index) const {
@@ -227,8 +255,7 @@ std::vector<Eigen::Vector3f> TruthFrame::MeasuredPoints(int object_index) const 
   return points;
 }
 
-const std::vector<MovingTruth>& TruthFrame::moving() {
-  if (moving_) return *moving_;
+std::vector<MovingTruth> TruthFrame::MakeMoving() const {
   std::vector<MovingTruth> out;
   std::vector<int> slot(scenario_.objects.size() + 1, -1);
   for (size_t i = 0; i < scenario_.objects.size(); ++i)
@@ -260,8 +287,7 @@ const std::vector<MovingTruth>& TruthFrame::moving() {
     }
   for (auto& m : out)
     if (m.depth_pixels > 0) m.centroid_m /= m.depth_pixels;
-  moving_ = std::move(out);
-  return *moving_;
+  return out;
 }
 
 namespace {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -80,6 +81,8 @@ class TruthFrame {
              const algorithms::RgbdFrame& input,
              uint64_t seed = 0);
 
+  /// The truths below are derived when an evaluator first asks, once per frame; evaluators
+  /// of one frame may ask from several threads.
   const PlaneTruth& planes();
   const ObjectTruth& objects();
   const std::vector<MovingTruth>& moving();
@@ -100,10 +103,20 @@ class TruthFrame {
   const sim::SensorFrame& frame_;
   const algorithms::RgbdFrame& input_;
   uint64_t seed_;
+  PlaneTruth MakePlanes() const;
+  ObjectTruth MakeObjects() const;
+  std::vector<MovingTruth> MakeMoving() const;
+
+  std::once_flag planes_once_, objects_once_, moving_once_;
   std::optional<PlaneTruth> planes_;
   std::optional<ObjectTruth> objects_;
   std::optional<std::vector<MovingTruth>> moving_;
-  std::map<int, std::vector<PoseView>> random_views_;
+  struct RandomViewsSlot {
+    std::once_flag once;
+    std::vector<PoseView> views;
+  };
+  std::mutex random_views_mutex_;  // of the map; each slot is made under its own flag
+  std::map<int, RandomViewsSlot> random_views_;
 };
 
 class TaskEvaluator {

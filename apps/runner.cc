@@ -12,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include "apps/evaluate.h"
 #include "apps/paths.h"
@@ -335,7 +336,10 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       calibration.Apply(&input.depth_m);  // what a calibrated device hands on
       std::swap(input.rgb, f.rgb.rgb);
       TruthFrame truth_frame(scenario, truth, f, input, seed);
-      for (auto& e : evaluators) e->Frame(input, truth_frame);
+      // The variants of a frame are independent of one another (each has its own algorithm
+      // instance and draws; the truth they share is derived once): they run on every core,
+      // and the long pole of a run (one job's first frame, with its random poses) is shared.
+      tbb::parallel_for(size_t{0}, evaluators.size(), [&](size_t k) { evaluators[k]->Frame(input, truth_frame); });
       if (options.images && job.seed_index == 0 && i == snapshot) {
         const fs::path dir = options.out / "images" / FileSafe(scenario.name);
         fs::create_directories(dir);

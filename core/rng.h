@@ -30,4 +30,42 @@ inline uint64_t SubSeed(uint64_t seed, std::string_view name, uint64_t index = 0
   return Mix64(Mix64(seed ^ HashKey(name)) + index);
 }
 
+/// The C library's rand() as glibc computes it (random(3)'s additive feedback generator,
+/// TYPE_3: x[i] = x[i-31] + x[i-3] over 31 words, seeded by srand's Park-Miller sequence and
+/// 310 discarded draws), with its state in the object instead of one process-wide global.
+/// PCL's SAC-IA and prerejective RANSAC draw from rand(): with one of these per registration,
+/// a registration draws what srand(seed) then rand() gave it alone, while others run beside it.
+class CRand {
+ public:
+  static constexpr int kMax = 2147483647;  // glibc's RAND_MAX
+
+  explicit CRand(unsigned seed) {
+    int32_t word = static_cast<int32_t>(seed == 0 ? 1 : seed);
+    state_[0] = word;
+    for (int i = 1; i < 31; ++i) {  // state[i] = 16807 * state[i - 1] % (2^31 - 1), without overflow
+      const long hi = word / 127773, lo = word % 127773;
+      long next = 16807 * lo - 2836 * hi;
+      if (next < 0) next += 2147483647;
+      state_[i] = word = static_cast<int32_t>(next);
+    }
+    for (int i = 0; i < 310; ++i) (*this)();
+  }
+
+  /// The next draw, in [0, kMax].
+  int operator()() {
+    const uint32_t value = static_cast<uint32_t>(state_[front_]) + static_cast<uint32_t>(state_[rear_]);
+    state_[front_] = static_cast<int32_t>(value);
+    front_ = front_ == 30 ? 0 : front_ + 1;
+    rear_ = rear_ == 30 ? 0 : rear_ + 1;
+    return static_cast<int>(value >> 1);
+  }
+
+  /// PCL's getRandomIndex(n): an index in [0, n).
+  int Index(int n) { return static_cast<int>(n * ((*this)() / (kMax + 1.0))); }
+
+ private:
+  int32_t state_[31];
+  int front_ = 3, rear_ = 0;
+};
+
 }  // namespace kinsim

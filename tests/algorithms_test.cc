@@ -4,6 +4,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -21,6 +22,7 @@
 #include "algorithms/registry.h"
 #include "algorithms/track.h"
 #include "apps/tasks.h"
+#include "core/rng.h"
 #include "metrics/metrics.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
@@ -389,6 +391,45 @@ TEST(PointToPlaneRegistration, ASingularStepFallsBackInsteadOfAborting) {
   }
   const RegistrationResult r = a->Register(cluster, Eigen::Vector3f::UnitY());
   ASSERT_TRUE(r.camera_from_object.matrix().allFinite());
+}
+
+// The draws of SAC-IA and prerejective RANSAC: what the C library's srand(seed), rand() give,
+// from an object each registration owns.
+TEST(CRand, DrawsWhatTheCLibraryDraws) {
+  for (const unsigned seed : {0u, 1u, 7u, 12345u, 2147483653u, 4294967295u}) {
+    std::srand(seed);
+    CRand own(seed);
+    for (int i = 0; i < 2000; ++i) ASSERT_EQ(own(), std::rand()) << "seed " << seed << ", draw " << i;
+  }
+}
+
+// Registrations on two threads at once give what each gives alone: the sample-consensus
+// draws are each registration's own (they were once the C library's one global sequence).
+TEST(FeatureRegistration, ConcurrentRegistrationsEachGiveTheirOwnResult) {
+  const Template crate = CrateTemplate();
+  for (const char* name : {"register.fpfh_sacia_icp", "register.fpfh_prerejective_icp"}) {
+    std::vector<std::vector<Eigen::Vector3f>> clusters;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Isometry3f camera_from_object =
+          Eigen::Translation3f(0.1f * k, 0.2f, 2.0f) * Eigen::AngleAxisf(0.2f + 0.3f * k, Eigen::Vector3f::UnitY());
+      clusters.emplace_back();
+      for (size_t i = 0; i < crate.points.size(); ++i) {
+        const Eigen::Vector3f p = camera_from_object * crate.points[i];
+        if ((camera_from_object.linear() * crate.normals[i]).dot(p) < 0) clusters.back().push_back(p);
+      }
+    }
+    const auto run = [&](size_t k) {
+      auto a = GlobalRegistry().MakeAs<Registrar>(name);
+      a->SetTemplates(TemplateDatabase{{crate}});
+      return a->Register(clusters[k], Eigen::Vector3f::UnitY()).camera_from_object.matrix();
+    };
+    std::vector<Eigen::Matrix4d> alone, together(clusters.size());
+    for (size_t k = 0; k < clusters.size(); ++k) alone.push_back(run(k));
+    std::vector<std::thread> threads;
+    for (size_t k = 0; k < clusters.size(); ++k) threads.emplace_back([&, k] { together[k] = run(k); });
+    for (auto& t : threads) t.join();
+    for (size_t k = 0; k < clusters.size(); ++k) EXPECT_EQ(alone[k], together[k]) << name << ", cluster " << k;
+  }
 }
 
 // ------------------------------------------------------------------------------------ objects
