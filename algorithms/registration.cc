@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <flann/flann.hpp>
 #include <pcl/console/print.h>
 #include <pcl/features/fpfh.h>
 #include <pcl/features/normal_3d.h>
@@ -116,6 +117,97 @@ class SafePointToPlane final : public pcl::registration::TransformationEstimatio
   }
 };
 
+/// The smallest float above `x`: a strict bound `d2 < FloatAbove(x)` keeps what `d2 <= x`
+/// (compared in double, as PCL does) keeps.
+float FloatAbove(double x) {
+  float b = static_cast<float>(x);
+  if (static_cast<double>(b) <= x) b = std::nextafter(b, std::numeric_limits<float>::infinity());
+  return b;
+}
+
+/// Nearest-point queries on a fixed cloud through the k-d tree PCL's KdTreeFLANN builds
+/// (FLANN's single-index tree over x, y, z, 15 points a leaf), searched directly and bounded:
+/// no subtree beyond the bound is entered (SAC-IA's many poor hypotheses put their points far
+/// from the template), and there is no OpenMP region and no copy per query as in
+/// nearestKSearch. Within the bound it returns the point and squared distance nearestKSearch
+/// returns, ties included: the same tree visited in the same order, less the subtrees that
+/// cannot hold the answer.
+class BoundedNearest {
+ public:
+  void Build(const Cloud& cloud) {
+    xyz_.resize(3 * cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i)
+      for (int k = 0; k < 3; ++k) xyz_[3 * i + k] = cloud[i].data[k];
+    index_.reset();
+    if (cloud.empty()) return;
+    index_ = std::make_unique<flann::KDTreeSingleIndex<flann::L2_Simple<float>>>(
+        flann::Matrix<float>(xyz_.data(), cloud.size(), 3), flann::KDTreeSingleIndexParams(15));
+    index_->buildIndex();
+  }
+
+  /// The index of the nearest point whose squared distance to q is below bound2, with that
+  /// distance in *d2; -1 when there is none.
+  int Nearest(const float* q, float bound2, float* d2) const {
+    if (!index_) return -1;
+    Best best(bound2);
+    index_->findNeighbors(best, q, flann::SearchParams(-1, 0.0f));
+    *d2 = best.worstDist();
+    return best.index;
+  }
+
+ private:
+  /// FLANN's one-nearest result, starting from the bound (the first of equals stays, as in
+  /// FLANN's KNNSimpleResultSet).
+  struct Best final : flann::ResultSet<float> {
+    explicit Best(float bound2) : d2(bound2) {}
+    bool full() const override { return true; }
+    void addPoint(float dist, size_t i) override {
+      if (dist < d2) d2 = dist, index = static_cast<int>(i);
+    }
+    float worstDist() const override { return d2; }
+    float d2;
+    int index = -1;
+  };
+
+  std::vector<float> xyz_;
+  std::unique_ptr<flann::KDTreeSingleIndex<flann::L2_Simple<float>>> index_;
+};
+
+/// ICP's correspondences (PCL's CorrespondenceEstimation::determineCorrespondences: each
+/// source point's nearest target point, kept within the distance) by a BoundedNearest of
+/// the target: the same correspondences, found without searching beyond the distance.
+class BoundedCorrespondences final : public pcl::registration::CorrespondenceEstimation<PointT, PointT, float> {
+ public:
+  explicit BoundedCorrespondences(const BoundedNearest& target) : target_nn_(target) {}
+
+  void determineCorrespondences(pcl::Correspondences& out, double max_distance) override {
+    if (!initCompute()) return;
+    const double max_sq = max_distance * max_distance;
+    const float bound = FloatAbove(max_sq);
+    out.resize(indices_->size());
+    size_t n = 0;
+    for (const auto& idx : *indices_) {
+      float d2 = 0;
+      const int j = target_nn_.Nearest((*input_)[idx].data, bound, &d2);
+      if (j < 0 || d2 > max_sq) continue;
+      pcl::Correspondence c;
+      c.index_query = idx;
+      c.index_match = j;
+      c.distance = d2;
+      out[n++] = c;
+    }
+    out.resize(n);
+    deinitCompute();
+  }
+
+  typename pcl::registration::CorrespondenceEstimationBase<PointT, PointT, float>::Ptr clone() const override {
+    return std::make_shared<BoundedCorrespondences>(*this);
+  }
+
+ private:
+  const BoundedNearest& target_nn_;
+};
+
 /// PCL's SAC-IA, drawing from its own CRand instead of the C library's one global rand():
 /// the same loop as PCL 1.13's computeTransformation, selectSamples and findSimilarFeatures
 /// (which call rand() and are not virtual), so that registrations on several threads are
@@ -123,7 +215,8 @@ class SafePointToPlane final : public pcl::registration::TransformationEstimatio
 template <class Feature>
 class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, PointT, Feature> {
  public:
-  explicit SeededSacIa(unsigned seed) : rand_(seed) {}
+  /// `target_nn`: of the target cloud, for the error metric.
+  SeededSacIa(unsigned seed, const BoundedNearest& target_nn) : rand_(seed), target_nn_(target_nn) {}
 
   /// setTargetFeatures, with the features' k-d tree built once per template instead of per call.
   void SetTargetFeatures(const typename pcl::PointCloud<Feature>::ConstPtr& features,
@@ -150,7 +243,7 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
     int i = 0;
     if (!guess.isApprox(Eigen::Matrix4f::Identity(), 0.01f)) {
       pcl::transformPointCloud(*this->input_, moved, this->final_transformation_);
-      lowest = this->computeErrorMetric(moved, static_cast<float>(this->corr_dist_threshold_));
+      lowest = ErrorMetric(moved);
       i = 1;
     }
     for (; i < this->max_iterations_; ++i) {
@@ -162,7 +255,7 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
       this->transformation_estimation_->estimateRigidTransformation(*this->input_, samples, *this->target_, matches,
                                                                     this->transformation_);
       pcl::transformPointCloud(*this->input_, moved, this->transformation_);
-      const float error = this->computeErrorMetric(moved, static_cast<float>(this->corr_dist_threshold_));
+      const float error = ErrorMetric(moved);
       if (i == 0 || error < lowest) {
         lowest = error;
         this->final_transformation_ = this->transformation_;
@@ -170,6 +263,22 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
       }
     }
     pcl::transformPointCloud(*this->input_, output, this->final_transformation_);
+  }
+
+  /// PCL's computeErrorMetric: the error functor of each point's squared distance to the
+  /// target, summed in order. The default functor (TruncatedError) is 1 beyond its threshold,
+  /// so the search stops there; another functor gets every distance.
+  float ErrorMetric(const Cloud& cloud) const {
+    const auto& error_of = *this->error_functor_;
+    const bool truncated = dynamic_cast<const typename Base::TruncatedError*>(&error_of) != nullptr;
+    const float bound = truncated ? FloatAbove(static_cast<float>(this->corr_dist_threshold_))
+                                  : std::numeric_limits<float>::infinity();
+    float error = 0;
+    for (const auto& p : cloud) {
+      float d2 = 0;
+      error += target_nn_.Nearest(p.data, bound, &d2) >= 0 ? error_of(d2) : 1.0f;
+    }
+    return error;
   }
 
   /// nr_samples_ distinct points at least min_sample_distance_ apart; the distance halves
@@ -194,13 +303,15 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
   }
 
   CRand rand_;
+  const BoundedNearest& target_nn_;
 };
 
 /// PCL's SampleConsensusPrerejective, drawing from its own CRand (as SeededSacIa).
 template <class Feature>
 class SeededPrerejective final : public pcl::SampleConsensusPrerejective<PointT, PointT, Feature> {
  public:
-  explicit SeededPrerejective(unsigned seed) : rand_(seed) {}
+  /// `target_nn`: of the target cloud, for the fitness.
+  SeededPrerejective(unsigned seed, const BoundedNearest& target_nn) : rand_(seed), target_nn_(target_nn) {}
 
   /// setTargetFeatures, with the features' k-d tree built once per template instead of per call.
   void SetTargetFeatures(const typename pcl::PointCloud<Feature>::ConstPtr& features,
@@ -227,7 +338,7 @@ class SeededPrerejective final : public pcl::SampleConsensusPrerejective<PointT,
     float error = 0;
     const auto inlier_fraction = [&] { return static_cast<float>(inliers.size()) / static_cast<float>(this->input_->size()); };
     if (!guess.isApprox(Eigen::Matrix4f::Identity(), 0.01f)) {
-      this->getFitness(inliers, error);
+      Fitness(this->final_transformation_, inliers, error);
       if (inlier_fraction() >= this->inlier_fraction_ && error < lowest)
         this->inliers_ = inliers, lowest = error, this->converged_ = true;
     }
@@ -246,16 +357,27 @@ class SeededPrerejective final : public pcl::SampleConsensusPrerejective<PointT,
       if (!this->correspondence_rejector_poly_->thresholdPolygon(samples, matches)) continue;
       this->transformation_estimation_->estimateRigidTransformation(*this->input_, samples, *this->target_, matches,
                                                                     this->transformation_);
-      const Eigen::Matrix4f previous = this->final_transformation_;
-      this->final_transformation_ = this->transformation_;  // getFitness scores final_transformation_
-      this->getFitness(inliers, error);
-      this->final_transformation_ = previous;
+      Fitness(this->transformation_, inliers, error);
       if (inlier_fraction() >= this->inlier_fraction_ && error < lowest) {
         this->inliers_ = inliers, lowest = error, this->converged_ = true;
         this->final_transformation_ = this->transformation_;
       }
     }
     if (this->converged_) pcl::transformPointCloud(*this->input_, output, this->final_transformation_);
+  }
+
+  /// PCL's getFitness of `transform`: the source points within the correspondence distance
+  /// of the target (strictly), and the mean of their squared distances (float max if none).
+  void Fitness(const Eigen::Matrix4f& transform, pcl::Indices& inliers, float& score) {
+    const float max_range = this->corr_dist_threshold_ * this->corr_dist_threshold_;
+    pcl::transformPointCloud(*this->input_, moved_, transform);
+    inliers.clear();
+    score = 0.0f;
+    for (size_t i = 0; i < moved_.size(); ++i) {
+      float d2 = 0;
+      if (target_nn_.Nearest(moved_[i].data, max_range, &d2) >= 0) inliers.push_back(static_cast<int>(i)), score += d2;
+    }
+    score = inliers.empty() ? std::numeric_limits<float>::max() : score / static_cast<float>(inliers.size());
   }
 
   /// nr_samples_ distinct indices in [0, n), sorted: each draw skips the ones already taken.
@@ -280,6 +402,8 @@ class SeededPrerejective final : public pcl::SampleConsensusPrerejective<PointT,
   }
 
   CRand rand_;
+  const BoundedNearest& target_nn_;
+  Cloud moved_;
 };
 
 /// Voxel-grid centroids of `points`, with the mean of `normals` per voxel when given.
@@ -362,14 +486,17 @@ class FeatureRegistrar final : public Registrar {
       m.cloud = Downsample(t.points, &t.normals, o_.voxel_size_m);
       m.fine = Downsample(t.points, &t.normals, o_.voxel_size_m / 2);
       m.features = Features<Feature>(m.cloud, m.cloud, o_.feature_radius_m);
-      m.tree = std::make_shared<pcl::KdTreeFLANN<PointT>>();
       // The k-d trees of every alignment against this template, built once here: PCL would
       // rebuild them at each call (ICP twice).
       m.cloud_search = std::make_shared<pcl::search::KdTree<PointT>>();
       m.fine_search = std::make_shared<pcl::search::KdTree<PointT>>();
       m.feature_tree = std::make_shared<pcl::KdTreeFLANN<Feature>>();
-      if (!m.fine->empty()) m.tree->setInputCloud(m.fine), m.fine_search->setInputCloud(m.fine);
+      if (!m.fine->empty()) m.fine_search->setInputCloud(m.fine);
       if (!m.cloud->empty()) m.cloud_search->setInputCloud(m.cloud), m.feature_tree->setInputCloud(m.features);
+      m.cloud_nn = std::make_unique<BoundedNearest>();
+      m.fine_nn = std::make_unique<BoundedNearest>();
+      m.cloud_nn->Build(*m.cloud);
+      m.fine_nn->Build(*m.fine);
       models_.push_back(std::move(m));
     }
   }
@@ -430,9 +557,11 @@ class FeatureRegistrar final : public Registrar {
     Cloud::Ptr cloud;  // at voxel_size_m: features and initial alignment
     Cloud::Ptr fine;   // at voxel_size_m / 2: ICP and scoring
     typename pcl::PointCloud<Feature>::Ptr features;
-    std::shared_ptr<pcl::KdTreeFLANN<PointT>> tree;  // of fine
+    // PCL's trees (handed to SAC-IA and ICP so that they build none), and the bounded
+    // searches that answer their queries. On the heap: the searches hold the clouds' points.
     std::shared_ptr<pcl::search::KdTree<PointT>> cloud_search, fine_search;
     typename pcl::KdTreeFLANN<Feature>::Ptr feature_tree;  // of features
+    std::unique_ptr<BoundedNearest> cloud_nn, fine_nn;
   };
 
   static Cloud::Ptr EvenSubsample(const Cloud::Ptr& cloud, int max_points) {
@@ -448,7 +577,7 @@ class FeatureRegistrar final : public Registrar {
                                    const typename pcl::PointCloud<Feature>::Ptr& features, const Model& m) {
     Cloud aligned;
     if (o_.alignment == 0) {
-      SeededSacIa<Feature> ia(static_cast<unsigned>(o_.seed));
+      SeededSacIa<Feature> ia(static_cast<unsigned>(o_.seed), *m.cloud_nn);
       ia.setMinSampleDistance(static_cast<float>(2 * o_.normal_radius_m));
       ia.setMaxCorrespondenceDistance(o_.ia_max_distance_m);
       ia.setMaximumIterations(o_.ia_iterations);
@@ -460,7 +589,7 @@ class FeatureRegistrar final : public Registrar {
       ia.align(aligned);
       return ia.getFinalTransformation();
     }
-    SeededPrerejective<Feature> pr(static_cast<unsigned>(o_.seed));
+    SeededPrerejective<Feature> pr(static_cast<unsigned>(o_.seed), *m.cloud_nn);
     pr.setMaximumIterations(20 * o_.ia_iterations);
     pr.setNumberOfSamples(3);
     pr.setCorrespondenceRandomness(5);
@@ -492,13 +621,12 @@ class FeatureRegistrar final : public Registrar {
   std::pair<double, double> Fitness(const Cloud& source, const Model& m, const Eigen::Matrix4f& object_from_camera) const {
     int inliers = 0;
     double sq = 0;
-    pcl::Indices nn(1);
-    std::vector<float> d2(1);
     const float limit = static_cast<float>(o_.inlier_distance_m * o_.inlier_distance_m);
+    const float bound = FloatAbove(limit);
     for (const auto& p : source) {
-      PointT q;
-      q.getVector3fMap() = (object_from_camera * p.getVector4fMap()).head<3>();
-      if (m.tree->nearestKSearch(q, 1, nn, d2) == 1 && d2[0] <= limit) ++inliers, sq += d2[0];
+      const Eigen::Vector3f q = (object_from_camera * p.getVector4fMap()).head<3>();
+      float d2 = 0;
+      if (m.fine_nn->Nearest(q.data(), bound, &d2) >= 0) ++inliers, sq += d2;
     }
     return {source.empty() ? 0.0 : static_cast<double>(inliers) / source.size(), inliers ? std::sqrt(sq / inliers) : 0.0};
   }
@@ -509,6 +637,7 @@ class FeatureRegistrar final : public Registrar {
     icp.setInputSource(source);
     icp.setInputTarget(m.fine);
     icp.setSearchMethodTarget(m.fine_search, true);
+    icp.setCorrespondenceEstimation(std::make_shared<BoundedCorrespondences>(*m.fine_nn));
     icp.setMaxCorrespondenceDistance(o_.icp_max_distance_m);
     icp.setMaximumIterations(iterations);
     icp.setTransformationEpsilon(1e-8);   // (0.1 mm)^2 between iterations: converged
