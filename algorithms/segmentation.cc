@@ -51,13 +51,19 @@ std::vector<ParamField> EuclideanOptions::Fields() {
       {"hug_distance_m", &hug_distance_m, "distance to a background plane counted as hugging it (m), > 0"},
       {"max_hug_fraction", &max_hug_fraction, "clusters hugging a plane with more of their voxels are dropped, (0, 1]"},
       {"plane_distance_threshold_m", &planes.distance_threshold_m, "background plane inlier distance (m), > 0"},
-      {"plane_min_area_m2", &planes.min_area_m2, "smaller planes are kept as objects (m^2)"},
-      {"plane_max_iterations", &planes.max_iterations, "sample-consensus iterations per plane"},
+      {"plane_min_area_m2", &planes.min_area_m2, "smaller planes are kept as objects (m^2), >= 0"},
+      {"plane_max_iterations", &planes.max_iterations, "sample-consensus iterations per plane, >= 1"},
       {"voxel_size_m", &planes.voxel_size_m, "voxel grid edge (m), > 0"}};
   return f;
 }
 
 void EuclideanOptions::Check() const {
+  // The background planes' options under this variant's own names, then the rest of theirs.
+  KINSIM_THROW_UNLESS(planes.distance_threshold_m > 0, "objects: plane_distance_threshold_m = ",
+                      planes.distance_threshold_m, " must be > 0");
+  KINSIM_THROW_UNLESS(planes.min_area_m2 >= 0, "objects: plane_min_area_m2 = ", planes.min_area_m2, " must be >= 0");
+  KINSIM_THROW_UNLESS(planes.max_iterations >= 1, "objects: plane_max_iterations = ", planes.max_iterations,
+                      " must be >= 1");
   planes.Check();
   KINSIM_THROW_UNLESS(cluster_tolerance_m > 0, "objects: cluster_tolerance_m = ", cluster_tolerance_m, " must be > 0");
   KINSIM_THROW_UNLESS(depth_steps >= 0, "objects: depth_steps = ", depth_steps, " must be >= 0");

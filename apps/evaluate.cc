@@ -751,10 +751,16 @@ class RegisterEvaluator final : public TaskEvaluator {
     const size_t stride = std::max<size_t>(1, model.points.size() / 500);
     for (size_t i = 0; i < model.points.size(); i += stride) points.push_back(model.points[i].cast<double>());
     const double add = metrics::Add(points, r.camera_from_object, gt);
-    out->rotation.push_back(rot);
-    out->translation.push_back(trans);
-    out->add.push_back(add);
-    out->adds.push_back(metrics::Adds(points, r.camera_from_object, gt));
+    // Failures count as failures, in the rates only: the errors are over the poses returned
+    // with the right template (as pose's errors are over its estimates); a failed
+    // registration's identity pose (metres off) or a wrong template's pose is not an error
+    // to average.
+    if (right_template) {
+      out->rotation.push_back(rot);
+      out->translation.push_back(trans);
+      out->add.push_back(add);
+      out->adds.push_back(metrics::Adds(points, r.camera_from_object, gt));
+    }
     out->recall.push_back(right_template && add < 0.1 * model.diameter_m);
     out->success.push_back(right_template && rot <= 5.0 && trans <= 0.05);
     out->template_ok.push_back(right_template);
@@ -1309,7 +1315,8 @@ std::vector<TaskSpec> BuildTaskSpecs() {
                 {"idf1", kHigher, "", true, "IDF1 = IDTP / (IDTP + IDFP/2 + IDFN/2)"},
                 kHota}});
   t.push_back({"register", "template registration (seed 000): each object's ground-truth segment against the "
-               "template database", true, RegisterTruth, MakeRegister,
+               "template database; the errors are over the poses returned with the right template, and a failure "
+               "(no pose, a wrong template) counts in the rates only", true, RegisterTruth, MakeRegister,
                {kRotation, kTranslation, kAdd, kAdds, kAddRecall,
                 {"success_rate", kHigher, "", true, "right template within 5 deg and 5 cm"},
                 {"template_accuracy", kHigher, "", true, "fraction registered to the right template"},

@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
+#include <tuple>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -14,6 +17,7 @@ namespace kinsim::harness {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
   const std::string text = ReadFile(file);
@@ -31,7 +35,7 @@ std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
     KINSIM_THROW_UNLESS(e.is_object(), where, ": expected an object");
     for (const auto& [key, value] : e.items())
       KINSIM_THROW_UNLESS(key == "scenario" || key == "algorithm" || key == "metric" || key == "value" ||
-                              key == "direction" || key == "tolerance",
+                              key == "direction" || key == "tolerance" || key == "seeds",
                           where, ": unknown key '", key, "'");
     const auto str = [&](const char* k) {
       KINSIM_THROW_UNLESS(e.contains(k) && e[k].is_string() && !e[k].get<std::string>().empty(), where, ".", k,
@@ -53,6 +57,15 @@ std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
     const std::string dir = str("direction");
     KINSIM_THROW_UNLESS(dir == "lower" || dir == "higher", where, ".direction: '", dir, "' must be lower or higher");
     b.direction = dir == "lower" ? metrics::Direction::kLower : metrics::Direction::kHigher;
+    KINSIM_THROW_UNLESS(e.contains("seeds") && e["seeds"].is_array() && !e["seeds"].empty(), where,
+                        ".seeds: expected a list of each seed's value (null where undefined); a baseline from before "
+                        "per-seed gating is rewritten by kinsim regress --update");
+    for (size_t k = 0; k < e["seeds"].size(); ++k) {
+      const json& v = e["seeds"][k];
+      KINSIM_THROW_UNLESS(v.is_null() || (v.is_number() && std::isfinite(v.get<double>())), where, ".seeds[", k,
+                          "]: expected a finite number or null");
+      b.seeds.push_back(v.is_null() ? kNaN : v.get<double>());
+    }
     out.push_back(std::move(b));
   }
   return out;
@@ -60,55 +73,129 @@ std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
 
 std::string BaselineToJson(const std::vector<BaselineEntry>& entries) {
   json j = json::array();
-  for (const auto& e : entries)
+  for (const auto& e : entries) {
+    json seeds = json::array();
+    for (double v : e.seeds) seeds.push_back(std::isfinite(v) ? json(v) : json());
     j.push_back({{"scenario", e.scenario},
                  {"algorithm", e.algorithm},
                  {"metric", e.metric},
                  {"value", e.value},
                  {"direction", e.direction == metrics::Direction::kLower ? "lower" : "higher"},
-                 {"tolerance", e.tolerance}});
+                 {"tolerance", e.tolerance},
+                 {"seeds", seeds}});
+  }
   return j.dump(1) + "\n";
 }
 
-std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report) {
-  std::vector<BaselineEntry> out;
-  for (const auto& a : reports::Aggregates(report))
-    for (const auto& [k, s] : a.metrics) {
-      const MetricSpec& m = MetricOf(a.task, k);
-      if (!m.gated || s.n == 0) continue;
-      const double tolerance = std::max(3.0 * s.std, 1e-3 * std::abs(s.mean) + 1e-6);
-      out.push_back({a.scenario, a.algorithm, k, s.mean, m.direction, tolerance});
+namespace {
+
+/// Each seed's value of every metric of each (scenario, algorithm), NaN where undefined.
+using SeedValues = std::map<std::tuple<std::string, std::string, std::string>, std::vector<double>>;
+SeedValues ValuesBySeed(const reports::Report& report) {
+  SeedValues out;
+  for (const auto& r : report.results)
+    for (const auto& [k, v] : r.metrics) {
+      auto& list = out[{r.scenario, r.algorithm, k}];
+      if (list.size() < static_cast<size_t>(report.seeds)) list.resize(report.seeds, kNaN);
+      if (r.seed_index >= 0 && r.seed_index < report.seeds) list[r.seed_index] = v;
     }
   return out;
 }
 
+double MeanDefined(const std::vector<double>& v, int* n) {
+  double sum = 0;
+  *n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) sum += x, ++*n;
+  return *n ? sum / *n : kNaN;
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace
+
+double DriftTolerance(const std::vector<double>& seeds) {
+  double largest = 0;
+  for (double v : seeds)
+    if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  return kRelativeDrift * largest + kAbsoluteDrift;
+}
+
+bool AtItsFloor(const BaselineEntry& e) {
+  return e.direction == metrics::Direction::kHigher && e.metric != "mota" && e.value <= e.tolerance;
+}
+
+std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report) {
+  std::vector<BaselineEntry> out;
+  const SeedValues values = ValuesBySeed(report);
+  std::map<std::pair<std::string, std::string>, std::string> task_of;
+  for (const auto& r : report.results) task_of[{r.scenario, r.algorithm}] = r.task;
+  for (const auto& [key, seeds] : values) {
+    const auto& [scenario, algorithm, metric] = key;
+    const MetricSpec& m = MetricOf(task_of.at({scenario, algorithm}), metric);
+    int n = 0;
+    const double mean = MeanDefined(seeds, &n);
+    if (!m.gated || n == 0) continue;
+    out.push_back({scenario, algorithm, metric, mean, m.direction, DriftTolerance(seeds), seeds});
+  }
+  return out;
+}
+
 std::vector<Verdict> Compare(const std::vector<BaselineEntry>& baseline, const reports::Report& report) {
-  const auto aggregates = reports::Aggregates(report);
+  const SeedValues values = ValuesBySeed(report);
+  std::map<std::pair<std::string, std::string>, std::string> task_of;
+  for (const auto& r : report.results) task_of[{r.scenario, r.algorithm}] = r.task;
   std::vector<Verdict> out;
   for (const auto& b : baseline) {
     Verdict v;
     v.entry = b;
     v.kind = Verdict::Kind::kMissing;
-    for (const auto& a : aggregates) {
-      if (a.scenario != b.scenario || a.algorithm != b.algorithm) continue;
-      // The baseline's direction is the spec's (a hand-edited file cannot turn a metric round).
-      const MetricSpec* spec = FindMetric(TaskSpecOf(a.task), b.metric);
-      KINSIM_THROW_UNLESS(spec, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric, "' is not a metric of task ",
-                          a.task, " (kinsim list metrics)");
-      KINSIM_THROW_UNLESS(spec->gated, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric,
-                          "' is not gated (kinsim list metrics); remove it or run --update");
-      KINSIM_THROW_UNLESS(spec->direction == b.direction, "baseline ", b.scenario, " ", b.algorithm, " ", b.metric,
-                          ": direction '", b.direction == metrics::Direction::kLower ? "lower" : "higher",
-                          "' disagrees with the metric's spec (kinsim list metrics)");
-      const auto it = a.metrics.find(b.metric);
-      if (it == a.metrics.end() || it->second.n == 0) break;
-      v.now = it->second.mean;
-      v.delta = v.now - b.value;
-      const double worse = b.direction == metrics::Direction::kLower ? v.delta : -v.delta;
-      v.kind = worse > b.tolerance ? Verdict::Kind::kRegressed
-                                   : (-worse > b.tolerance ? Verdict::Kind::kImproved : Verdict::Kind::kOk);
-      break;
+    const auto task = task_of.find({b.scenario, b.algorithm});
+    if (task == task_of.end()) {
+      v.why = "the run has no " + b.algorithm + " on " + b.scenario;
+      out.push_back(v);
+      continue;
     }
+    // The baseline's direction is the spec's (a hand-edited file cannot turn a metric round).
+    const MetricSpec* spec = FindMetric(TaskSpecOf(task->second), b.metric);
+    KINSIM_THROW_UNLESS(spec, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric, "' is not a metric of task ",
+                        task->second, " (kinsim list metrics)");
+    KINSIM_THROW_UNLESS(spec->gated, "baseline ", b.scenario, " ", b.algorithm, ": '", b.metric,
+                        "' is not gated (kinsim list metrics); remove it or run --update");
+    KINSIM_THROW_UNLESS(spec->direction == b.direction, "baseline ", b.scenario, " ", b.algorithm, " ", b.metric,
+                        ": direction '", b.direction == metrics::Direction::kLower ? "lower" : "higher",
+                        "' disagrees with the metric's spec (kinsim list metrics)");
+    const auto it = values.find({b.scenario, b.algorithm, b.metric});
+    const std::vector<double> none;
+    const std::vector<double>& now = it == values.end() ? none : it->second;
+    int n = 0;
+    v.now = MeanDefined(now, &n);
+    v.delta = v.now - b.value;
+    v.worst = -std::numeric_limits<double>::infinity();
+    bool lost = false, improved = false;
+    for (size_t k = 0; k < b.seeds.size(); ++k) {
+      if (!std::isfinite(b.seeds[k])) continue;
+      if (k >= now.size() || !std::isfinite(now[k])) {  // coverage dropped
+        lost = true;
+        v.why = "seed " + std::to_string(k + 1) + " of " + std::to_string(b.seeds.size()) + " no longer has a value";
+        continue;
+      }
+      const double change = now[k] - b.seeds[k];
+      const double worse = b.direction == metrics::Direction::kLower ? change : -change;
+      improved |= -worse > b.tolerance;
+      if (worse > v.worst) {
+        v.worst = worse;
+        if (!lost && worse > b.tolerance)
+          v.why = "seed " + std::to_string(k + 1) + ": " + Num(b.seeds[k]) + " -> " + Num(now[k]);
+      }
+    }
+    v.kind = lost ? Verdict::Kind::kMissing
+                  : v.worst > b.tolerance ? Verdict::Kind::kRegressed
+                                          : improved ? Verdict::Kind::kImproved : Verdict::Kind::kOk;
     out.push_back(v);
   }
   return out;
@@ -124,20 +211,19 @@ const char* KindName(Verdict::Kind k) {
   }
   return "?";
 }
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 }  // namespace
 
 int Regress(const RegressOptions& options, const algorithms::Registry& registry) {
   std::vector<BaselineEntry> baseline;
   std::error_code ec;
-  if (!options.update || fs::exists(options.baseline, ec)) {
+  if (!options.update) {  // --update rewrites it, whatever it held
     KINSIM_THROW_UNLESS(fs::exists(options.baseline, ec), "--baseline '", options.baseline.string(),
                         "': no such file (create it with --update)");
     baseline = LoadBaseline(options.baseline);
+    for (const auto& b : baseline)
+      KINSIM_THROW_UNLESS(static_cast<int>(b.seeds.size()) == options.run.seeds, options.baseline.string(), ": ",
+                          b.scenario, " ", b.algorithm, " ", b.metric, " has ", b.seeds.size(),
+                          " seeds and the run ", options.run.seeds, " (--seeds ", b.seeds.size(), ")");
   }
   if (options.update) CheckWritableDir(fs::absolute(options.baseline).parent_path(), "--baseline");
   const reports::Report report = RunAndWrite(options.run, registry);
@@ -145,7 +231,11 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
   if (options.update) {
     const auto entries = BaselineFromReport(report);
     WriteFileAtomic(options.baseline, BaselineToJson(entries));
-    std::printf("baseline %s: %zu entries from %d seed(s)\n", options.baseline.c_str(), entries.size(), report.seeds);
+    size_t floor = 0;
+    for (const auto& e : entries) floor += AtItsFloor(e);
+    std::printf("baseline %s: %zu entries from %d seed(s); %zu can regress, %zu are at their floor (0, higher is "
+                "better) and can only improve\n",
+                options.baseline.c_str(), entries.size(), report.seeds, entries.size() - floor, floor);
     return 0;
   }
 
@@ -157,7 +247,7 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
   table << line;
   md << "# Regression check: " << options.run.suite << "\n\n| scenario | algorithm | metric | baseline | now | delta | "
         "tolerance | verdict |\n|---|---|---|---:|---:|---:|---:|---|\n";
-  int regressions = 0, improvements = 0;
+  int regressions = 0, improvements = 0, floor = 0;
   std::vector<reports::Check> checks;
   for (const auto& v : verdicts) {
     const bool missing = v.kind == Verdict::Kind::kMissing;
@@ -166,6 +256,7 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
                   missing ? "-" : Num(v.now).c_str(), missing ? "-" : Num(v.delta).c_str(),
                   Num(v.entry.tolerance).c_str(), KindName(v.kind));
     table << line;
+    if (v.kind != Verdict::Kind::kOk && !v.why.empty()) table << "    " << v.why << "\n";
     const bool bad = v.kind == Verdict::Kind::kRegressed || missing;
     regressions += bad;
     improvements += v.kind == Verdict::Kind::kImproved;
@@ -173,14 +264,18 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
       md << "| " << v.entry.scenario << " | " << v.entry.algorithm << " | " << v.entry.metric << " | "
          << Num(v.entry.value) << " | " << (missing ? "-" : Num(v.now)) << " | " << (missing ? "-" : Num(v.delta))
          << " | " << Num(v.entry.tolerance) << " | " << (bad ? "**" : "") << KindName(v.kind) << (bad ? "**" : "")
-         << " |\n";
+         << (v.why.empty() ? "" : " (" + v.why + ")") << " |\n";
     checks.push_back({v.entry.scenario + "." + v.entry.algorithm, v.entry.metric, bad,
                       std::string(KindName(v.kind)) + ": baseline " + Num(v.entry.value) + ", now " +
-                          (missing ? "missing" : Num(v.now)) + ", tolerance " + Num(v.entry.tolerance)});
+                          (missing ? "missing" : Num(v.now)) + ", tolerance " + Num(v.entry.tolerance) +
+                          (v.why.empty() ? "" : "; " + v.why)});
+    floor += AtItsFloor(v.entry);
   }
   md << "\n" << verdicts.size() << " gated metrics: " << regressions << " regressed, " << improvements
      << " improved beyond tolerance (tighten the baseline with --update), "
-     << verdicts.size() - regressions - improvements << " within tolerance.\n";
+     << verdicts.size() - regressions - improvements << " within tolerance. Each seed's value is gated, within "
+     << kRelativeDrift << " of it plus " << kAbsoluteDrift << " (reruns reproduce every number); " << floor
+     << " entries are at their floor (0, higher is better) and can only improve.\n";
   std::fputs(table.str().c_str(), stdout);
   std::printf("%zu gated metrics: %d regressed, %d improved beyond tolerance, %zu within tolerance\n", verdicts.size(),
               regressions, improvements, verdicts.size() - regressions - improvements);

@@ -1,6 +1,8 @@
 #pragma once
-/// `kinsim regress`: run a suite over several seeds and compare every gated metric with a
-/// committed baseline; tolerances are the spread over seeds.
+/// `kinsim regress`: run a suite over several seeds and compare every gated metric of every
+/// seed with a committed baseline. A rerun gives the same numbers (same scenario and seed, any
+/// thread count, any AVX2 + FMA x86-64 machine), so the tolerance is a last-digit margin, not
+/// the spread over seeds: any real change in the worse direction fails.
 
 #include <filesystem>
 #include <string>
@@ -12,28 +14,42 @@
 
 namespace kinsim::harness {
 
-/// DESIGN.md's baseline entry.
+/// DESIGN.md's baseline entry, with the value of each seed.
 struct BaselineEntry {
   std::string scenario, algorithm, metric;
-  double value = 0;
+  double value = 0;  // the mean over the seeds it is defined on (shown; the seeds are gated)
   metrics::Direction direction = metrics::Direction::kLower;
-  double tolerance = 0;  // allowed change in the worse direction, >= 0
+  double tolerance = 0;  // allowed change of a seed's value in the worse direction, >= 0
+  /// Per seed index; NaN where the metric was not defined (no object found, no success).
+  /// Coverage: a seed that had a value must keep one.
+  std::vector<double> seeds;
 };
+
+/// The tolerance of a value: what reruns on other machines and text round trips may move
+/// (measured: nothing), kRelativeDrift of it plus kAbsoluteDrift.
+constexpr double kRelativeDrift = 1e-6;
+constexpr double kAbsoluteDrift = 1e-9;
+double DriftTolerance(const std::vector<double>& seeds);
 
 /// Reads a baseline (a JSON list). Throws InputError naming the file, the entry and the field.
 std::vector<BaselineEntry> LoadBaseline(const std::filesystem::path& file);
 std::string BaselineToJson(const std::vector<BaselineEntry>& entries);
 
-/// Baseline entries of every gated metric of the report: the mean over seeds, and a
-/// tolerance of 3 sample standard deviations over seeds, floored at 0.1 % of the value
-/// (plus 1e-6) so that a last-bit difference across CPUs is not a regression.
+/// Baseline entries of every gated metric of the report defined on at least one seed: each
+/// seed's value, their mean, the DriftTolerance.
 std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report);
+
+/// An entry that can never regress: a higher-is-better metric at 0 (every such metric but
+/// MOTA is >= 0), such as a success rate of 0. Counted in the summary.
+bool AtItsFloor(const BaselineEntry& e);
 
 struct Verdict {
   enum class Kind { kOk, kRegressed, kImproved, kMissing };
   BaselineEntry entry;
-  double now = 0;
-  double delta = 0;  // now - baseline
+  double now = 0;    // the mean over the seeds defined now
+  double delta = 0;  // now - baseline, of the means
+  double worst = 0;  // the largest change of one seed in the worse direction (<= 0: none worse)
+  std::string why;   // which seed moved, or what is missing
   Kind kind = Kind::kOk;
 };
 std::vector<Verdict> Compare(const std::vector<BaselineEntry>& baseline, const reports::Report& report);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -114,6 +115,18 @@ std::vector<Eigen::Vector3f> CratePoints(const RgbdFrame& f) {
   return points;
 }
 
+/// The box of the orange pixels (Frames()' ball) of a frame; a fixed box when there are none.
+PixelBox OrangeBox(const RgbdFrame& f) {
+  int x0 = f.rgb.width(), y0 = f.rgb.height(), x1 = -1, y1 = -1;
+  for (int v = 0; v < f.rgb.height(); ++v)
+    for (int u = 0; u < f.rgb.width(); ++u) {
+      const Rgb8& c = f.rgb(u, v);
+      if (c.r > 150 && c.g < 140 && c.b < 80 && c.r > c.g + 60) x0 = std::min(x0, u), y0 = std::min(y0, v), x1 = std::max(x1, u), y1 = std::max(y1, v);
+    }
+  if (x1 < 0) return PixelBox{120, 150, 120, 120};
+  return PixelBox{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
 /// One driver per task; a task of harness::TaskSpecs() without one fails EveryTaskHasADriver.
 const std::map<std::string, TaskDriver>& Drivers() {
   static const std::map<std::string, TaskDriver> drivers = {
@@ -150,8 +163,9 @@ const std::map<std::string, TaskDriver>& Drivers() {
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           auto out = DigestStream();
           auto a = r.MakeAs<Tracker>(info.name);
+          const PixelBox start = OrangeBox(frames[0]);
           for (size_t i = 0; i < frames.size(); ++i) {
-            const TrackState s = i == 0 ? a->Start(frames[0], PixelBox{120, 150, 120, 120}) : a->Update(frames[i]);
+            const TrackState s = i == 0 ? a->Start(frames[0], start) : a->Update(frames[i]);
             out << s.valid << ' ' << Digest(s.box) << ' ' << s.has_position << ' ' << s.position_m.transpose() << ';';
           }
           return out.str();
@@ -253,13 +267,19 @@ TEST_P(Conformance, UnknownAndInvalidParametersAreInputErrors) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(GetParam() + ": unknown parameter 'no_such_parameter'"));
   }
-  // Every variant rejects a negative value of its first parameter or accepts it knowingly;
-  // none crashes.
-  const auto& first = *info().params.begin();
-  try {
-    GlobalRegistry().Make(GetParam(), {{first.first, -1e9}});
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr(first.first));
+  // A parameter whose doc states a lower bound ("> 0", ">= 1", "[0, 1]", ...) rejects a value
+  // far below it, naming itself; one without a stated bound may take it, but nothing crashes.
+  const std::regex bound(R"((^|[^<])(>=?) *(-?[0-9.]+)|\[ *(-?[0-9.]+) *,)");
+  for (const auto& [name, value] : info().params) {
+    std::smatch m;
+    const std::string& doc = info().param_docs.at(name);
+    const bool bounded = std::regex_search(doc, m, bound);
+    try {
+      GlobalRegistry().Make(GetParam(), {{name, -1e9}});
+      EXPECT_FALSE(bounded) << name << " (\"" << doc << "\") accepted -1e9";
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(name));
+    }
   }
 }
 
@@ -283,7 +303,15 @@ TEST_P(Conformance, DeterministicAcrossInstances) {
   const std::string a = RunVariant(info(), Frames());
   const std::string b = RunVariant(info(), Frames());
   EXPECT_EQ(a, b);
-  EXPECT_FALSE(a.empty());
+  // The digest carries the result: the scene gives another than as many blank frames.
+  std::vector<RgbdFrame> blank(Frames().size());
+  for (auto& f : blank) {
+    f.depth_m = Image<float>(640, 480, 0.f);
+    f.rgb = Image<Rgb8>(640, 480);
+    f.depth_camera = Frames()[0].depth_camera;
+    f.rgb_camera = Frames()[0].rgb_camera;
+  }
+  EXPECT_NE(a, RunVariant(info(), blank)) << "the variant's output on the scene is that of blank frames";
 }
 
 std::vector<std::string> AllVariants() {

@@ -2,6 +2,7 @@
 // regression gate catching a degraded variant, sharded runs merging into the unsharded
 // report, and the report files (schema, JUnit, HTML links).
 #include <cmath>
+#include <limits>
 #include <regex>
 #include <set>
 
@@ -609,6 +610,13 @@ TEST(Regress, CatchesADegradedVariantAndPassesAgainstItsOwnBaseline) {
   std::string table;
   EXPECT_EQ(Quiet(o, registry, &table), 0) << table;  // the same code against its own baseline
 
+  // The mutation check: an inlier threshold 1.5 times tighter (fewer inliers per plane, a
+  // noisier fit), a small real degradation, fails the gate. (1.5 times looser fits this
+  // scene's planes better: the gate reports that as improved.)
+  g_probe_threshold = 0.02;
+  EXPECT_EQ(Quiet(o, registry, &table), 1) << table;
+  EXPECT_THAT(table, ::testing::ContainsRegex("corner +planes.gate_probe +[a-z_]+ .*REGRESSED\n +seed [123]: "));
+
   g_probe_threshold = 0.25;  // a loose threshold: walls swallow the crate and each other
   EXPECT_EQ(Quiet(o, registry, &table), 1) << table;
   EXPECT_THAT(table, ::testing::ContainsRegex("corner +planes.gate_probe +[a-z_]+ .*REGRESSED"));
@@ -641,6 +649,12 @@ TEST(Regress, MalformedBaselinesAreInputErrors) {
       {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": 1, \"direction\": \"higher\", "
        "\"tolerance\": -1}]",
        "[0].tolerance: -1 must be >= 0"},
+      {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": 1, \"direction\": \"higher\", "
+       "\"tolerance\": 0}]",
+       "[0].seeds: expected a list of each seed's value"},
+      {"[{\"scenario\": \"a\", \"algorithm\": \"b\", \"metric\": \"iou\", \"value\": 1, \"direction\": \"higher\", "
+       "\"tolerance\": 0, \"seeds\": [1, \"x\"]}]",
+       "[0].seeds[1]: expected a finite number or null"},
   };
   for (const auto& [text, message] : cases) {
     WriteText(dir / "b.json", text);
@@ -677,6 +691,49 @@ TEST(Regress, ABaselineMustAgreeWithTheTaskSpecs) {
       },
       InputError);
   EXPECT_THROW(Compare({entry("iou", metrics::Direction::kHigher)}, report), InputError);  // not a planes metric
+}
+
+// Each seed is gated, not the mean: a change worse on one seed and better on another fails,
+// and a seed that loses its value (coverage) is MISSING.
+TEST(Regress, EachSeedIsGatedAndCoverageMustHold) {
+  const auto report_of = [](std::vector<double> values) {
+    reports::Report report;
+    report.seeds = static_cast<int>(values.size());
+    for (size_t k = 0; k < values.size(); ++k) {
+      reports::Result r;
+      r.scenario = "a";
+      r.algorithm = "planes.ransac";
+      r.task = "planes";
+      r.seed_index = static_cast<int>(k);
+      r.metrics["normal_error_deg"] = values[k];
+      report.results.push_back(r);
+    }
+    return report;
+  };
+  const std::vector<BaselineEntry> baseline = BaselineFromReport(report_of({1.0, 3.0}));
+  ASSERT_EQ(baseline.size(), 1u);
+  EXPECT_EQ(baseline[0].value, 2.0);
+  EXPECT_EQ(baseline[0].seeds, (std::vector<double>{1.0, 3.0}));
+  EXPECT_NEAR(baseline[0].tolerance, 3e-6, 1e-8);
+  // The JSON round trip keeps every seed exactly.
+  TempDir dir;
+  WriteText(dir / "b.json", BaselineToJson(baseline));
+  EXPECT_EQ(LoadBaseline(dir / "b.json")[0].seeds, baseline[0].seeds);
+
+  EXPECT_EQ(Compare(baseline, report_of({1.0, 3.0}))[0].kind, Verdict::Kind::kOk);
+  EXPECT_EQ(Compare(baseline, report_of({1.0, 3.0 + 2e-6}))[0].kind, Verdict::Kind::kOk);  // within the drift margin
+  const Verdict same_mean = Compare(baseline, report_of({2.0, 2.0}))[0];
+  EXPECT_EQ(same_mean.kind, Verdict::Kind::kRegressed);
+  EXPECT_EQ(same_mean.delta, 0.0);
+  EXPECT_EQ(same_mean.why, "seed 1: 1 -> 2");
+  EXPECT_EQ(Compare(baseline, report_of({0.5, 3.0}))[0].kind, Verdict::Kind::kImproved);
+  const Verdict lost = Compare(baseline, report_of({1.0, std::numeric_limits<double>::quiet_NaN()}))[0];
+  EXPECT_EQ(lost.kind, Verdict::Kind::kMissing);
+  EXPECT_EQ(lost.why, "seed 2 of 2 no longer has a value");
+  // A metric undefined on a seed in the baseline is gated on the others.
+  const auto partial = BaselineFromReport(report_of({std::numeric_limits<double>::quiet_NaN(), 3.0}));
+  EXPECT_EQ(Compare(partial, report_of({std::numeric_limits<double>::quiet_NaN(), 3.0}))[0].kind, Verdict::Kind::kOk);
+  EXPECT_EQ(Compare(partial, report_of({5.0, 3.5}))[0].kind, Verdict::Kind::kRegressed);
 }
 
 // ------------------------------------------------------------------ report files
