@@ -485,14 +485,15 @@ TEST(Harness, ShardedRunMergesIntoTheUnshardedReport) {
   EXPECT_FALSE(fs::exists(dir / "bad"));
 }
 
-// Jobs (scenario x seed) run in parallel on the worker threads: the report's metrics, per-frame
-// series and figures are the same with one worker and with three (timings aside), whichever
-// job finishes first.
+// Jobs (scenario x seed) run in parallel on the worker threads, and so do the variants of a
+// frame, which share the frame's derived truth: the report's metrics, per-frame series and
+// figures are the same with one worker and with three (timings aside), whichever job or
+// variant finishes first.
 TEST(Harness, ParallelJobsGiveTheReportOfOneThread) {
   TempDir dir;
   WriteText(dir / "a.yaml", CornerScenario("a", "statistical", 3, 5));
   WriteText(dir / "b.yaml", CornerScenario("b", "statistical", 2, 9));
-  RunOptions o = Options({dir / "a.yaml", dir / "b.yaml"}, dir / "one", "planes.*");
+  RunOptions o = Options({dir / "a.yaml", dir / "b.yaml"}, dir / "one", "*");  // planes and objects
   o.seeds = 2;
   const auto run = [&](int threads, const fs::path& out) {
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -501,7 +502,10 @@ TEST(Harness, ParallelJobsGiveTheReportOfOneThread) {
   };
   const auto one = run(1, dir / "one");
   const auto three = run(3, dir / "three");
-  ASSERT_EQ(one.results.size(), 8u);
+  std::set<std::string> tasks;
+  for (const auto& r : one.results) tasks.insert(r.task);
+  EXPECT_EQ(tasks, (std::set<std::string>{"objects", "planes"}));
+  ASSERT_EQ(one.results.size(), 16u);  // 2 scenarios x 2 seeds x 4 variants
   EXPECT_EQ(MetricsOnly(three), MetricsOnly(one));
   ASSERT_EQ(three.figures.size(), one.figures.size());
   for (size_t i = 0; i < one.figures.size(); ++i) EXPECT_EQ(three.figures[i].path, one.figures[i].path);
