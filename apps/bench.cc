@@ -51,11 +51,13 @@ class Interleaved {
       const double s = std::chrono::duration<double>(Clock::now() - t0).count();
       c.calls = std::max(1, static_cast<int>(seconds_per_case / kRounds / std::max(s, 1e-6)));
     }
-    int frame = 2;
+    // Every round of a case makes the same calls on the same frames (2, 3, ...), whatever
+    // the other cases do: the median is over rounds of the same work, and a case and its
+    // reference that make as many calls see the same inputs.
     for (int r = 0; r < kRounds; ++r)
       for (auto& c : cases_) {
         const auto t0 = Clock::now();
-        for (int i = 0; i < c.calls; ++i) c.call(frame++);
+        for (int i = 0; i < c.calls; ++i) c.call(2 + i);
         c.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / c.calls);
       }
   }
