@@ -1312,7 +1312,9 @@ std::vector<TaskSpec> BuildTaskSpecs() {
                 {"center_error_px", kLower, "px", true, "2D centre error in the RGB image"},
                 {"lost_frames", kLower, "frames", true, "frames where a visible target had no estimate"},
                 kMota, kMotp,
-                {"idf1", kHigher, "", true, "IDF1 = IDTP / (IDTP + IDFP/2 + IDFN/2)"},
+                // Reported, not gated: each tracker starts on its true object and follows one,
+                // so its identity cannot switch, and IDF1 only repeats lost_frames.
+                {"idf1", kHigher, "", false, "IDF1 = IDTP / (IDTP + IDFP/2 + IDFN/2) (not gated: trackers start on the truth)"},
                 kHota}});
   t.push_back({"register", "template registration (seed 000): each object's ground-truth segment against the "
                "template database; the errors are over the poses returned with the right template, and a failure "
