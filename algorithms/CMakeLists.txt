@@ -1,38 +1,37 @@
-# The seed algorithms: one library per family, and kinsim_algorithms, the registry of them all.
+# The seed algorithms: a folder (and a library) per task family, file names = task names, and
+# kinsim_algorithms, the registry of them all (builtin.cc: one registration line per family).
 kinsim_add_library(kinsim_algorithms_core
-  SRCS calib.cc frame.cc registry.cc templates.cc
-  PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen)
+  SRCS frame.cc registry.cc templates.cc opencv_cpu.cc
+  PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen
+  PRIVATE_LINK_LIBS opencv_core)
 
-kinsim_add_library(kinsim_segmentation
-  SRCS segmentation.cc
-  PUBLIC_LINK_LIBS kinsim_algorithms_core
-  PRIVATE_LINK_LIBS ${PCL_LIBRARIES} opencv_core opencv_imgproc)
-target_include_directories(kinsim_segmentation SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(kinsim_segmentation PRIVATE ${PCL_DEFINITIONS})
+# kinsim_add_family(NAME SRCS ... [PCL] [LINK_LIBS ...]): a task family's library. PCL
+# families are compiled for baseline x86-64, as Debian's PCL libraries are: inline PCL and
+# Eigen code instantiated here interposes on the libraries' own and must match it.
+function(kinsim_add_family NAME)
+  cmake_parse_arguments(ARG "PCL" "" "SRCS;LINK_LIBS" ${ARGN})
+  kinsim_add_library(kinsim_${NAME} SRCS ${ARG_SRCS} PUBLIC_LINK_LIBS kinsim_algorithms_core PRIVATE_LINK_LIBS ${ARG_LINK_LIBS})
+  if(ARG_PCL)
+    target_link_libraries(kinsim_${NAME} PRIVATE ${PCL_LIBRARIES})
+    target_include_directories(kinsim_${NAME} SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_compile_definitions(kinsim_${NAME} PRIVATE ${PCL_DEFINITIONS})
+    if(KINSIM_MARCH_FLAG)
+      target_compile_options(kinsim_${NAME} PRIVATE -march=x86-64 -mtune=generic)
+    endif()
+  endif()
+endfunction()
 
-kinsim_add_library(kinsim_registration
-  SRCS registration.cc
-  PUBLIC_LINK_LIBS kinsim_algorithms_core
-  PRIVATE_LINK_LIBS ${PCL_LIBRARIES})
-target_include_directories(kinsim_registration SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(kinsim_registration PRIVATE ${PCL_DEFINITIONS})
-
-kinsim_add_library(kinsim_tracking
-  SRCS tracking.cc colorseg.cc opencv_cpu.cc
-  PUBLIC_LINK_LIBS kinsim_algorithms_core
-  PRIVATE_LINK_LIBS opencv_core opencv_imgproc opencv_video)
-
-kinsim_add_library(kinsim_pose
-  SRCS pose.cc
-  PUBLIC_LINK_LIBS kinsim_algorithms_core)
+kinsim_add_family(planes SRCS planes/planes.cc PCL LINK_LIBS opencv_core opencv_imgproc)
+kinsim_add_family(objects SRCS objects/objects.cc PCL LINK_LIBS kinsim_planes)
+kinsim_add_family(register SRCS register/register.cc PCL)
+kinsim_add_family(dynamic SRCS dynamic/dynamic.cc LINK_LIBS opencv_core opencv_imgproc opencv_video)
+kinsim_add_family(track SRCS track/track.cc LINK_LIBS opencv_core opencv_imgproc opencv_video)
+kinsim_add_family(pose SRCS pose/pose.cc)
+kinsim_add_family(colorseg SRCS colorseg/colorseg.cc LINK_LIBS opencv_core opencv_imgproc)
+kinsim_add_family(calib SRCS calib/calib.cc)
+kinsim_add_family(pipelines SRCS pipelines/pipeline.cc LINK_LIBS kinsim_objects kinsim_register kinsim_dynamic)
 
 kinsim_add_library(kinsim_algorithms
-  SRCS builtin.cc pipeline.cc
-  PUBLIC_LINK_LIBS kinsim_segmentation kinsim_registration kinsim_tracking kinsim_pose)
-
-# The PCL code is compiled for baseline x86-64, as Debian's PCL libraries are: inline PCL and
-# Eigen code instantiated here interposes on the libraries' own and must match it.
-if(KINSIM_MARCH_FLAG)
-  target_compile_options(kinsim_segmentation PRIVATE -march=x86-64 -mtune=generic)
-  target_compile_options(kinsim_registration PRIVATE -march=x86-64 -mtune=generic)
-endif()
+  SRCS builtin.cc
+  PUBLIC_LINK_LIBS kinsim_planes kinsim_objects kinsim_register kinsim_dynamic kinsim_track kinsim_pose
+                   kinsim_colorseg kinsim_calib kinsim_pipelines)

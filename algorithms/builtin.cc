@@ -1,12 +1,13 @@
-#include "algorithms/colorseg.h"
-#include "algorithms/dynamic.h"
-#include "algorithms/objects.h"
-#include "algorithms/pipeline.h"
-#include "algorithms/planes.h"
-#include "algorithms/pose.h"
-#include "algorithms/register.h"
+#include "algorithms/calib/calib.h"
+#include "algorithms/colorseg/colorseg.h"
+#include "algorithms/dynamic/dynamic.h"
+#include "algorithms/objects/objects.h"
+#include "algorithms/pipelines/pipeline.h"
+#include "algorithms/planes/planes.h"
+#include "algorithms/pose/pose.h"
+#include "algorithms/register/register.h"
 #include "algorithms/registry.h"
-#include "algorithms/track.h"
+#include "algorithms/track/track.h"
 
 namespace kinsim::algorithms {
 
@@ -21,6 +22,7 @@ Registry& GlobalRegistry() {
     RegisterPose(*r);
     RegisterColorSeg(*r);
     RegisterPipeline(*r);
+    RegisterCalib(*r);
     return r;
   }();
   return *registry;

@@ -41,6 +41,15 @@ struct RgbdFrame {
   Eigen::Isometry3d rgb_from_depth = Eigen::Isometry3d::Identity();  // extrinsics
   /// The accelerometer's reading: the direction of gravity (unit) in the depth camera frame.
   Eigen::Vector3f down = Eigen::Vector3f::UnitY();
+  /// The depth camera's pose in the world (the rig's frame), as extrinsic calibration gives it:
+  /// p_world = world_from_depth * p_depth.
+  Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();
+};
+
+/// One frame of every sensor of a rig (seed 001's ten Kinects), each with its own intrinsics,
+/// extrinsics and depth calibration applied, captured at the same time.
+struct RigFrame {
+  std::vector<RgbdFrame> sensors;
 };
 
 /// An axis-aligned box in pixels: [x, x + width) x [y, y + height).

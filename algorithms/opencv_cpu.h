@@ -1,6 +1,10 @@
 #pragma once
-/// OpenCV's CPU dispatch, pinned: the same scenario and seed give the same numbers on every
-/// x86-64 machine.
+/// What the OpenCV variants share: OpenCV's CPU dispatch, pinned (the same scenario and seed
+/// give the same numbers on every x86-64 machine), and a frame's colour as a cv::Mat.
+
+#include <opencv2/core.hpp>
+
+#include "algorithms/frame.h"
 
 namespace kinsim::algorithms {
 
@@ -10,5 +14,10 @@ namespace kinsim::algorithms {
 /// bit from the baseline ones. Idempotent and thread-safe; every variant that calls OpenCV
 /// calls it on construction.
 void PinOpenCvCpu();
+
+/// The frame's RGB image as a CV_8UC3 header over its pixels (no copy; RGB order).
+inline cv::Mat RgbMat(const RgbdFrame& frame) {
+  return cv::Mat(frame.rgb.height(), frame.rgb.width(), CV_8UC3, const_cast<Rgb8*>(frame.rgb.data()));
+}
 
 }  // namespace kinsim::algorithms

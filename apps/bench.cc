@@ -10,14 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "algorithms/dynamic.h"
-#include "algorithms/objects.h"
-#include "algorithms/pipeline.h"
-#include "algorithms/planes.h"
-#include "algorithms/pose.h"
-#include "algorithms/register.h"
+#include "algorithms/dynamic/dynamic.h"
+#include "algorithms/objects/objects.h"
+#include "algorithms/pipelines/pipeline.h"
+#include "algorithms/planes/planes.h"
+#include "algorithms/pose/pose.h"
+#include "algorithms/register/register.h"
 #include "algorithms/registry.h"
-#include "algorithms/track.h"
+#include "algorithms/track/track.h"
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/templates.h"

@@ -90,6 +90,8 @@ int Main(int argc, char** argv) {
   run->add_option("--frames", frames, "frame count per scenario (overrides)")->check(CLI::Range(1, 10000000));
   run->add_option("--algorithms", run_options.algorithms, "glob over algorithm names (default *)");
   run->add_option("--seeds", run_options.seeds, "seeds per scenario (mean and spread are reported)");
+  run->add_option("--set", run_options.settings,
+                  "GLOB:OPTION=VALUE: set an option of the matching variants (repeatable; see kinsim list algorithms)");
   run->add_option("--shard", shard, "run shard i/N of the (scenario, seed) jobs; combine with kinsim merge");
   run->add_flag("--no-images", "leave out the PNG images and overlays");
 
@@ -202,8 +204,18 @@ int Main(int argc, char** argv) {
     if (what == "algorithms") {
       for (const auto* v : algorithms::GlobalRegistry().All()) {
         std::printf("%-28s %-9s %s\n", v->name.c_str(), v->task.c_str(), v->description.c_str());
-        for (const auto& [k, value] : v->params)
-          std::printf("    %-28s = %-10g %s\n", k.c_str(), value, v->param_docs.at(k).c_str());
+        for (const auto& [k, value] : v->params) {
+          const algorithms::ParamSpec& spec = v->param_specs.at(k);
+          std::string allowed = spec.type;
+          if (spec.type == "enum") {
+            allowed = "";
+            for (const auto& c : spec.choices) allowed += (allowed.empty() ? "" : "|") + c;
+          } else if (spec.type == "number" || spec.type == "integer") {
+            allowed += " " + spec.range.Text();
+          }
+          std::printf("    %-28s = %-14s %-22s %s\n", k.c_str(), algorithms::ParamText(value).c_str(), allowed.c_str(),
+                      spec.doc.c_str());
+        }
       }
       return 0;
     }

@@ -40,6 +40,18 @@ void RunOptions::Check() const {
   KINSIM_THROW_UNLESS(!out.empty(), "run: --out must be given");
 }
 
+algorithms::Registry WithSettings(const algorithms::Registry& registry, const std::vector<std::string>& settings) {
+  algorithms::Registry out = registry;
+  for (const std::string& s : settings) {
+    const size_t colon = s.find(':'), eq = s.find('=', colon == std::string::npos ? 0 : colon);
+    KINSIM_THROW_UNLESS(colon != std::string::npos && eq != std::string::npos && colon > 0 && eq > colon + 1,
+                        "--set '", s, "': expected GLOB:OPTION=VALUE, e.g. planes.ransac:distance_threshold_m=0.02");
+    out = out.WithSetting(s.substr(0, colon), s.substr(colon + 1, eq - colon - 1),
+                          algorithms::ParseParamValue(s.substr(eq + 1)));
+  }
+  return out;
+}
+
 void ParseShard(const std::string& text, int* index, int* count) {
   const auto slash = text.find('/');
   int i = 0, n = 0;
@@ -210,8 +222,9 @@ std::string FileSafe(const std::string& s) {
 
 }  // namespace
 
-reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& registry) {
+reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& base_registry) {
   options.Check();
+  const algorithms::Registry registry = WithSettings(base_registry, options.settings);
   const auto wall0 = Clock::now();
   // Validate everything before any work.
   std::vector<sim::Scenario> scenarios;
@@ -319,27 +332,34 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     const int snapshot = scenario.frames / 2;
     std::vector<sim::SensorFrame> frames;
     sim::FrameTruth truth;
-    algorithms::RgbdFrame input = InputFrameOf(sensor);  // buffers swapped with the simulator's, frame by frame
+    // The frames the variants see: the first sensor's, or every sensor's when a task takes the
+    // rig. Their buffers are swapped with the simulator's, frame by frame.
+    bool rig_wanted = false;
+    for (const auto* v : used) rig_wanted = rig_wanted || TaskSpecOf(v->task).takes_rig;
+    const size_t sensors = rig_wanted ? scenario.sensors.size() : 1;
+    algorithms::RigFrame rig = RigOf(scenario, sensors);
+    std::vector<algorithms::DepthCalibration> calibrations;
     progress.Set(w, label, "depth calibration");
-    const algorithms::DepthCalibration calibration =
-        scenario.depth_calibration ? CalibrateDepth(sensor) : algorithms::DepthCalibration();
+    for (size_t k = 0; k < sensors; ++k) calibrations.push_back(CalibrateDepth(scenario.sensors[k], scenario.depth_calibration));
+    algorithms::RgbdFrame& input = rig.sensors[0];
     progress.Set(w, label, "frame");
     for (int i = 0; i < scenario.frames; ++i) {
       progress.Step(w, i + 1, scenario.frames);  // working on frame i + 1 of them
       const auto r0 = Clock::now();
       simulator.Render(i, seed, &truth, &frames);
       out.render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
+      TakeFrames(i, truth.time_s, calibrations, &frames, &rig);
       sim::SensorFrame& f = frames[0];
-      input.index = i;
-      input.time_s = truth.time_s;
-      std::swap(input.depth_m, f.noisy.depth_m);
-      calibration.Apply(&input.depth_m);  // what a calibrated device hands on
-      std::swap(input.rgb, f.rgb.rgb);
       TruthFrame truth_frame(scenario, truth, f, input, seed);
       // The variants of a frame are independent of one another (each has its own algorithm
       // instance and draws; the truth they share is derived once): they run on every core,
       // and the long pole of a run (one job's first frame, with its random poses) is shared.
-      tbb::parallel_for(size_t{0}, evaluators.size(), [&](size_t k) { evaluators[k]->Frame(input, truth_frame); });
+      tbb::parallel_for(size_t{0}, evaluators.size(), [&](size_t k) {
+        if (TaskSpecOf(used[k]->task).takes_rig)
+          evaluators[k]->FrameOfRig(rig, truth_frame);
+        else
+          evaluators[k]->Frame(input, truth_frame);
+      });
       if (options.images && job.seed_index == 0 && i == snapshot) {
         const fs::path dir = options.out / "images" / FileSafe(scenario.name);
         fs::create_directories(dir);

@@ -23,8 +23,15 @@ struct RunOptions {
   std::filesystem::path out;                     // report directory, created
   bool images = true;                            // RGB, depth, error and overlay PNGs
   bool quiet = false;                            // no progress lines
+  /// Option settings "GLOB:OPTION=VALUE" (kinsim run --set): OPTION of every variant matching
+  /// GLOB, a number or a name; the report's params show them.
+  std::vector<std::string> settings;
   void Check() const;                            // throws InputError
 };
+
+/// The registry with `settings` ("GLOB:OPTION=VALUE") applied. Throws InputError for a malformed
+/// setting, a glob that matches nothing, or a value a matching variant rejects.
+algorithms::Registry WithSettings(const algorithms::Registry& registry, const std::vector<std::string>& settings);
 
 /// Parses "i/N" (1 <= i <= N). Throws InputError.
 void ParseShard(const std::string& text, int* index, int* count);

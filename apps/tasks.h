@@ -4,7 +4,7 @@
 /// evaluator writes (direction, unit, gated, a line of doc; METRICS.md has the definitions).
 /// The runner, `kinsim list metrics`, the regression gate and the conformance suite read these
 /// specs and never switch on a task's name. Adding a task is its evaluator and one entry in
-/// TaskSpecs() (apps/evaluate.cc).
+/// TaskSpecs() (apps/eval/tasks.cc).
 
 #include <memory>
 #include <string>
@@ -52,6 +52,9 @@ struct TaskSpec {
   /// much per random pose on the scenario's own seed.
   double cost_per_seed = 0;
   double cost_per_random_pose = 0;
+  /// The task takes every sensor of the scenario (TaskEvaluator::FrameOfRig); otherwise its
+  /// evaluator sees the first sensor's frame.
+  bool takes_rig = false;
 };
 
 /// Every task, in the order `kinsim list metrics` prints them.

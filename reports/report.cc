@@ -146,7 +146,12 @@ std::string ToJson(const Report& report) {
   for (const auto& r : report.results) {
     json metrics = json::object(), params = json::object(), per_frame = json::object();
     for (const auto& [k, v] : r.metrics) metrics[k] = Number(v);
-    for (const auto& [k, v] : r.params) params[k] = Number(v);
+    for (const auto& [k, v] : r.params) {
+      if (const auto* text = std::get_if<std::string>(&v))
+        params[k] = *text;
+      else
+        params[k] = Number(std::get<double>(v));
+    }
     for (const auto& [k, series] : r.per_frame) {
       json a = json::array();
       for (double v : series) a.push_back(Number(v));
@@ -242,7 +247,12 @@ Report FromJson(const std::string& text, const std::string& where) {
     res.seed_index = Field(x, "seed_index", T::number_unsigned, w).get<int>();
     res.algorithm = Field(x, "algorithm", T::string, w).get<std::string>();
     res.task = Field(x, "task", T::string, w).get<std::string>();
-    for (const auto& [k, v] : Field(x, "params", T::object, w).items()) res.params[k] = ReadNumber(v, w + ".params." + k);
+    for (const auto& [k, v] : Field(x, "params", T::object, w).items()) {
+      if (v.is_string())
+        res.params[k] = v.get<std::string>();
+      else
+        res.params[k] = ReadNumber(v, w + ".params." + k);
+    }
     for (const auto& [k, v] : Field(x, "metrics", T::object, w).items()) res.metrics[k] = ReadNumber(v, w + ".metrics." + k);
     for (const auto& [k, v] : Field(x, "per_frame", T::object, w).items()) {
       KINSIM_THROW_UNLESS(v.is_array(), w, ".per_frame.", k, ": expected an array");

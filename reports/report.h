@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "metrics/metrics.h"
@@ -18,7 +19,7 @@ struct Result {
   uint64_t seed = 0;   // the seed the frames were rendered with
   std::string algorithm;
   std::string task;
-  std::map<std::string, double> params;
+  std::map<std::string, std::variant<double, std::string>> params;  // a number, or an enum's name
   std::map<std::string, double> metrics;  // NaN: undefined (written as null)
   std::map<std::string, std::vector<double>> per_frame;
   // METRICS.md: per-object values, by scenario object name, then metric (omitted when empty).

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
+#include <mutex>
+#include <tuple>
 #include <utility>
 
 #include "core/check.h"
@@ -255,7 +258,7 @@ void GaussianBlur(const Image<float>& in, double sigma, Image<float>* tmp_image,
 class StatisticalNoise final : public NoiseModel {
  public:
   explicit StatisticalNoise(const NoiseContext& c) : c_(c), normal_(internal::NormalQuantiles()) {
-    if (c_.params.bias) bias_ = DepthBias::Make(c_.params, c_.device_seed);
+    if (c_.params.bias) bias_ = DepthBias::Shared(c_.params, c_.device_seed);
   }
   const char* name() const override { return "statistical"; }
   bool NeedsOtherProjectors() const override { return true; }
@@ -356,7 +359,7 @@ class StatisticalNoise final : public NoiseModel {
     const float s0 = static_cast<float>(p.axial_sigma0_m), s2 = static_cast<float>(p.axial_sigma2_m);
     const float s_theta = static_cast<float>(p.axial_theta_m);
     const float noise_px = static_cast<float>(p.interference_noise_px);
-    const bool has_bias = !bias_.a.empty();
+    const bool has_bias = bias_ != nullptr;
     ForRows(h, [&, w, h, reach, sub, q_var, alpha, s0, s2, s_theta, fb, noise_px, interference, has_bias, key](int v) {
       uint8_t* __restrict near_edge = t.near_edge.row(v);
       std::fill(near_edge, near_edge + w, 0);
@@ -367,9 +370,9 @@ class StatisticalNoise final : public NoiseModel {
       const float* depth = ideal.depth_m.row(v);
       const float* cos_view = t.cos_view.row(v);
       const float* field = t.field.row(v);
-      const float* ba = has_bias ? bias_.a.row(v) : nullptr;
-      const float* bb = has_bias ? bias_.b.row(v) : nullptr;
-      const float* bc = has_bias ? bias_.c.row(v) : nullptr;
+      const float* ba = has_bias ? bias_->a.row(v) : nullptr;
+      const float* bb = has_bias ? bias_->b.row(v) : nullptr;
+      const float* bc = has_bias ? bias_->c.row(v) : nullptr;
       float* out_depth = out->depth_m.row(v);
       if (!has_bias) ba = bb = bc = t.zeros.data();
       // The common pixel in one vectorized pass: away from edges, viewed at up to 60 deg, not
@@ -514,7 +517,7 @@ class StatisticalNoise final : public NoiseModel {
 
   mutable Scratch scratch_;
   NoiseContext c_;
-  DepthBias bias_;
+  std::shared_ptr<const DepthBias> bias_;  // null without bias
   internal::Quantiles normal_;  // N(0, 1) by lookup, for the lateral jitter
 };
 
@@ -561,6 +564,23 @@ DepthBias DepthBias::Make(const KinectParams& p, uint64_t device_seed) {
     bias.c.data()[i] *= s;
   }
   return bias;
+}
+
+std::shared_ptr<const DepthBias> DepthBias::Shared(const KinectParams& p, uint64_t device_seed) {
+  using Key = std::tuple<uint64_t, int, int, double>;
+  static std::mutex mutex;
+  static std::map<Key, std::shared_ptr<const DepthBias>> made;
+  const Key key{device_seed, p.depth.width, p.depth.height, p.bias_scale};
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = made[key];
+  if (!slot) {
+    if (made.size() > 64) {  // bounded: a sweep over many devices does not keep them all
+      made.clear();
+      return Shared(p, device_seed);
+    }
+    slot = std::make_shared<const DepthBias>(Make(p, device_seed));
+  }
+  return slot;
 }
 
 std::vector<std::string> NoiseModelNames() {

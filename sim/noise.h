@@ -61,6 +61,9 @@ double AxialSigma(const KinectParams& params, double z_m, double theta_rad);
 struct DepthBias {
   Image<float> a, b, c;
   static DepthBias Make(const KinectParams& params, uint64_t device_seed);
+  /// Make's field, made once per device (seed, image size, scale) in the process and shared:
+  /// a device's calibration session builds a simulator per wall.
+  static std::shared_ptr<const DepthBias> Shared(const KinectParams& params, uint64_t device_seed);
   float At(int u, int v, float z) const { return (a(u, v) * z + b(u, v)) * z + c(u, v); }
 };
 

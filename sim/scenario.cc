@@ -390,8 +390,9 @@ class Loader {
     if (auto r = top.Find("random_poses")) s.random_poses = static_cast<int>(r->Integer(0, 1000));
     if (auto c = top.Find("depth_calibration")) {
       const std::string method = c->String();
-      if (method != "none" && method != "regional_quadratic") c->Fail("unknown depth calibration (known: none, regional_quadratic)");
-      s.depth_calibration = method == "regional_quadratic";
+      if (method != "none" && method != "global_linear" && method != "global_quadratic" && method != "regional_quadratic")
+        c->Fail("unknown depth calibration (known: none, global_linear, global_quadratic, regional_quadratic)");
+      if (method != "none") s.depth_calibration = method;
     }
 
     const Node sensors = top.Get("sensors");

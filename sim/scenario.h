@@ -100,9 +100,10 @@ struct Scenario {
   std::vector<std::string> tasks;
   /// Registration: new random poses per template object, scored besides the scene's objects.
   int random_poses = 0;
-  /// Whether the first sensor's depth is corrected by seed 001's regional quadratic
-  /// calibration (fitted on wall captures of the same device) before algorithms see it.
-  bool depth_calibration = false;
+  /// How each sensor's depth is corrected before algorithms see it: empty for not at all, else
+  /// the `calib` variant (without its prefix: global_linear, global_quadratic,
+  /// regional_quadratic) fitted on the device's own wall captures (seed 001, Sec. 3.1).
+  std::string depth_calibration;
   std::filesystem::path file;       // where it was read from
   std::string yaml;                 // the file's text
 

@@ -57,6 +57,14 @@ kinsim_add_test(harness_test
   TIMEOUT 600)
 target_compile_definitions(harness_test PRIVATE ${KINSIM_TEST_DEFS})
 
+# Task accuracy over several seeds, end to end (about a minute).
+kinsim_add_test(accuracy_test
+  SRCS accuracy_test.cc
+  LINK_LIBS kinsim_harness GTest::gmock
+  LABELS accuracy
+  TIMEOUT 600)
+target_compile_definitions(accuracy_test PRIVATE ${KINSIM_TEST_DEFS})
+
 # Every registered variant against its task interface.
 kinsim_add_test(algorithms_test
   SRCS algorithms_test.cc

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -11,17 +10,17 @@
 #include <gtest/gtest.h>
 
 #include "algorithms/buckets.h"
-#include "algorithms/calib.h"
-#include "algorithms/colorseg.h"
-#include "algorithms/dynamic.h"
-#include "algorithms/kalman.h"
-#include "algorithms/objects.h"
-#include "algorithms/pipeline.h"
-#include "algorithms/planes.h"
-#include "algorithms/pose.h"
-#include "algorithms/register.h"
+#include "algorithms/calib/calib.h"
+#include "algorithms/colorseg/colorseg.h"
+#include "algorithms/dynamic/dynamic.h"
+#include "algorithms/track/kalman.h"
+#include "algorithms/objects/objects.h"
+#include "algorithms/pipelines/pipeline.h"
+#include "algorithms/planes/planes.h"
+#include "algorithms/pose/pose.h"
+#include "algorithms/register/register.h"
 #include "algorithms/registry.h"
-#include "algorithms/track.h"
+#include "algorithms/track/track.h"
 #include "apps/tasks.h"
 #include "core/rng.h"
 #include "metrics/metrics.h"
@@ -209,6 +208,34 @@ const std::map<std::string, TaskDriver>& Drivers() {
           return out.str();
         },
         "0 ", true}},  // no points: no estimate
+      {"calib",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // Each frame's depth as the truth of a capture whose measurement reads 1 cm/m^2 far;
+          // the digest is the mean corrected depth and the count of depth pixels.
+          auto out = DigestStream();
+          auto a = r.MakeAs<DepthCalibrator>(info.name);
+          std::vector<Image<float>> measured;
+          for (const auto& f : frames) {
+            measured.push_back(f.depth_m);
+            for (size_t i = 0; i < f.depth_m.size(); ++i) {
+              const float z = f.depth_m.data()[i];
+              measured.back().data()[i] = z > 0 ? z + 0.01f * z * z : 0.f;
+            }
+          }
+          std::vector<DepthCapture> captures;
+          for (size_t i = 0; i < frames.size(); ++i) captures.push_back({&measured[i], &frames[i].depth_m});
+          const DepthCalibration c = a->Fit(frames[0].depth_m.width(), frames[0].depth_m.height(), captures);
+          for (auto& m : measured) {
+            c.Apply(&m);
+            double sum = 0;
+            size_t n = 0;
+            for (size_t i = 0; i < m.size(); ++i)
+              if (m.data()[i] > 0) sum += m.data()[i], ++n;
+            out << (n ? sum / n : 0.0) << ' ' << n << ';';
+          }
+          return out.str();
+        },
+        "0 0;0 0;"}},  // no depth: nothing to correct
       {"pipeline",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           // The whole system with the crate as its database: planes, objects, tracks per frame.
@@ -256,30 +283,43 @@ class Conformance : public ::testing::TestWithParam<std::string> {
 TEST_P(Conformance, NameStartsWithItsTaskAndParamsAreDocumented) {
   EXPECT_EQ(info().name.rfind(info().task + ".", 0), 0u);
   EXPECT_FALSE(info().description.empty());
-  EXPECT_FALSE(info().params.empty());
-  for (const auto& [k, v] : info().params) EXPECT_FALSE(info().param_docs.at(k).empty()) << k;
+  for (const auto& [k, v] : info().params) {
+    const ParamSpec& spec = info().param_specs.at(k);
+    EXPECT_FALSE(spec.doc.empty()) << k;
+    EXPECT_EQ(spec.type == "enum" || spec.type == "string", std::holds_alternative<std::string>(v)) << k;
+    if (spec.type == "enum") {
+      EXPECT_NE(std::find(spec.choices.begin(), spec.choices.end(), std::get<std::string>(v)), spec.choices.end()) << k;
+    }
+  }
 }
 
+// Every option's type and range are enforced, each error one line naming the variant, the
+// option and the value: an unknown option, a value below an option's range, a string where a
+// number is due, a number where a name is due, and an unknown name.
 TEST_P(Conformance, UnknownAndInvalidParametersAreInputErrors) {
-  try {
-    GlobalRegistry().Make(GetParam(), {{"no_such_parameter", 1}});
-    ADD_FAILURE() << "accepted an unknown parameter";
-  } catch (const InputError& e) {
-    EXPECT_THAT(e.what(), ::testing::HasSubstr(GetParam() + ": unknown parameter 'no_such_parameter'"));
-  }
-  // A parameter whose doc states a lower bound ("> 0", ">= 1", "[0, 1]", ...) rejects a value
-  // far below it, naming itself; one without a stated bound may take it, but nothing crashes.
-  const std::regex bound(R"((^|[^<])(>=?) *(-?[0-9.]+)|\[ *(-?[0-9.]+) *,)");
-  for (const auto& [name, value] : info().params) {
-    std::smatch m;
-    const std::string& doc = info().param_docs.at(name);
-    const bool bounded = std::regex_search(doc, m, bound);
+  const auto rejects = [&](const std::string& option, const ParamValue& value) {
     try {
-      GlobalRegistry().Make(GetParam(), {{name, -1e9}});
-      EXPECT_FALSE(bounded) << name << " (\"" << doc << "\") accepted -1e9";
+      GlobalRegistry().Make(GetParam(), {{option, value}});
+      ADD_FAILURE() << option << " = " << ParamText(value) << " accepted";
     } catch (const InputError& e) {
-      EXPECT_THAT(e.what(), ::testing::HasSubstr(name));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(GetParam() + ": ")) << option;
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(option)) << option;
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(ParamText(value))) << option;
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << option;
     }
+  };
+  rejects("no_such_parameter", 1.0);
+  for (const auto& [name, value] : info().params) {
+    const ParamSpec& spec = info().param_specs.at(name);
+    if (spec.type == "enum") {
+      rejects(name, std::string("no_such_choice"));
+      rejects(name, 1.0);
+      for (const auto& choice : spec.choices) EXPECT_NO_THROW(GlobalRegistry().Make(GetParam(), {{name, choice}})) << choice;
+      continue;
+    }
+    rejects(name, std::string("abc"));
+    if (spec.range.bounded_below()) rejects(name, spec.range.lo - (spec.type == "integer" ? 1.0 : 1e-3 * std::max(1.0, std::abs(spec.range.lo))));
+    if (spec.type == "integer") rejects(name, 0.5);
   }
 }
 
@@ -397,6 +437,46 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   EXPECT_THROW(calibration.Add(Image<float>(10, 10), Image<float>(10, 10)), InputError);
 }
 
+// A linear fit removes a linear bias exactly but not a quadratic one, which the quadratic fit
+// removes; one block cannot follow a field that varies across the image, 20 x 15 blocks can,
+// with or without the seed's 16 px of overlap (errors away from the image border, where the
+// outermost blocks' coefficients are held).
+TEST(DepthCalibration, DegreeBlocksAndOverlapFitWhatTheyCan) {
+  const int w = 320, h = 240;
+  const auto fit = [&](int bx, int by, int degree, int overlap, double (*bias)(int, int, double)) {
+    DepthCalibration c(w, h, bx, by, degree, overlap);
+    for (double z : {0.8, 1.6, 2.4, 3.2, 4.0}) {
+      Image<float> truth(w, h, static_cast<float>(z)), measured(w, h);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) measured(u, v) = static_cast<float>(z + bias(u, v, z));
+      c.Add(measured, truth);
+    }
+    EXPECT_EQ(c.samples(), 5u * w * h);  // a sample in several blocks' overlap counts once
+    c.Fit();
+    double worst = 0;
+    for (double z : {1.1, 2.0, 3.5}) {
+      Image<float> depth(w, h);
+      for (int v = 0; v < h; ++v)
+        for (int u = 0; u < w; ++u) depth(u, v) = static_cast<float>(z + bias(u, v, z));
+      c.Apply(&depth);
+      for (int v = 16; v < h - 16; ++v)
+        for (int u = 16; u < w - 16; ++u) worst = std::max(worst, std::abs(depth(u, v) - z));
+    }
+    return worst;
+  };
+  const auto linear = [](int, int, double z) { return 0.01 * z - 0.005; };
+  const auto quadratic = [](int, int, double z) { return 0.004 * z * z; };
+  const auto field = [](int u, int, double z) { return (0.002 + 0.002 * std::sin(u / 40.0)) * z * z; };  // 24 mm at 3.5 m
+  EXPECT_LT(fit(1, 1, 1, 0, linear), 1e-4);
+  EXPECT_GT(fit(1, 1, 1, 0, quadratic), 3e-3);  // a line through a parabola misses by millimetres
+  EXPECT_LT(fit(1, 1, 2, 0, quadratic), 1e-4);
+  EXPECT_GT(fit(1, 1, 2, 0, field), 0.01);
+  EXPECT_LT(fit(20, 15, 2, 0, field), 1e-3);
+  EXPECT_LT(fit(20, 15, 2, 16, field), 2e-3);
+  EXPECT_THROW(DepthCalibration(w, h, 1, 1, 3), InputError);
+  EXPECT_THROW(DepthCalibration(w, h, 1, 1, 2, -1), InputError);
+}
+
 // ------------------------------------------------------------------------------- register
 
 // Point-to-plane ICP on a template whose normals are all zero (the voxel normals of a thin
@@ -474,7 +554,7 @@ TEST(EuclideanObjects, AFarThinPoleStaysWhole) {
   sim::Simulator simulator(scenario);
   const auto& k = scenario.sensors[0].params;
   auto stepped = GlobalRegistry().MakeAs<ObjectSegmenter>("objects.euclidean");
-  auto plain = GlobalRegistry().MakeAs<ObjectSegmenter>("objects.euclidean", {{"depth_steps", 0}});
+  auto plain = GlobalRegistry().MakeAs<ObjectSegmenter>("objects.euclidean", {{"depth_steps", 0.0}});
   for (uint64_t seed : {1, 2, 3}) {
     std::vector<sim::SensorFrame> frames;
     sim::FrameTruth truth;
@@ -571,7 +651,7 @@ TEST(Registry, MakeAsChecksTheTask) {
   EXPECT_THROW(GlobalRegistry().MakeAs<Tracker>("planes.ransac"), InputError);
   EXPECT_THROW(GlobalRegistry().Make("planes.no_such"), InputError);
   EXPECT_THROW(GlobalRegistry().Make("planes.ransac", {{"max_iterations", 2.5}}), InputError);
-  EXPECT_THROW(GlobalRegistry().Make("planes.ransac", {{"distance_threshold_m", 0}}), InputError);
+  EXPECT_THROW(GlobalRegistry().Make("planes.ransac", {{"distance_threshold_m", 0.0}}), InputError);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // regression gate catching a degraded variant, sharded runs merging into the unsharded
 // report, and the report files (schema, JUnit, HTML links).
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <regex>
 #include <set>
@@ -11,10 +12,10 @@
 #include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
-#include "algorithms/pipeline.h"
-#include "algorithms/planes.h"
+#include "algorithms/pipelines/pipeline.h"
+#include "algorithms/planes/planes.h"
 #include "algorithms/registry.h"
-#include "algorithms/register.h"
+#include "algorithms/register/register.h"
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/regress.h"
@@ -121,8 +122,8 @@ TEST(Harness, TwoSeparatedBoxesAreTwoObjects) {
 // walls_calibrated meet seed 000's targets (< 1 deg, < 1 cm) that the raw device misses.
 TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
   const auto s = sim::LoadScenario(ResolveScenario("walls_calibrated"));
-  ASSERT_TRUE(s.depth_calibration);
-  const algorithms::DepthCalibration calibration = CalibrateDepth(s.sensors[0]);
+  ASSERT_EQ(s.depth_calibration, "regional_quadratic");
+  const algorithms::DepthCalibration calibration = CalibrateDepth(s.sensors[0], s.depth_calibration);
   ASSERT_TRUE(calibration.fitted());
   sim::Scenario wall = sim::ParseScenario(
       "name: held_out\nsensors:\n  - {name: k, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}\nobjects:\n"
@@ -167,6 +168,43 @@ TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
   EXPECT_LT(after.metrics.at("normal_error_deg"), 1.0);
   EXPECT_LT(after.metrics.at("offset_error_m"), 0.01);
   EXPECT_EQ(after.metrics.at("hoover_correct"), 3.0);
+}
+
+// The rig: every sensor's frame, with its own extrinsics. Each sensor's floor pixels, moved by
+// its world_from_depth, lie on the world floor (z = 0) within the depth noise, and the depth is
+// the sensor's own (a rig with sensors' images or poses swapped fails).
+TEST(Rig, EverySensorsDepthLandsOnTheWorldFloorThroughItsOwnExtrinsics) {
+  const auto s = sim::LoadScenario(ResolveScenario("rig_calibrated"));
+  ASSERT_EQ(s.sensors.size(), 3u);
+  sim::Simulator simulator(s);
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  simulator.Render(0, s.seed, &truth, &frames);
+  std::vector<Image<float>> noisy;
+  for (const auto& f : frames) noisy.push_back(f.noisy.depth_m);
+  algorithms::RigFrame rig = RigOf(s);
+  ASSERT_EQ(rig.sensors.size(), 3u);
+  TakeFrames(0, truth.time_s, std::vector<algorithms::DepthCalibration>(3), &frames, &rig);
+  int floor_index = -1;
+  for (size_t o = 0; o < s.objects.size(); ++o)
+    if (s.objects[o].name == "floor") floor_index = static_cast<int>(o);
+  ASSERT_GE(floor_index, 0);
+  for (size_t k = 0; k < 3; ++k) {
+    const algorithms::RgbdFrame& in = rig.sensors[k];
+    EXPECT_TRUE(in.world_from_depth.isApprox(s.sensors[k].world_from_depth)) << k;
+    EXPECT_EQ(std::memcmp(in.depth_m.data(), noisy[k].data(), noisy[k].size() * sizeof(float)), 0) << k;
+    int on = 0, floor = 0;
+    for (int v = 0; v < in.depth_m.height(); ++v)
+      for (int u = 0; u < in.depth_m.width(); ++u) {
+        const float z = in.depth_m(u, v);
+        if (z <= 0 || frames[k].ideal.label(u, v) != floor_index + 1) continue;
+        ++floor;
+        const Eigen::Vector3d p = in.world_from_depth * in.depth_camera.Unproject(u, v, z).cast<double>();
+        on += std::abs(p.z()) < 0.05;
+      }
+    EXPECT_GT(floor, 10000) << "sensor " << k << " sees the floor";
+    EXPECT_GT(on, 0.97 * floor) << "sensor " << k;
+  }
 }
 
 // Pose at random placements: a crate alone on the floor at 20 random poses, ideal depth, one
@@ -430,15 +468,16 @@ TEST(Harness, SeedsRepeatWithDifferentNoiseAndSpread) {
 std::string MetricsOnly(const reports::Report& r) {
   json out = json::array();
   for (const auto& x : r.results) {
-    json m = json::object(), pf = json::object();
+    json m = json::object(), pf = json::object(), params = json::object();
     for (const auto& [k, v] : x.metrics) m[k] = std::isfinite(v) ? json(v) : json(nullptr);
+    for (const auto& [k, v] : x.params) params[k] = algorithms::ParamText(v);
     for (const auto& [k, v] : x.per_frame) {
       json a = json::array();
       for (double e : v) a.push_back(std::isfinite(e) ? json(e) : json(nullptr));
       pf[k] = a;
     }
     out.push_back({{"scenario", x.scenario}, {"seed", x.seed}, {"algorithm", x.algorithm}, {"metrics", m},
-                   {"per_frame", pf}, {"params", x.params}});
+                   {"per_frame", pf}, {"params", params}});
   }
   return out.dump();
 }
@@ -801,20 +840,20 @@ bool WellFormedXml(const std::string& xml, std::string* error) {
 TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
   // A scene with ground truth for every task: planes, a template crate (objects, register,
   // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
-  // random_* keys are written too.
+  // random_* keys are written too; a calibrated device (calib).
   TempDir dir;
   std::string scene = CornerScenario("all", "statistical", 3);
   scene.replace(scene.find("{name: crate, class: stationary,"), 32, "{name: crate, class: stationary, template: true,");
   WriteText(dir / "all.yaml", scene +
                                   "  - {name: ball, class: dynamic, shape: {sphere: {radius: 0.11}}, material: {color: "
                                   "[1.0, 0.35, 0.0]}, motion: {ballistic: {position: [-0.3, 2.0, 1.2], velocity: [0.3, "
-                                  "0, 0]}}}\nrandom_poses: 2\n");
+                                  "0, 0]}}}\nrandom_poses: 2\ndepth_calibration: global_linear\n");
   // One fast variant per task is enough to see its keys (a task's variants share its evaluator;
   // pose at 3 DOF writes the most).
   const std::map<std::string, std::string> variant_of = {
       {"planes", "planes.ransac"},     {"objects", "objects.euclidean"}, {"dynamic", "dynamic.framediff"},
       {"track", "track.meanshift"},    {"register", "register.upright_icp"}, {"pose", "pose.icp.3dof"},
-      {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}};
+      {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}, {"calib", "calib.regional_quadratic"}};
   std::vector<std::string> globs;
   for (const auto& t : TaskSpecs()) {
     ASSERT_TRUE(variant_of.count(t.name)) << "add a variant of task " << t.name << " to this test";

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "algorithms/pose.h"
+#include "algorithms/pose/pose.h"
 #include "algorithms/registry.h"
 #include "core/check.h"
 #include "metrics/metrics.h"

@@ -21,15 +21,15 @@ class ColorSegmenter : public Algorithm {
 };
 
 struct ColorSegOptions {
-  double max_delta_e = 18;        // lab: largest CIE76 distance to the reference, > 0
-  double max_hue_deg = 12;        // hsv: largest hue difference (deg), (0, 180]
-  int min_saturation = 50;        // hsv: less saturated pixels never match, 0..255
-  double outlier_radius_m = 0.02; // radius outlier removal: neighbourhood (m), > 0
-  int min_neighbours = 4;         // ... points with fewer matching neighbours are dropped, >= 0
-  int space = 0;                  // 0 CIE Lab, 1 HSV (set by the variant)
+  double max_delta_e = 18;
+  double max_hue_deg = 12;
+  int min_saturation = 50;
+  double outlier_radius_m = 0.02;
+  int min_neighbours = 4;
+  int space = 0;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterColorSeg(Registry& registry);

@@ -1,5 +1,5 @@
 // pipeline.envcap: seed 000's environment capture, its stages composed from registered variants.
-#include "algorithms/pipeline.h"
+#include "algorithms/pipelines/pipeline.h"
 
 #include <algorithm>
 #include <array>
@@ -9,59 +9,35 @@
 #include <unordered_set>
 
 #include "algorithms/buckets.h"
-#include "algorithms/dynamic.h"
-#include "algorithms/objects.h"
-#include "algorithms/register.h"
+#include "algorithms/dynamic/dynamic.h"
+#include "algorithms/objects/objects.h"
+#include "algorithms/register/register.h"
 #include "core/check.h"
 
 namespace kinsim::algorithms {
 
 std::vector<ParamField> EnvCapOptions::Fields() {
-  return {{"min_cluster_points", &min_cluster_points, "smaller clusters are not registered, >= 10"},
-          {"min_fitness", &min_fitness, "registrations with less fitness are not database objects, [0, 1]"},
-          {"min_extent", &min_extent, "a registered cluster spans at least this fraction of its template's diameter, [0, 1]"},
-          {"max_see_through", &max_see_through,
-           "... nor one where the sensor sees 5 cm behind more of the template's points facing it, or more of them "
-           "lie 5 cm behind a background plane, [0, 1]"},
-          {"merge_distance_m", &merge_distance_m, "a cluster this close to a registered template joins it (m), > 0"},
-          {"merge_fraction", &merge_fraction, "... with at least this fraction of its points, (0, 1]"},
-          {"group_distance_m", &group_distance_m,
-           "clusters that fail alone but place one template this close are registered together (m; 0 off), >= 0"},
+  return {{"min_cluster_points", &min_cluster_points, "smaller clusters are not registered", AtLeast(10)},
+          {"min_fitness", &min_fitness, "registrations with less fitness are not database objects", In(0, 1)},
+          {"min_extent", &min_extent, "a registered cluster spans at least this fraction of its template's diameter", In(0, 1)},
+          {"max_see_through", &max_see_through, "... nor one where the sensor sees 5 cm behind more of the template's points facing it, or more of them "
+           "lie 5 cm behind a background plane", In(0, 1)},
+          {"merge_distance_m", &merge_distance_m, "a cluster this close to a registered template joins it (m)", Above(0)},
+          {"merge_fraction", &merge_fraction, "... with at least this fraction of its points", InOpenClosed(0, 1)},
+          {"group_distance_m", &group_distance_m, "clusters that fail alone but place one template this close are registered together (m; 0 off)", AtLeast(0)},
           {"align_px", &align_px,
-           "a registered template's silhouette is moved up to this far across the image onto its pixels (px; 0 off), "
-           "[0, 20]"},
-          {"reclaim_distance_m", &reclaim_distance_m,
-           "pixels no segment holds this near a registered template (or a depth step, if more) join its object "
-           "(m; 0 off), >= 0"},
-          {"reclaim_silhouette_steps", &reclaim_silhouette_steps,
-           "... or, on its template's silhouette, this many depth steps, >= 1"},
-          {"trim_edge_px", &trim_edge_px,
-           "a registered object's pixels this near a 3 % farther surface and off its template's silhouette are "
-           "the background's (the sensor fattens edges; 0 off), [0, 8]"},
-          {"max_tracks", &max_tracks, "dynamic objects followed at once, >= 1"},
-          {"stages", &stages, "0: the seed's stage variants, 1: the best of ours"}};
+           "a registered template's silhouette is moved up to this far across the image onto its pixels (px; 0 off)",
+           In(0, 20)},
+          {"reclaim_distance_m", &reclaim_distance_m, "pixels no segment holds this near a registered template (or a depth step, if more) join its object "
+           "(m; 0 off)", AtLeast(0)},
+          {"reclaim_silhouette_steps", &reclaim_silhouette_steps, "... or, on its template's silhouette, this many depth steps", AtLeast(1)},
+          {"trim_edge_px", &trim_edge_px, "a registered object's pixels this near a 3 % farther surface and off its template's silhouette are "
+           "the background's (the sensor fattens edges; 0 off)", In(0, 8)},
+          {"max_tracks", &max_tracks, "dynamic objects followed at once", AtLeast(1)},
+          {"stages", EnumRef{&stages, {{"seed", 0}, {"best", 1}}}, "the seed's stage variants, or the best of ours"}};
 }
 
-void EnvCapOptions::Check() const {
-  KINSIM_THROW_UNLESS(min_cluster_points >= 10, "pipeline: min_cluster_points = ", min_cluster_points, " must be >= 10");
-  KINSIM_THROW_UNLESS(min_fitness >= 0 && min_fitness <= 1, "pipeline: min_fitness = ", min_fitness, " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(min_extent >= 0 && min_extent <= 1, "pipeline: min_extent = ", min_extent, " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(max_see_through >= 0 && max_see_through <= 1, "pipeline: max_see_through = ", max_see_through,
-                      " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(merge_distance_m > 0, "pipeline: merge_distance_m = ", merge_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(merge_fraction > 0 && merge_fraction <= 1, "pipeline: merge_fraction = ", merge_fraction,
-                      " must be in (0, 1]");
-  KINSIM_THROW_UNLESS(group_distance_m >= 0, "pipeline: group_distance_m = ", group_distance_m, " must be >= 0");
-  KINSIM_THROW_UNLESS(align_px >= 0 && align_px <= 20, "pipeline: align_px = ", align_px,
-                      " must be in [0, 20]");
-  KINSIM_THROW_UNLESS(reclaim_distance_m >= 0, "pipeline: reclaim_distance_m = ", reclaim_distance_m, " must be >= 0");
-  KINSIM_THROW_UNLESS(reclaim_silhouette_steps >= 1, "pipeline: reclaim_silhouette_steps = ", reclaim_silhouette_steps,
-                      " must be >= 1");
-  KINSIM_THROW_UNLESS(trim_edge_px >= 0 && trim_edge_px <= 8, "pipeline: trim_edge_px = ", trim_edge_px,
-                      " must be in [0, 8]");
-  KINSIM_THROW_UNLESS(max_tracks >= 1, "pipeline: max_tracks = ", max_tracks, " must be >= 1");
-  KINSIM_THROW_UNLESS(stages == 0 || stages == 1, "pipeline: stages = ", stages, " must be 0 or 1");
-}
+void EnvCapOptions::Check() const {}
 
 namespace {
 

@@ -22,77 +22,53 @@
 
 #include "algorithms/buckets.h"
 #include "algorithms/frame.h"
-#include "algorithms/register.h"
+#include "algorithms/register/register.h"
 #include "core/rng.h"
 
 namespace kinsim::algorithms {
 
 std::vector<ParamField> RegisterOptions::Fields() {
-  return {{"voxel_size_m", &voxel_size_m, "downsampling of cluster and templates (m), > 0"},
-          {"normal_radius_m", &normal_radius_m, "neighbourhood of the least-squares normal (m), > 0"},
-          {"feature_radius_m", &feature_radius_m, "PFH/FPFH support (m), > normal_radius_m"},
-          {"ia_iterations", &ia_iterations, "initial-alignment iterations, >= 1"},
-          {"ia_max_points", &ia_max_points, "source points scored per initial-alignment iteration (even subsample), >= 10"},
-          {"icp_max_points", &icp_max_points, "source points of ICP (even subsample; a third for hypotheses), >= 30"},
-          {"turns", &turns, "hypotheses per template: the alignment turned about the template's z, >= 1"},
-          {"coarse_icp_iterations", &coarse_icp_iterations, "ICP iterations of each hypothesis, >= 1"},
-          {"ia_max_distance_m", &ia_max_distance_m, "initial-alignment correspondence distance (m), > 0"},
-          {"icp_max_distance_m", &icp_max_distance_m, "ICP correspondence distance (m), > 0"},
-          {"icp_iterations", &icp_iterations, "ICP iterations, >= 1"},
-          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m), > 0"},
-          {"seed", &seed, "seed of the sample-consensus draws"}};
+  return {{"voxel_size_m", &voxel_size_m, "downsampling of cluster and templates (m)", Above(0)},
+          {"normal_radius_m", &normal_radius_m, "neighbourhood of the least-squares normal (m)", Above(0)},
+          {"feature_radius_m", &feature_radius_m, "PFH/FPFH support (m; > normal_radius_m)", Above(0)},
+          {"ia_iterations", &ia_iterations, "initial-alignment iterations", AtLeast(1)},
+          {"ia_max_points", &ia_max_points, "source points scored per initial-alignment iteration (even subsample)", AtLeast(10)},
+          {"icp_max_points", &icp_max_points, "source points of ICP (even subsample; a third for hypotheses)", AtLeast(30)},
+          {"turns", &turns, "hypotheses per template: the alignment turned about the template's z", AtLeast(1)},
+          {"coarse_icp_iterations", &coarse_icp_iterations, "ICP iterations of each hypothesis", AtLeast(1)},
+          {"ia_max_distance_m", &ia_max_distance_m, "initial-alignment correspondence distance (m)", Above(0)},
+          {"icp_max_distance_m", &icp_max_distance_m, "ICP correspondence distance (m)", Above(0)},
+          {"icp_iterations", &icp_iterations, "ICP iterations", AtLeast(1)},
+          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m)", Above(0)},
+          {"seed", &seed, "seed of the sample-consensus draws"},
+          {"feature", EnumRef{&feature, {{"fpfh", 0}, {"pfh", 1}}}, "the local feature"},
+          {"alignment", EnumRef{&alignment, {{"sacia", 0}, {"prerejective", 1}}},
+           "the initial alignment: PCL's SAC-IA or SampleConsensusPrerejective"},
+          {"icp", EnumRef{&icp, {{"point_to_point", 0}, {"point_to_plane", 1}}}, "the ICP error"}};
 }
 
 void RegisterOptions::Check() const {
-  KINSIM_THROW_UNLESS(voxel_size_m > 0, "register: voxel_size_m = ", voxel_size_m, " must be > 0");
-  KINSIM_THROW_UNLESS(normal_radius_m > 0, "register: normal_radius_m = ", normal_radius_m, " must be > 0");
-  KINSIM_THROW_UNLESS(feature_radius_m > normal_radius_m, "register: feature_radius_m = ", feature_radius_m,
-                      " must be > normal_radius_m");
-  KINSIM_THROW_UNLESS(ia_iterations >= 1, "register: ia_iterations = ", ia_iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(ia_max_points >= 10, "register: ia_max_points = ", ia_max_points, " must be >= 10");
-  KINSIM_THROW_UNLESS(icp_max_points >= 30, "register: icp_max_points = ", icp_max_points, " must be >= 30");
-  KINSIM_THROW_UNLESS(turns >= 1, "register: turns = ", turns, " must be >= 1");
-  KINSIM_THROW_UNLESS(coarse_icp_iterations >= 1, "register: coarse_icp_iterations = ", coarse_icp_iterations,
-                      " must be >= 1");
-  KINSIM_THROW_UNLESS(ia_max_distance_m > 0, "register: ia_max_distance_m = ", ia_max_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(icp_max_distance_m > 0, "register: icp_max_distance_m = ", icp_max_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(icp_iterations >= 1, "register: icp_iterations = ", icp_iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(inlier_distance_m > 0, "register: inlier_distance_m = ", inlier_distance_m, " must be > 0");
+  KINSIM_THROW_UNLESS(feature_radius_m > normal_radius_m, "feature_radius_m = ", feature_radius_m,
+                      " must be > normal_radius_m = ", normal_radius_m);
 }
 
 std::vector<ParamField> UprightOptions::Fields() {
-  return {{"voxel_size_m", &voxel_size_m, "grid of ICP and scoring (m), > 0"},
-          {"yaw_starts", &yaw_starts, "initial yaws per template, >= 1"},
-          {"max_points", &max_points, "source points of the final ICP (a third for the starts), >= 30"},
-          {"coarse_iterations", &coarse_iterations, "ICP iterations of each start, >= 1"},
-          {"refined", &refined, "best starts given the full ICP, >= 1"},
-          {"iterations", &iterations, "ICP iterations of the best start, >= 1"},
-          {"coarse_distance_m", &coarse_distance_m, "correspondence distance of the starts (m), > 0"},
-          {"max_distance_m", &max_distance_m, "correspondence distance of the final ICP (m), > 0"},
-          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m), > 0"},
-          {"inlier_depth_steps", &inlier_depth_steps,
-           "... or this many of the sensor's depth steps at the point's range where more (0 off), >= 0"},
-          {"depth_step_at_1m_m", &depth_step_at_1m_m, "the sensor's depth step at 1 m (m; it grows as z^2), > 0"},
-          {"rest_poses", &rest_poses, "ways each template may rest on the floor: upright, then its stable sides, [1, 6]"},
-          {"rest_fitness", &rest_fitness, "the other rests are tried when upright fits less, [0, 1]"}};
+  return {{"voxel_size_m", &voxel_size_m, "grid of ICP and scoring (m)", Above(0)},
+          {"yaw_starts", &yaw_starts, "initial yaws per template", AtLeast(1)},
+          {"max_points", &max_points, "source points of the final ICP (a third for the starts)", AtLeast(30)},
+          {"coarse_iterations", &coarse_iterations, "ICP iterations of each start", AtLeast(1)},
+          {"refined", &refined, "best starts given the full ICP", AtLeast(1)},
+          {"iterations", &iterations, "ICP iterations of the best start", AtLeast(1)},
+          {"coarse_distance_m", &coarse_distance_m, "correspondence distance of the starts (m)", Above(0)},
+          {"max_distance_m", &max_distance_m, "correspondence distance of the final ICP (m)", Above(0)},
+          {"inlier_distance_m", &inlier_distance_m, "fitness and inlier RMSE distance (m)", Above(0)},
+          {"inlier_depth_steps", &inlier_depth_steps, "... or this many of the sensor's depth steps at the point's range where more (0 off)", AtLeast(0)},
+          {"depth_step_at_1m_m", &depth_step_at_1m_m, "the sensor's depth step at 1 m (m; it grows as z^2)", Above(0)},
+          {"rest_poses", &rest_poses, "ways each template may rest on the floor: upright, then its stable sides", In(1, 6)},
+          {"rest_fitness", &rest_fitness, "the other rests are tried when upright fits less", In(0, 1)}};
 }
 
-void UprightOptions::Check() const {
-  KINSIM_THROW_UNLESS(rest_poses >= 1 && rest_poses <= 6, "register: rest_poses = ", rest_poses, " must be in [1, 6]");
-  KINSIM_THROW_UNLESS(rest_fitness >= 0 && rest_fitness <= 1, "register: rest_fitness = ", rest_fitness,
-                      " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(inlier_depth_steps >= 0, "register: inlier_depth_steps = ", inlier_depth_steps, " must be >= 0");
-  KINSIM_THROW_UNLESS(depth_step_at_1m_m > 0, "register: depth_step_at_1m_m = ", depth_step_at_1m_m, " must be > 0");
-  KINSIM_THROW_UNLESS(voxel_size_m > 0, "register: voxel_size_m = ", voxel_size_m, " must be > 0");
-  KINSIM_THROW_UNLESS(yaw_starts >= 1, "register: yaw_starts = ", yaw_starts, " must be >= 1");
-  KINSIM_THROW_UNLESS(max_points >= 30, "register: max_points = ", max_points, " must be >= 30");
-  KINSIM_THROW_UNLESS(coarse_iterations >= 1, "register: coarse_iterations = ", coarse_iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(iterations >= 1, "register: iterations = ", iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(refined >= 1, "register: refined = ", refined, " must be >= 1");
-  KINSIM_THROW_UNLESS(coarse_distance_m > 0, "register: coarse_distance_m = ", coarse_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(max_distance_m > 0, "register: max_distance_m = ", max_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(inlier_distance_m > 0, "register: inlier_distance_m = ", inlier_distance_m, " must be > 0");
-}
+void UprightOptions::Check() const {}
 
 namespace {
 

@@ -32,17 +32,17 @@ class PlaneSegmenter : public Algorithm {
 
 /// Repeated sample-consensus plane extraction on a voxel-grid cloud (seed 000, Sec. III).
 struct PlanesOptions {
-  double voxel_size_m = 0.01;          // voxel grid edge (m), > 0
-  double distance_threshold_m = 0.03;  // inlier distance to the plane (m), > 0
-  int max_iterations = 300;            // sample-consensus iterations per plane, >= 1
-  double min_area_m2 = 0.25;           // planes with less surface in one connected piece are not background, >= 0
-  int max_planes = 6;                  // at most this many planes are returned, >= 1
-  int min_inliers = 400;               // stop when a plane has fewer inlier voxels, >= 3
-  int max_sample_points = 6000;        // sample consensus runs on an even subsample this large, >= 100
-  int method = 0;                      // pcl::SAC_RANSAC, SAC_MSAC, ... (set by the variant)
+  double voxel_size_m = 0.01;
+  double distance_threshold_m = 0.03;
+  int max_iterations = 300;
+  double min_area_m2 = 0.25;
+  int max_planes = 6;
+  int min_inliers = 400;
+  int max_sample_points = 6000;
+  int method = 0;
 
-  std::vector<ParamField> Fields();
-  void Check() const;  // throws InputError naming the field
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterPlanes(Registry& registry);
@@ -56,6 +56,8 @@ struct PlaneExtraction {
   PlanesResult result;
 };
 PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& options);
+/// The depth pixels of each set of voxels (`set_of_voxel`: -1 none, else 0..sets-1), ascending.
+std::vector<std::vector<int>> PixelsOfVoxelSets(const PlaneExtraction& ex, const std::vector<int>& set_of_voxel, int sets);
 }  // namespace internal
 
 }  // namespace kinsim::algorithms

@@ -6,7 +6,7 @@
 #include <Eigen/Core>
 
 #include "algorithms/frame.h"
-#include "algorithms/planes.h"
+#include "algorithms/planes/planes.h"
 #include "algorithms/registry.h"
 
 namespace kinsim::algorithms {
@@ -29,21 +29,21 @@ class ObjectSegmenter : public Algorithm {
 /// Background planes removed, then Euclidean clustering of what remains (seed 000, Sec. III).
 struct EuclideanOptions {
   PlanesOptions planes;                // background removal
-  double cluster_tolerance_m = 0.03;   // neighbour radius (m), > 0
+  double cluster_tolerance_m = 0.03;
   // Far away, one surface's points lie on depth levels farther apart than the radius (the
   // Kinect's depth step grows as z^2: 35 mm at 3.5 m), and a thin object (a lamp's pole)
   // falls apart. Depth gaps are shrunk where depth_steps steps exceed the radius, so that
   // they count as one radius: z' = 2 z* - z*^2 / z past z* (0 turns this off).
-  double depth_steps = 1.5;            // >= 0
-  double depth_step_at_1m_m = kKinectDepthStepAt1m;  // step(z) = this * z^2, > 0
-  int min_cluster_voxels = 60;         // smaller clusters are noise, >= 1
-  int max_cluster_voxels = 200000;     // larger ones are not objects, >= min_cluster_voxels
-  double max_range_m = 6.0;            // points beyond are ignored (m), > 0
-  double hug_distance_m = 0.06;        // a cluster with most voxels this close to a background plane ...
-  double max_hug_fraction = 0.8;       // ... (more than this fraction) is a sliver of that plane, not an object, (0, 1]
+  double depth_steps = 1.5;
+  double depth_step_at_1m_m = kKinectDepthStepAt1m;
+  int min_cluster_voxels = 60;
+  int max_cluster_voxels = 200000;
+  double max_range_m = 6.0;
+  double hug_distance_m = 0.06;
+  double max_hug_fraction = 0.8;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 /// Background planes removed, then PCL region growing on what remains: neighbouring voxels
@@ -52,13 +52,13 @@ struct EuclideanOptions {
 /// (a lamp standing against a wall), which a distance threshold cannot.
 struct RegionGrowingOptions {
   EuclideanOptions base;             // background removal, cluster sizes, range, plane hugging
-  int normal_neighbours = 20;        // voxels per normal estimate, >= 3
-  int neighbours = 15;               // neighbours a region grows through, >= 3
-  double smoothness_deg = 45.0;      // largest normal turn between neighbours (deg), (0, 90]
-  double curvature_threshold = 0.08; // voxels below this curvature grow the region further, > 0
+  int normal_neighbours = 20;
+  int neighbours = 15;
+  double smoothness_deg = 45.0;
+  double curvature_threshold = 0.08;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterObjects(Registry& registry);

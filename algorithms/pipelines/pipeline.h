@@ -10,10 +10,10 @@
 #include <Eigen/Geometry>
 
 #include "algorithms/frame.h"
-#include "algorithms/planes.h"
+#include "algorithms/planes/planes.h"
 #include "algorithms/registry.h"
 #include "algorithms/templates.h"
-#include "algorithms/track.h"
+#include "algorithms/track/track.h"
 
 namespace kinsim::algorithms {
 
@@ -48,26 +48,26 @@ class ScenePipeline : public Algorithm {
 };
 
 struct EnvCapOptions {
-  int min_cluster_points = 200;      // smaller clusters are not registered, >= 10
-  double min_fitness = 0.55;         // a registration below is not a database object, [0, 1]
-  double min_extent = 0.4;           // ... nor one of a cluster spanning less of the template's diameter, [0, 1]
-  double max_see_through = 0.2;      // ... nor one where the sensor sees 5 cm behind more of the template's seen
+  int min_cluster_points = 200;
+  double min_fitness = 0.55;
+  double min_extent = 0.4;
+  double max_see_through = 0.2;
                                      // points, or more of its points lie 5 cm behind a background plane, [0, 1]
-  double merge_distance_m = 0.03;    // a cluster lying within this of a registered template joins it (m), > 0
-  double merge_fraction = 0.7;       // ... with at least this fraction of its points, (0, 1]
-  int align_px = 0;                  // a registered template's silhouette moves this far across the image onto
+  double merge_distance_m = 0.03;
+  double merge_fraction = 0.7;
+  int align_px = 0;
                                      // its pixels (px; 0 off), [0, 20]
-  double reclaim_distance_m = 0.01;  // pixels no segment holds this near a registered template (or a depth step)
+  double reclaim_distance_m = 0.01;
                                      // join it (m), >= 0
-  double reclaim_silhouette_steps = 1;  // ... or, on its silhouette, this many depth steps, >= 1
-  int trim_edge_px = 2;              // pixels this near a farther surface, off a registered template, are dropped, [0, 8]
-  double group_distance_m = 0.1;     // clusters failing alone, placed this close on one template, are registered
+  double reclaim_silhouette_steps = 1;
+  int trim_edge_px = 2;
+  double group_distance_m = 0.1;
                                      // together (m), >= 0
-  int max_tracks = 2;                // dynamic objects followed at once, >= 1
-  int stages = 0;                    // 0: the seed's stage variants; 1: the best of ours (set by the variant)
+  int max_tracks = 2;
+  int stages = 0;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterPipeline(Registry& registry);

@@ -1,5 +1,5 @@
 // Colour segmentation of registered depth (seed 003): CIE Lab distance or a hue window.
-#include "algorithms/colorseg.h"
+#include "algorithms/colorseg/colorseg.h"
 
 #include <cmath>
 #include <unordered_map>
@@ -11,22 +11,15 @@
 namespace kinsim::algorithms {
 
 std::vector<ParamField> ColorSegOptions::Fields() {
-  return {{"max_delta_e", &max_delta_e, "lab: largest CIE76 distance to the reference, > 0"},
-          {"max_hue_deg", &max_hue_deg, "hsv: largest hue difference (deg), (0, 180]"},
-          {"min_saturation", &min_saturation, "hsv: less saturated pixels never match, 0..255"},
-          {"outlier_radius_m", &outlier_radius_m, "radius outlier removal neighbourhood (m), > 0"},
-          {"min_neighbours", &min_neighbours, "points with fewer matching neighbours are dropped, >= 0"}};
+  return {{"max_delta_e", &max_delta_e, "lab: largest CIE76 distance to the reference", Above(0)},
+          {"max_hue_deg", &max_hue_deg, "hsv: largest hue difference (deg)", InOpenClosed(0, 180)},
+          {"min_saturation", &min_saturation, "hsv: less saturated pixels never match", In(0, 255)},
+          {"outlier_radius_m", &outlier_radius_m, "radius outlier removal neighbourhood (m)", Above(0)},
+          {"min_neighbours", &min_neighbours, "points with fewer matching neighbours are dropped", AtLeast(0)},
+          {"space", EnumRef{&space, {{"lab", 0}, {"hsv", 1}}}, "the colour space: CIE Lab (distance) or HSV (hue)"}};
 }
 
-void ColorSegOptions::Check() const {
-  KINSIM_THROW_UNLESS(max_delta_e > 0, "colorseg: max_delta_e = ", max_delta_e, " must be > 0");
-  KINSIM_THROW_UNLESS(max_hue_deg > 0 && max_hue_deg <= 180, "colorseg: max_hue_deg = ", max_hue_deg,
-                      " must be in (0, 180]");
-  KINSIM_THROW_UNLESS(min_saturation >= 0 && min_saturation <= 255, "colorseg: min_saturation = ", min_saturation,
-                      " must be in [0, 255]");
-  KINSIM_THROW_UNLESS(outlier_radius_m > 0, "colorseg: outlier_radius_m = ", outlier_radius_m, " must be > 0");
-  KINSIM_THROW_UNLESS(min_neighbours >= 0, "colorseg: min_neighbours = ", min_neighbours, " must be >= 0");
-}
+void ColorSegOptions::Check() const {}
 
 namespace {
 

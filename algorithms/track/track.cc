@@ -1,131 +1,34 @@
-// Dynamic-object detection and hue mean-shift tracking on OpenCV (seed 000, Sec. V).
+// Hue mean-shift tracking of dynamic objects on OpenCV, in the image and in 3D (seed 000, Sec. V).
+#include "algorithms/track/track.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/video/background_segm.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "algorithms/dynamic.h"
-#include "algorithms/kalman.h"
 #include "algorithms/opencv_cpu.h"
-#include "algorithms/track.h"
+#include "algorithms/track/kalman.h"
 
 namespace kinsim::algorithms {
 
-std::vector<ParamField> DynamicOptions::Fields() {
-  return {{"threshold", &threshold, "change threshold: grey levels (framediff) or Mahalanobis^2 (mog2), >= 1"},
-          {"erode_iterations", &erode_iterations, "3x3 erosions of the change mask, >= 0"},
-          {"dilate_iterations", &dilate_iterations, "3x3 dilations after the erosions, >= 0"},
-          {"min_area_px", &min_area_px, "smaller blobs are ignored (px), >= 1"},
-          {"history", &history, "mog2: background history (frames), >= 1"},
-          {"max_boxes", &max_boxes, "largest blobs reported, >= 1"}};
-}
-
-void DynamicOptions::Check() const {
-  KINSIM_THROW_UNLESS(threshold >= 1, "dynamic: threshold = ", threshold, " must be >= 1");
-  KINSIM_THROW_UNLESS(erode_iterations >= 0, "dynamic: erode_iterations = ", erode_iterations, " must be >= 0");
-  KINSIM_THROW_UNLESS(dilate_iterations >= 0, "dynamic: dilate_iterations = ", dilate_iterations, " must be >= 0");
-  KINSIM_THROW_UNLESS(min_area_px >= 1, "dynamic: min_area_px = ", min_area_px, " must be >= 1");
-  KINSIM_THROW_UNLESS(history >= 1, "dynamic: history = ", history, " must be >= 1");
-  KINSIM_THROW_UNLESS(max_boxes >= 1, "dynamic: max_boxes = ", max_boxes, " must be >= 1");
-}
-
 std::vector<ParamField> TrackOptions::Fields() {
-  return {{"hue_bins", &hue_bins, "hue histogram bins, 2..180"},
-          {"min_saturation", &min_saturation, "pixels less saturated are excluded, 0..255"},
-          {"min_value", &min_value, "darker pixels are excluded, 0..255"},
-          {"max_iterations", &max_iterations, "mean-shift iterations per frame, >= 1"},
-          {"min_backprojection", &min_backprojection, "mean window back-projection below which the target is lost, [0, 1]"},
-          {"min_point_weight", &min_point_weight, "3D: depth pixels scoring below are ignored, [0, 1]"},
-          {"process_noise", &process_noise, "Kalman: jerk spectral density (m^2/s^5), > 0"},
-          {"gate", &gate, "Kalman: normalised innovation (sigmas) beyond which motion restarts, > 0"},
-          {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m), > 0"},
-          {"impact", &impact, "Kalman: sigmas above the prediction, against a gravity-like acceleration, that make an impact, > 0"}};
+  return {{"hue_bins", &hue_bins, "hue histogram bins", In(2, 180)},
+          {"min_saturation", &min_saturation, "pixels less saturated are excluded", In(0, 255)},
+          {"min_value", &min_value, "darker pixels are excluded", In(0, 255)},
+          {"max_iterations", &max_iterations, "mean-shift iterations per frame", AtLeast(1)},
+          {"min_backprojection", &min_backprojection, "mean window back-projection below which the target is lost", In(0, 1)},
+          {"min_point_weight", &min_point_weight, "3D: depth pixels scoring below are ignored", In(0, 1)},
+          {"process_noise", &process_noise, "Kalman: jerk spectral density (m^2/s^5)", Above(0)},
+          {"gate", &gate, "Kalman: normalised innovation (sigmas) beyond which motion restarts", Above(0)},
+          {"measurement_noise_m", &measurement_noise_m, "Kalman: 3D measurement sigma (m)", Above(0)},
+          {"impact", &impact, "Kalman: sigmas above the prediction, against a gravity-like acceleration, that make an impact", Above(0)},
+          {"smoothing", EnumRef{&smoothing, {{"none", 0}, {"kalman", 1}}}, "the 3D position as measured, or Kalman-smoothed"}};
 }
 
-void TrackOptions::Check() const {
-  KINSIM_THROW_UNLESS(hue_bins >= 2 && hue_bins <= 180, "track: hue_bins = ", hue_bins, " must be in [2, 180]");
-  KINSIM_THROW_UNLESS(min_saturation >= 0 && min_saturation <= 255, "track: min_saturation = ", min_saturation,
-                      " must be in [0, 255]");
-  KINSIM_THROW_UNLESS(min_value >= 0 && min_value <= 255, "track: min_value = ", min_value, " must be in [0, 255]");
-  KINSIM_THROW_UNLESS(max_iterations >= 1, "track: max_iterations = ", max_iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(min_backprojection >= 0 && min_backprojection <= 1, "track: min_backprojection = ",
-                      min_backprojection, " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(min_point_weight >= 0 && min_point_weight <= 1, "track: min_point_weight = ", min_point_weight,
-                      " must be in [0, 1]");
-  KINSIM_THROW_UNLESS(process_noise > 0, "track: process_noise = ", process_noise, " must be > 0");
-  KINSIM_THROW_UNLESS(gate > 0, "track: gate = ", gate, " must be > 0");
-  KINSIM_THROW_UNLESS(measurement_noise_m > 0, "track: measurement_noise_m = ", measurement_noise_m, " must be > 0");
-  KINSIM_THROW_UNLESS(impact > 0, "track: impact = ", impact, " must be > 0");
-}
+void TrackOptions::Check() const {}
 
 namespace {
-
-cv::Mat RgbMat(const RgbdFrame& frame) {
-  return cv::Mat(frame.rgb.height(), frame.rgb.width(), CV_8UC3, const_cast<Rgb8*>(frame.rgb.data()));
-}
-
-std::vector<PixelBox> BoxesOfMask(const cv::Mat& mask, const DynamicOptions& o) {
-  cv::Mat m = mask;
-  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  if (o.erode_iterations > 0) cv::erode(m, m, kernel, {-1, -1}, o.erode_iterations);
-  if (o.dilate_iterations > 0) cv::dilate(m, m, kernel, {-1, -1}, o.dilate_iterations);
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
-  std::vector<std::pair<int, PixelBox>> blobs;
-  for (int i = 1; i < n; ++i) {
-    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < o.min_area_px) continue;
-    blobs.push_back({area, PixelBox{stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                                    stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)}});
-  }
-  std::stable_sort(blobs.begin(), blobs.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<PixelBox> boxes;
-  for (size_t i = 0; i < blobs.size() && static_cast<int>(i) < o.max_boxes; ++i) boxes.push_back(blobs[i].second);
-  return boxes;
-}
-
-/// Difference of successive grey frames, threshold, erosion, boxes (the seed's detector).
-class FrameDiff final : public DynamicDetector {
- public:
-  explicit FrameDiff(const DynamicOptions& o) : o_(o) { PinOpenCvCpu(); }
-  DynamicResult Detect(const RgbdFrame& frame) override {
-    if (frame.rgb.empty()) return {};
-    cv::cvtColor(RgbMat(frame), grey_, cv::COLOR_RGB2GRAY);
-    DynamicResult result;
-    if (!previous_.empty() && previous_.size() == grey_.size()) {
-      cv::absdiff(grey_, previous_, diff_);
-      cv::threshold(diff_, mask_, o_.threshold, 255, cv::THRESH_BINARY);
-      result.boxes = BoxesOfMask(mask_, o_);
-    }
-    std::swap(previous_, grey_);
-    return result;
-  }
-
- private:
-  DynamicOptions o_;
-  cv::Mat grey_, previous_, diff_, mask_;
-};
-
-/// Gaussian-mixture background subtraction (OpenCV MOG2) instead of the frame difference.
-class Mog2 final : public DynamicDetector {
- public:
-  explicit Mog2(const DynamicOptions& o)
-      : o_(o), mog_((PinOpenCvCpu(), cv::createBackgroundSubtractorMOG2(o.history, o.threshold, /*detectShadows=*/false))) {}
-  DynamicResult Detect(const RgbdFrame& frame) override {
-    if (frame.rgb.empty()) return {};
-    mog_->apply(RgbMat(frame), mask_);
-    if (frames_++ == 0) return {};  // the first frame only starts the model
-    return {BoxesOfMask(mask_, o_)};
-  }
-
- private:
-  DynamicOptions o_;
-  cv::Ptr<cv::BackgroundSubtractorMOG2> mog_;
-  cv::Mat mask_;
-  int frames_ = 0;
-};
 
 /// Mean shift (or CamShift) on the hue back-projection, low-saturation pixels excluded; 3D from
 /// the depth pixels that project into the window with the target's hue.
@@ -280,16 +183,6 @@ struct CamShiftImpl final : public Tracker {
 };
 
 }  // namespace
-
-void RegisterDynamic(Registry& registry) {
-  AddVariant<DynamicDetector, FrameDiff>(registry, "dynamic.framediff",
-                                         "difference of successive frames, threshold, erosion, boxes (seed 000)",
-                                         DynamicOptions{});
-  DynamicOptions mog;
-  mog.threshold = 16;
-  AddVariant<DynamicDetector, Mog2>(registry, "dynamic.mog2", "OpenCV Gaussian-mixture background subtraction, boxes",
-                                    mog);
-}
 
 void RegisterTrack(Registry& registry) {
   AddVariant<Tracker, MeanShiftImpl>(registry, "track.meanshift",

@@ -1,5 +1,5 @@
 // Scaling Series pose estimation (Petrovskaya and Khatib; seed 003, Sec. III-B).
-#include "algorithms/pose.h"
+#include "algorithms/pose/pose.h"
 
 #include <algorithm>
 #include <cmath>
@@ -401,33 +401,19 @@ void RaySmoother::Subsample(const std::vector<Eigen::Vector3f>& points, int max_
 }
 
 std::vector<ParamField> ScalingSeriesOptions::Fields() {
-  return {{"particles_per_region", &particles_per_region, "samples around each surviving particle, >= 1"},
-          {"max_particles", &max_particles, "particles per round at most, >= 1"},
-          {"zoom", &zoom, "radius factor per round, (0, 1)"},
-          {"final_translation_m", &final_translation_m, "final translation resolution (m), > 0"},
-          {"final_rotation_rad", &final_rotation_rad, "final rotation resolution (rad), > 0"},
-          {"sigma_m", &sigma_m, "measurement noise at the final resolution (m), > 0"},
-          {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m), > 0"},
-          {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight, (0, 1]"},
-          {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)"},
-          {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
+  return {{"particles_per_region", &particles_per_region, "samples around each surviving particle", AtLeast(1)},
+          {"max_particles", &max_particles, "particles per round at most", AtLeast(1)},
+          {"zoom", &zoom, "radius factor per round", InOpen(0, 1)},
+          {"final_translation_m", &final_translation_m, "final translation resolution (m)", Above(0)},
+          {"final_rotation_rad", &final_rotation_rad, "final rotation resolution (rad)", Above(0)},
+          {"sigma_m", &sigma_m, "measurement noise at the final resolution (m)", Above(0)},
+          {"outlier_distance_m", &outlier_distance_m, "farther points count as this far (robust likelihood, m)", Above(0)},
+          {"prune_fraction", &prune_fraction, "keep particles within this fraction of the best weight", InOpenClosed(0, 1)},
+          {"max_points", &max_points, "measured points used (even subsample)", AtLeast(3)},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)", AtLeast(0)}};
 }
 
-void ScalingSeriesOptions::Check() const {
-  KINSIM_THROW_UNLESS(particles_per_region >= 1, "pose: particles_per_region = ", particles_per_region, " must be >= 1");
-  KINSIM_THROW_UNLESS(max_particles >= 1, "pose: max_particles = ", max_particles, " must be >= 1");
-  KINSIM_THROW_UNLESS(zoom > 0 && zoom < 1, "pose: zoom = ", zoom, " must be in (0, 1)");
-  KINSIM_THROW_UNLESS(final_translation_m > 0, "pose: final_translation_m = ", final_translation_m, " must be > 0");
-  KINSIM_THROW_UNLESS(final_rotation_rad > 0, "pose: final_rotation_rad = ", final_rotation_rad, " must be > 0");
-  KINSIM_THROW_UNLESS(sigma_m > 0, "pose: sigma_m = ", sigma_m, " must be > 0");
-  KINSIM_THROW_UNLESS(outlier_distance_m > 0, "pose: outlier_distance_m = ", outlier_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(prune_fraction > 0 && prune_fraction <= 1, "pose: prune_fraction = ", prune_fraction,
-                      " must be in (0, 1]");
-  KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
-  KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
-  KINSIM_THROW_UNLESS(smooth_radius_rad >= 0, "pose: smooth_radius_rad = ", smooth_radius_rad, " must be >= 0");
-}
+void ScalingSeriesOptions::Check() const {}
 
 namespace {
 
@@ -578,43 +564,26 @@ class ScalingSeries final : public PoseEstimator {
 }  // namespace
 
 std::vector<ParamField> PoseIcpOptions::Fields() {
-  return {{"iterations", &iterations, "ICP iterations, >= 1"},
-          {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m), > 0"},
-          {"max_points", &max_points, "measured points used (even subsample), >= 3"},
-          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)"},
-          {"silhouette_weight", &silhouette_weight, "weight of the outline's residuals (0 off), >= 0"},
-          {"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg), (0, 90]"},
-          {"dof", &dof, "degrees of freedom the harness searches: 2, 3 or 6"}};
+  return {{"iterations", &iterations, "ICP iterations", AtLeast(1)},
+          {"max_distance_m", &max_distance_m, "correspondences farther are dropped (m)", Above(0)},
+          {"max_points", &max_points, "measured points used (even subsample)", AtLeast(3)},
+          {"smooth_radius_rad", &smooth_radius_rad, "depth smoothed (a plane fitted in disparity) over points this near each ray (rad; 0 off)", AtLeast(0)},
+          {"silhouette_weight", &silhouette_weight, "weight of the outline's residuals (0 off)", AtLeast(0)},
+          {"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg)", InOpenClosed(0, 90)}};
 }
 
-void PoseIcpOptions::Check() const {
-  KINSIM_THROW_UNLESS(silhouette_weight >= 0, "pose: silhouette_weight = ", silhouette_weight, " must be >= 0");
-  KINSIM_THROW_UNLESS(max_incidence_deg > 0 && max_incidence_deg <= 90, "pose: max_incidence_deg = ", max_incidence_deg,
-                      " must be in (0, 90]");
-  KINSIM_THROW_UNLESS(iterations >= 1, "pose: iterations = ", iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(max_distance_m > 0, "pose: max_distance_m = ", max_distance_m, " must be > 0");
-  KINSIM_THROW_UNLESS(max_points >= 3, "pose: max_points = ", max_points, " must be >= 3");
-  KINSIM_THROW_UNLESS(smooth_radius_rad >= 0, "pose: smooth_radius_rad = ", smooth_radius_rad, " must be >= 0");
-  KINSIM_THROW_UNLESS(dof == 2 || dof == 3 || dof == 6, "pose: dof = ", dof, " must be 2, 3 or 6");
-}
+void PoseIcpOptions::Check() const {}
 
 std::vector<ParamField> ScalingSeriesIcpOptions::Fields() {
   std::vector<ParamField> f = series.Fields();
-  f.push_back({"icp_iterations", &icp_iterations, "ICP iterations after the series, >= 1"});
-  f.push_back({"icp_max_distance_m", &icp_max_distance_m, "ICP correspondences farther are dropped (m), > 0"});
-  f.push_back({"silhouette_weight", &silhouette_weight, "weight of the outline's residuals in ICP (0 off), >= 0"});
-  f.push_back({"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg), (0, 90]"});
+  f.push_back({"icp_iterations", &icp_iterations, "ICP iterations after the series", AtLeast(1)});
+  f.push_back({"icp_max_distance_m", &icp_max_distance_m, "ICP correspondences farther are dropped (m)", Above(0)});
+  f.push_back({"silhouette_weight", &silhouette_weight, "weight of the outline's residuals in ICP (0 off)", AtLeast(0)});
+  f.push_back({"max_incidence_deg", &max_incidence_deg, "faces seen more obliquely leave the outline (deg)", InOpenClosed(0, 90)});
   return f;
 }
 
-void ScalingSeriesIcpOptions::Check() const {
-  series.Check();
-  KINSIM_THROW_UNLESS(silhouette_weight >= 0, "pose: silhouette_weight = ", silhouette_weight, " must be >= 0");
-  KINSIM_THROW_UNLESS(max_incidence_deg > 0 && max_incidence_deg <= 90, "pose: max_incidence_deg = ", max_incidence_deg,
-                      " must be in (0, 90]");
-  KINSIM_THROW_UNLESS(icp_iterations >= 1, "pose: icp_iterations = ", icp_iterations, " must be >= 1");
-  KINSIM_THROW_UNLESS(icp_max_distance_m > 0, "pose: icp_max_distance_m = ", icp_max_distance_m, " must be > 0");
-}
+void ScalingSeriesIcpOptions::Check() const { series.Check(); }
 
 namespace {
 
@@ -909,7 +878,6 @@ class ScalingSeriesIcp final : public PoseEstimator {
     icp.max_points = o.series.max_points;
     icp.silhouette_weight = o.silhouette_weight;
     icp.max_incidence_deg = o.max_incidence_deg;
-    icp.dof = o.series.dof;
     return icp;
   }
   int max_points_;
@@ -930,25 +898,24 @@ void RegisterPose(Registry& registry) {
   const double smooth = 0.006;
   for (int dof : {2, 3, 6}) {
     ScalingSeriesOptions o;
-    o.dof = dof;
     if (dof == 6) o.smooth_radius_rad = smooth;
     const std::string d = std::to_string(dof);
+    const Params problem = {{"dof", static_cast<double>(dof)}};  // the harness poses it; the region carries it
     AddVariant<PoseEstimator, ScalingSeries>(registry, "pose.scaling_series." + d + "dof",
                                              "Scaling Series (Petrovskaya): annealed particle rounds in a shrinking "
                                              "region, " + d + " DOF (seed 003)",
-                                             o);
+                                             o, problem);
     PoseIcpOptions icp;
-    icp.dof = dof;
     icp.smooth_radius_rad = o.smooth_radius_rad;
     AddVariant<PoseEstimator, PoseIcp>(registry, "pose.icp." + d + "dof",
                                        "ICP from the initial state, point-to-surface, " + d +
                                            " DOF (the baseline beside Scaling Series)",
-                                       icp);
+                                       icp, problem);
     ScalingSeriesIcpOptions both;
     both.series = o;
     if (dof == 6) both.silhouette_weight = 1;
     AddVariant<PoseEstimator, ScalingSeriesIcp>(registry, "pose.scaling_series_icp." + d + "dof",
-                                                "Scaling Series, then ICP from its estimate, " + d + " DOF", both);
+                                                "Scaling Series, then ICP from its estimate, " + d + " DOF", both, problem);
   }
 }
 

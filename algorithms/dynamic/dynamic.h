@@ -20,15 +20,15 @@ class DynamicDetector : public Algorithm {
 };
 
 struct DynamicOptions {
-  int threshold = 25;        // grey-level (framediff) or Mahalanobis^2 (mog2) change threshold, >= 1
-  int erode_iterations = 1;  // 3x3 erosions of the change mask, >= 0
-  int dilate_iterations = 2; // 3x3 dilations after erosion (joins a blob's pieces), >= 0
-  int min_area_px = 150;     // smaller blobs are ignored, >= 1
-  int history = 60;          // mog2: frames of background history, >= 1
-  int max_boxes = 4;         // largest blobs reported, >= 1
+  int threshold = 25;
+  int erode_iterations = 1;
+  int dilate_iterations = 2;
+  int min_area_px = 150;
+  int history = 60;
+  int max_boxes = 4;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterDynamic(Registry& registry);

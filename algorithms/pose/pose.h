@@ -131,20 +131,19 @@ class PoseEstimator : public Algorithm {
 };
 
 struct ScalingSeriesOptions {
-  int particles_per_region = 30;     // samples drawn around each surviving particle, >= 1
-  int max_particles = 600;           // particles per round at 6 DOF (scaled by DOF / 6), >= 1
-  double zoom = 0.6;                 // radius factor per round, in (0, 1)
-  double final_translation_m = 0.0015;  // stop when translation radii are below (m), > 0
-  double final_rotation_rad = 0.003;    // ... and the rotation radius (rad), > 0
-  double sigma_m = 0.004;            // measurement noise of the likelihood at the final resolution (m), > 0
-  double outlier_distance_m = 0.02;  // a point farther from the surface counts as this far (robust likelihood), > 0
-  double prune_fraction = 0.4;       // keep particles with weight >= this fraction of the best, (0, 1]
-  int max_points = 400;              // measured points used (even subsample), >= 3
-  double smooth_radius_rad = 0;      // depth smoothed near each ray (rad; 0 off; RaySmoother), >= 0
-  int dof = 6;                       // the degrees of freedom the harness searches: 2, 3 or 6 (callers set PoseRegion::dof)
+  int particles_per_region = 30;
+  int max_particles = 600;
+  double zoom = 0.6;
+  double final_translation_m = 0.0015;
+  double final_rotation_rad = 0.003;
+  double sigma_m = 0.004;
+  double outlier_distance_m = 0.02;
+  double prune_fraction = 0.4;
+  int max_points = 400;
+  double smooth_radius_rad = 0;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 /// The points an estimator uses: an even subsample of at most `max_points`, each moved along
@@ -169,29 +168,28 @@ class RaySmoother {
 /// edge-on leaves the object free to slide sideways) is drawn to the convex outline of the
 /// model's faces seen within max_incidence_deg, cut at PoseRegion::view_bounds.
 struct PoseIcpOptions {
-  int iterations = 100;              // >= 1
-  double max_distance_m = 0.05;      // correspondences farther are dropped (m), > 0
-  int max_points = 400;              // measured points used (even subsample), >= 3
-  double smooth_radius_rad = 0;      // depth smoothed near each ray (rad; 0 off; RaySmoother), >= 0
-  double silhouette_weight = 0;      // the outline's residuals beside the points' (0 off), >= 0
-  double max_incidence_deg = 80;     // faces seen more obliquely than this leave the model's outline
-  int dof = 6;                       // 2, 3 or 6 (callers set PoseRegion::dof)
+  int iterations = 100;
+  double max_distance_m = 0.05;
+  int max_points = 400;
+  double smooth_radius_rad = 0;
+  double silhouette_weight = 0;
+  double max_incidence_deg = 80;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 /// Scaling Series, then ICP from its estimate: the particles' likelihood is wide at the final
 /// resolution, so the best particle is noisy; ICP's least-squares minimum next to it is sharp.
 struct ScalingSeriesIcpOptions {
   ScalingSeriesOptions series;
-  int icp_iterations = 100;          // >= 1
-  double icp_max_distance_m = 0.02;  // correspondences farther are dropped (m), > 0
-  double silhouette_weight = 0;      // ICP: the outline's residuals beside the points' (0 off), >= 0
-  double max_incidence_deg = 80;     // faces seen more obliquely leave the model's outline (deg)
+  int icp_iterations = 100;
+  double icp_max_distance_m = 0.02;
+  double silhouette_weight = 0;
+  double max_incidence_deg = 80;
 
-  std::vector<ParamField> Fields();
-  void Check() const;
+  std::vector<ParamField> Fields();  // each option once: name, doc, range
+  void Check() const;  // what ties options together (ranges are the fields')
 };
 
 void RegisterPose(Registry& registry);

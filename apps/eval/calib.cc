@@ -1,0 +1,157 @@
+#include "apps/eval/evaluators.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algorithms/calib/calib.h"
+#include "apps/eval/scoring.h"
+
+namespace kinsim::harness {
+namespace {
+
+/// The depth bins of the calibration scores: [0.5, 1.0), [1.0, 1.5), ..., [3.5, 4.0) m, the
+/// range the training walls span.
+constexpr int kBins = 7;
+constexpr double kBinStartM = 0.5, kBinM = 0.5;
+
+std::string BinKey(const char* stat, int bin) {
+  char key[64];
+  std::snprintf(key, sizeof key, "bias_%s_mm_%.1f-%.1fm", stat, kBinStartM + bin * kBinM, kBinStartM + (bin + 1) * kBinM);
+  return key;
+}
+
+/// Depth calibration (seed 001, Fig. 7) of every device of the rig: each fitted on its own
+/// training walls, scored on walls it never saw (HeldOutWalls). The residual bias is measured
+/// per tile of kCalibTilePx: the mean of (corrected - true) depth over the tile's pixels, so
+/// that the per-pixel noise (a few mm, which no calibration removes) averages out, binned by
+/// the tile's mean true depth.
+class CalibEvaluator final : public TaskEvaluator {
+ public:
+  explicit CalibEvaluator(std::unique_ptr<algorithms::DepthCalibrator> algorithm) : algorithm_(std::move(algorithm)) {}
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    algorithms::RigFrame rig;
+    rig.sensors.push_back(input);
+    FrameOfRig(rig, truth);
+  }
+
+  void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
+    if (calibrated_) return;  // a device is calibrated once; the scene's frames are not its input
+    calibrated_ = true;
+    for (size_t k = 0; k < rig.sensors.size(); ++k) {
+      const CalibrationSession& session = truth.Calibration(static_cast<int>(k));
+      const algorithms::PinholeCamera& camera = rig.sensors[k].depth_camera;
+      algorithms::DepthCalibration calibration;
+      frame_ms_.push_back(TimeMs([&] { calibration = algorithm_->Fit(camera.width, camera.height, session.training.Captures()); }));
+      for (size_t c = 0; c < session.held_out.measured.size(); ++c) {
+        Image<float> corrected = session.held_out.measured[c];
+        calibration.Apply(&corrected);
+        Score(corrected, session.held_out.truth[c], k == 0 && c == session.held_out.measured.size() / 2);
+      }
+    }
+  }
+
+  /// The residual bias of the first device on its middle held-out wall, per tile: red where
+  /// the corrected depth is too far, blue where too near, full colour at 20 mm.
+  void Draw(cv::Mat* canvas) const override {
+    const int t = kCalibTilePx;
+    for (const auto& [u, v, bias_mm] : drawn_) {
+      const double a = std::min(1.0, std::abs(bias_mm) / 20.0);
+      const cv::Scalar colour = bias_mm > 0 ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 0, 0);
+      for (int y = v; y < std::min(v + t, canvas->rows); ++y)
+        for (int x = u; x < std::min(u + t, canvas->cols); ++x) {
+          auto& p = canvas->at<cv::Vec3b>(y, x);
+          for (int ch = 0; ch < 3; ++ch) p[ch] = static_cast<uint8_t>((1 - a) * p[ch] + a * colour[ch]);
+        }
+    }
+  }
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    Bin all;
+    for (int b = 0; b < kBins; ++b) {
+      r->metrics[BinKey("rms", b)] = bins_[b].Rms();
+      r->metrics[BinKey("max", b)] = bins_[b].Max();
+      all.sum_sq += bins_[b].sum_sq, all.n += bins_[b].n, all.max = std::max(all.max, bins_[b].max);
+    }
+    r->metrics["bias_rms_mm"] = all.Rms();
+    r->metrics["bias_max_mm"] = all.Max();
+  }
+
+ private:
+  struct Bin {
+    double sum_sq = 0, max = 0;
+    size_t n = 0;
+    double Rms() const { return n ? std::sqrt(sum_sq / n) : kNaN; }
+    double Max() const { return n ? max : kNaN; }
+  };
+
+  void Score(const Image<float>& corrected, const Image<float>& truth, bool draw) {
+    const int t = kCalibTilePx;
+    for (int v0 = 0; v0 + t <= truth.height(); v0 += t)
+      for (int u0 = 0; u0 + t <= truth.width(); u0 += t) {
+        double error = 0, depth = 0;
+        int n = 0;
+        for (int v = v0; v < v0 + t; ++v)
+          for (int u = u0; u < u0 + t; ++u) {
+            const double z = corrected(u, v), z_true = truth(u, v);
+            if (z <= 0 || z_true <= 0) continue;
+            error += z - z_true, depth += z_true, ++n;
+          }
+        if (n < kCalibTileMinPx) continue;
+        const double bias_mm = 1000 * error / n;
+        const int b = static_cast<int>(std::floor((depth / n - kBinStartM) / kBinM));
+        if (b < 0 || b >= kBins) continue;
+        bins_[b].sum_sq += bias_mm * bias_mm, bins_[b].max = std::max(bins_[b].max, std::abs(bias_mm)), ++bins_[b].n;
+        if (draw) drawn_.push_back({u0, v0, bias_mm});
+      }
+  }
+
+  std::unique_ptr<algorithms::DepthCalibrator> algorithm_;
+  bool calibrated_ = false;
+  Bin bins_[kBins];
+  struct Tile {
+    int u, v;
+    double bias_mm;
+  };
+  std::vector<Tile> drawn_;
+};
+
+std::unique_ptr<TaskEvaluator> MakeCalib(const EvaluatorInputs& in) {
+  return std::make_unique<CalibEvaluator>(in.registry.MakeAs<algorithms::DepthCalibrator>(in.variant.name));
+}
+
+std::vector<MetricSpec> CalibMetrics() {
+  std::vector<MetricSpec> m = {
+      {"bias_rms_mm", kLower, "mm", true, "RMS over the held-out walls' tiles of the tile's mean (corrected - true) depth"},
+      {"bias_max_mm", kLower, "mm", true, "largest |tile mean of (corrected - true)| over the held-out walls"}};
+  for (int b = 0; b < kBins; ++b) {
+    char range[32];
+    std::snprintf(range, sizeof range, "%.1f-%.1f m", kBinStartM + b * kBinM, kBinStartM + (b + 1) * kBinM);
+    m.push_back({BinKey("rms", b), kLower, "mm", true, std::string("bias_rms_mm of the tiles whose true depth is ") + range});
+    m.push_back({BinKey("max", b), kLower, "mm", true, std::string("bias_max_mm of the tiles whose true depth is ") + range});
+  }
+  return m;
+}
+
+}  // namespace
+
+TaskSpec CalibTask() {
+  TaskSpec t{"calib",
+             "depth-bias calibration (seed 001, Fig. 7): each device of the rig fitted on its own flat-wall captures, "
+             "scored on walls at other depths and angles",
+             false,
+             [](const sim::Scenario& s) {
+               return !s.depth_calibration.empty() || std::count(s.tasks.begin(), s.tasks.end(), "calib") > 0;
+             },
+             MakeCalib,
+             CalibMetrics()};
+  t.takes_rig = true;
+  return t;
+}
+
+}  // namespace kinsim::harness

@@ -1,0 +1,106 @@
+#include "apps/truth/truth.h"
+
+#include <algorithm>
+
+#include <tbb/task_arena.h>
+
+#include "core/check.h"
+
+namespace kinsim::harness {
+
+algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
+  const auto pinhole = [](const sim::Intrinsics& k) {
+    return algorithms::PinholeCamera{k.width, k.height, k.fx, k.fy, k.cx, k.cy};
+  };
+  algorithms::RgbdFrame input;
+  input.depth_camera = pinhole(sensor.params.depth);
+  input.rgb_camera = pinhole(sensor.params.rgb);
+  input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
+  // The accelerometer, exactly (a Kinect's reads to about a degree).
+  input.down = (sensor.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
+  input.world_from_depth = sensor.world_from_depth;
+  return input;
+}
+
+algorithms::RigFrame RigOf(const sim::Scenario& scenario, size_t sensors) {
+  algorithms::RigFrame rig;
+  for (size_t k = 0; k < std::min(sensors, scenario.sensors.size()); ++k) rig.sensors.push_back(InputFrameOf(scenario.sensors[k]));
+  return rig;
+}
+
+void TakeFrames(int index, double time_s, const std::vector<algorithms::DepthCalibration>& calibrations,
+                std::vector<sim::SensorFrame>* frames, algorithms::RigFrame* rig) {
+  KINSIM_DEMAND(calibrations.size() == rig->sensors.size() && frames->size() >= rig->sensors.size());
+  for (size_t k = 0; k < rig->sensors.size(); ++k) {
+    algorithms::RgbdFrame& in = rig->sensors[k];
+    in.index = index;
+    in.time_s = time_s;
+    std::swap(in.depth_m, (*frames)[k].noisy.depth_m);
+    calibrations[k].Apply(&in.depth_m);
+    std::swap(in.rgb, (*frames)[k].rgb.rgb);
+  }
+}
+
+TruthFrame::TruthFrame(const sim::Scenario& scenario, const sim::FrameTruth& truth, const sim::SensorFrame& frame,
+                       const algorithms::RgbdFrame& input, uint64_t seed)
+    : scenario_(scenario), truth_(truth), frame_(frame), input_(input), seed_(seed) {}
+
+namespace {
+
+/// Runs `make` once per `once`, whichever evaluator asks first; the others wait for it. The
+/// work is isolated: a thread waiting inside it for its own parallel loops does not pick up
+/// another evaluator, which could ask for the same truth and wait on itself.
+template <class Make>
+void Once(std::once_flag& once, const Make& make) {
+  std::call_once(once, [&] { tbb::this_task_arena::isolate(make); });
+}
+
+}  // namespace
+
+const PlaneTruth& TruthFrame::planes() {
+  Once(planes_once_, [&] { planes_ = MakePlanes(); });
+  return *planes_;
+}
+
+const ObjectTruth& TruthFrame::objects() {
+  Once(objects_once_, [&] { objects_ = MakeObjects(); });
+  return *objects_;
+}
+
+const std::vector<MovingTruth>& TruthFrame::moving() {
+  Once(moving_once_, [&] { moving_ = MakeMoving(); });
+  return *moving_;
+}
+
+template <class T>
+typename TruthFrame::Slot<T>& TruthFrame::SlotOf(std::map<int, Slot<T>>& slots, int key) {
+  const std::lock_guard<std::mutex> lock(slots_mutex_);
+  return slots[key];  // std::map: the address stays
+}
+
+const std::vector<PoseView>& TruthFrame::RandomViews(int object_index) {
+  Slot<std::vector<PoseView>>& slot = SlotOf(random_views_, object_index);
+  Once(slot.once, [&] { slot.value = RandomPoseViews(scenario_, object_index, scenario_.random_poses, seed_); });
+  return slot.value;
+}
+
+const CalibrationSession& TruthFrame::Calibration(int sensor) {
+  Slot<CalibrationSession>& slot = SlotOf(calibrations_, sensor);
+  Once(slot.once, [&] {
+    const sim::SensorSpec& spec = scenario_.sensors.at(static_cast<size_t>(sensor));
+    slot.value = {TrainingWalls(spec), HeldOutWalls(spec, seed_)};
+  });
+  return slot.value;
+}
+
+std::vector<Eigen::Vector3f> TruthFrame::MeasuredPoints(int object_index) const {
+  std::vector<Eigen::Vector3f> points;
+  const auto& label = frame_.ideal.label;
+  for (int v = 0; v < label.height(); ++v)
+    for (int u = 0; u < label.width(); ++u)
+      if (label(u, v) == object_index + 1 && input_.depth_m(u, v) > 0)
+        points.push_back(input_.depth_camera.Unproject(u, v, input_.depth_m(u, v)));
+  return points;
+}
+
+}  // namespace kinsim::harness
