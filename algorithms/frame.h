@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/camera.h"
 #include "core/image.h"
 
 namespace kinsim::algorithms {
@@ -14,21 +15,6 @@ namespace kinsim::algorithms {
 /// The Kinect's depth step at 1 m (m): 1/8 px of disparity at f = 580 px and a 7.5 cm
 /// baseline; at range z it is this times z^2 (3.5 cm at 3.5 m).
 constexpr double kKinectDepthStepAt1m = 1.0 / (8 * 580 * 0.075);
-
-/// A pinhole camera (OpenCV frame: x right, y down, z forward).
-struct PinholeCamera {
-  int width = 640;
-  int height = 480;
-  double fx = 580.0, fy = 580.0;  // px
-  double cx = 319.5, cy = 239.5;  // px
-
-  Eigen::Vector3f Unproject(int u, int v, float z) const {
-    return {static_cast<float>((u - cx) / fx) * z, static_cast<float>((v - cy) / fy) * z, z};
-  }
-  Eigen::Vector2d Project(const Eigen::Vector3d& p) const {
-    return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy};
-  }
-};
 
 /// One frame of one Kinect.
 struct RgbdFrame {

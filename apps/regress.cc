@@ -126,7 +126,10 @@ double DriftTolerance(const std::vector<double>& seeds) {
 }
 
 bool AtItsFloor(const BaselineEntry& e) {
-  return e.direction == metrics::Direction::kHigher && e.metric != "mota" && e.value <= e.tolerance;
+  if (e.direction != metrics::Direction::kHigher) return false;
+  const TaskSpec* task = FindTaskSpec(e.algorithm.substr(0, e.algorithm.find('.')));  // a variant's name starts with its task
+  const MetricSpec* spec = task ? FindMetric(*task, e.metric) : nullptr;
+  return spec && e.value <= spec->floor + e.tolerance;
 }
 
 std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report) {

@@ -39,8 +39,8 @@ std::string BaselineToJson(const std::vector<BaselineEntry>& entries);
 /// seed's value, their mean, the DriftTolerance.
 std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report);
 
-/// An entry that can never regress: a higher-is-better metric at 0 (every such metric but
-/// MOTA is >= 0), such as a success rate of 0. Counted in the summary.
+/// An entry that can never regress: a higher-is-better metric at its spec's floor (MetricSpec::
+/// floor: 0 for a success rate, none for MOTA). Counted in the summary.
 bool AtItsFloor(const BaselineEntry& e);
 
 struct Verdict {

@@ -6,6 +6,7 @@
 /// specs and never switch on a task's name. Adding a task is its evaluator and one entry in
 /// TaskSpecs() (apps/eval/tasks.cc).
 
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ struct MetricSpec {
   std::string unit;   // "m", "deg", "px", "frames", "m/frame^2"; empty for a count, fraction or ratio
   bool gated = true;  // the regression gate compares it against the baseline
   std::string doc;
+  /// The worst value a higher-is-better metric can take (0 for rates and counts; -inf for
+  /// MOTA, which goes negative): a baseline at it can only improve (the gate counts those).
+  double floor = 0;
 };
 
 /// What an evaluator is made from.

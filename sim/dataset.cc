@@ -30,7 +30,7 @@ json Pose(const Eigen::Isometry3d& pose) {
   return {{"R", r}, {"t", t}};
 }
 
-json IntrinsicsJson(const Intrinsics& k) {
+json IntrinsicsJson(const PinholeCamera& k) {
   return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
 }
 

@@ -7,7 +7,7 @@
 namespace kinsim::sim {
 namespace {
 
-void CheckIntrinsics(const Intrinsics& k, const char* name) {
+void CheckIntrinsics(const PinholeCamera& k, const char* name) {
   KINSIM_THROW_UNLESS(k.width > 0 && k.width <= 8192, name, "_width must be in 1..8192, got ",
                       k.width);
   KINSIM_THROW_UNLESS(k.height > 0 && k.height <= 8192, name, "_height must be in 1..8192, got ",

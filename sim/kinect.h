@@ -13,30 +13,13 @@
 
 #include <Eigen/Geometry>
 
+#include "core/camera.h"
+
 namespace kinsim::sim {
 
-/// Pinhole intrinsics. Pixel (u, v) has its centre at integer coordinates; u right, v down.
-struct Intrinsics {
-  int width = 640;
-  int height = 480;
-  double fx = 580.0;  // px
-  double fy = 580.0;  // px
-  double cx = 319.5;  // px
-  double cy = 239.5;  // px
-
-  /// Pixel coordinates of a point in this camera's frame (z > 0).
-  Eigen::Vector2d Project(const Eigen::Vector3d& p_camera) const {
-    return {fx * p_camera.x() / p_camera.z() + cx, fy * p_camera.y() / p_camera.z() + cy};
-  }
-  /// The camera-frame point at depth z (along the optical axis) seen at pixel (u, v).
-  Eigen::Vector3d Unproject(double u, double v, double z) const {
-    return {(u - cx) / fx * z, (v - cy) / fy * z, z};
-  }
-};
-
 struct KinectParams {
-  Intrinsics depth{640, 480, 580.0, 580.0, 319.5, 239.5};  // IR camera
-  Intrinsics rgb{640, 480, 525.0, 525.0, 319.5, 239.5};    // RGB camera
+  PinholeCamera depth{640, 480, 580.0, 580.0, 319.5, 239.5};  // IR camera
+  PinholeCamera rgb{640, 480, 525.0, 525.0, 319.5, 239.5};    // RGB camera
   double baseline_m = 0.075;     // projector offset along the IR camera's +x axis, m, > 0
   double rgb_offset_m = -0.025;  // RGB camera offset along the IR camera's x axis, m
   double depth_min_m = 0.8;      // nearest valid depth, m (near_mode: 0.4)

@@ -265,7 +265,7 @@ class StatisticalNoise final : public NoiseModel {
 
   void Apply(const DepthRender& ideal, Rng& rng, NoisyDepth* out) const override {
     const KinectParams& p = c_.params;
-    const Intrinsics& k = p.depth;
+    const PinholeCamera& k = p.depth;
     const int w = k.width, h = k.height;
     const uint64_t key = rng();
     const float fb = static_cast<float>(p.FocalBaseline());

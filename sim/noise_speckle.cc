@@ -204,7 +204,7 @@ class SpeckleNoise final : public NoiseModel {
 
   // Landau et al.'s intensity without speckle at native pixel (su, sv) of `hits` (intrinsics k),
   // whose surface lies at depth z: 0 where it faces away from the projector.
-  float Signal(const DepthRender& hits, const Intrinsics& k, int su, int sv, float z) const {
+  float Signal(const DepthRender& hits, const PinholeCamera& k, int su, int sv, float z) const {
     const KinectParams& p = c_.params;
     const float b = static_cast<float>(p.baseline_m);
     const Eigen::Vector3f pt((su - static_cast<float>(k.cx)) / static_cast<float>(k.fx) * z,
@@ -227,7 +227,7 @@ class SpeckleNoise final : public NoiseModel {
     const KinectParams& p = c_.params;
     const int w = p.depth.width, h = p.depth.height, s = p.speckle_supersample;
     // The IR camera's intrinsics on the s-times finer grid (pixel centres kept in place).
-    Intrinsics k = p.depth;
+    PinholeCamera k = p.depth;
     k.width = w * s;
     k.height = h * s;
     k.fx *= s;

@@ -363,7 +363,7 @@ struct RayScene::Impl {
                        int b1,
                        DepthRender* out) const {
     const KinectParams& kp = sensor.params;
-    const Intrinsics& k = kp.depth;
+    const PinholeCamera& k = kp.depth;
     const Eigen::Isometry3f world_from_cam = sensor.world_from_depth.cast<float>();
     const Eigen::Matrix3f r_wc = world_from_cam.linear();
     const Eigen::Vector3f origin = world_from_cam.translation();
@@ -495,7 +495,7 @@ RayScene::~RayScene() = default;
 void RayScene::SetTime(double t) { impl_->SetTime(t, &poses_, /*first=*/false); }
 
 void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
-  const Intrinsics& k = sensor.params.depth;
+  const PinholeCamera& k = sensor.params.depth;
   if (out->depth_m.width() != k.width || out->depth_m.height() != k.height) {
     out->depth_m = Image<float>(k.width, k.height);
     out->label = Image<uint16_t>(k.width, k.height);
@@ -512,7 +512,7 @@ void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
 
 void RayScene::OtherProjectors(const std::vector<SensorSpec>& sensors, size_t self, DepthRender* out) const {
   const SensorSpec& me = sensors[self];
-  const Intrinsics& k = me.params.depth;
+  const PinholeCamera& k = me.params.depth;
   out->ir_other = Image<float>(k.width, k.height, 0.f);
   const Eigen::Isometry3f world_from_cam = me.world_from_depth.cast<float>();
   const std::vector<sim::ObjectSpec>& objects = impl_->scenario.objects;
@@ -522,7 +522,7 @@ void RayScene::OtherProjectors(const std::vector<SensorSpec>& sensors, size_t se
     const Eigen::Isometry3d world_from_proj = other.params.WorldFromProjector(other.world_from_depth);
     const Eigen::Isometry3f proj_from_world = world_from_proj.inverse().cast<float>();
     const Eigen::Vector3f proj = world_from_proj.translation().cast<float>();
-    const Intrinsics& pk = other.params.depth;  // the projector covers the IR camera's field
+    const PinholeCamera& pk = other.params.depth;  // the projector covers the IR camera's field
     tbb::parallel_for(tbb::blocked_range<int>(0, k.height, 8), [&](const tbb::blocked_range<int>& rows) {
       RTCIntersectContext ctx;
       rtcInitIntersectContext(&ctx);

@@ -198,7 +198,7 @@ struct RgbRenderer::Impl {
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
   }
 
-  void Render(const Intrinsics& k,
+  void Render(const PinholeCamera& k,
               const Eigen::Isometry3d& world_from_camera,
               const std::vector<Eigen::Isometry3d>& poses,
               RgbRender* out) {
@@ -267,7 +267,7 @@ struct RgbRenderer::Impl {
   }
 };
 
-Eigen::Matrix4d RgbRenderer::Projection(const Intrinsics& k, double n, double f) {
+Eigen::Matrix4d RgbRenderer::Projection(const PinholeCamera& k, double n, double f) {
   const double w = k.width, h = k.height;
   Eigen::Matrix4d p = Eigen::Matrix4d::Zero();
   p(0, 0) = 2.0 * k.fx / w;
@@ -283,7 +283,7 @@ Eigen::Matrix4d RgbRenderer::Projection(const Intrinsics& k, double n, double f)
 RgbRenderer::RgbRenderer(const Scenario& scenario) : impl_(std::make_unique<Impl>(scenario)) {}
 RgbRenderer::~RgbRenderer() = default;
 
-void RgbRenderer::Render(const Intrinsics& k,
+void RgbRenderer::Render(const PinholeCamera& k,
                          const Eigen::Isometry3d& world_from_camera,
                          const std::vector<Eigen::Isometry3d>& world_from_object,
                          RgbRender* out) {

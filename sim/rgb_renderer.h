@@ -31,14 +31,14 @@ class RgbRenderer {
 
   /// Renders what a pinhole camera `k` at `world_from_camera` (OpenCV frame) sees with the
   /// objects at `world_from_object`. Call from one thread at a time.
-  void Render(const Intrinsics& k,
+  void Render(const PinholeCamera& k,
               const Eigen::Isometry3d& world_from_camera,
               const std::vector<Eigen::Isometry3d>& world_from_object,
               RgbRender* out);
 
   /// OpenGL projection matrix (column-major use) for intrinsics k such that pixel centres
   /// land on OpenCV's integer pixel coordinates; near/far planes in m.
-  static Eigen::Matrix4d Projection(const Intrinsics& k, double near_m, double far_m);
+  static Eigen::Matrix4d Projection(const PinholeCamera& k, double near_m, double far_m);
 
  private:
   struct Impl;

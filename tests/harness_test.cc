@@ -738,6 +738,24 @@ TEST(Regress, ABaselineMustAgreeWithTheTaskSpecs) {
 
 // Each seed is gated, not the mean: a change worse on one seed and better on another fails,
 // and a seed that loses its value (coverage) is MISSING.
+// The floor of a higher-is-better metric comes from its spec: a success rate of 0 can only
+// improve, a MOTA of 0 can still fall (it goes negative), a lower-is-better 0 is no floor.
+TEST(Regress, AnEntryIsAtItsFloorByItsMetricSpec) {
+  const auto entry = [](const std::string& algorithm, const std::string& metric, double value, metrics::Direction d) {
+    BaselineEntry e;
+    e.scenario = "s", e.algorithm = algorithm, e.metric = metric, e.value = value, e.direction = d;
+    e.seeds = {value};
+    e.tolerance = DriftTolerance(e.seeds);
+    return e;
+  };
+  using metrics::Direction;
+  EXPECT_TRUE(AtItsFloor(entry("register.upright_icp", "success_rate", 0, Direction::kHigher)));
+  EXPECT_FALSE(AtItsFloor(entry("register.upright_icp", "success_rate", 0.5, Direction::kHigher)));
+  EXPECT_FALSE(AtItsFloor(entry("track.meanshift", "mota", 0, Direction::kHigher)));
+  EXPECT_FALSE(AtItsFloor(entry("track.meanshift", "rmse_m", 0, Direction::kLower)));
+  EXPECT_FALSE(AtItsFloor(entry("nosuch.variant", "success_rate", 0, Direction::kHigher)));
+}
+
 TEST(Regress, EachSeedIsGatedAndCoverageMustHold) {
   const auto report_of = [](std::vector<double> values) {
     reports::Report report;

@@ -44,7 +44,7 @@ TEST(RgbDepthAgreement, ZBufferMatchesEmbreeAfterReprojectionToTheRgbCamera) {
       for (int u = 0; u < p.depth.width; ++u) {
         const float z = r.depth.depth_m(u, v);
         if (z == 0.f) continue;
-        const Eigen::Vector3d q = rgb_from_depth * p.depth.Unproject(u, v, z);
+        const Eigen::Vector3d q = rgb_from_depth * p.depth.Unproject3d(u, v, z);
         const Eigen::Vector2d px = p.rgb.Project(q);
         const int u0 = static_cast<int>(std::floor(px.x())), v0 = static_cast<int>(std::floor(px.y()));
         if (u0 < 0 || v0 < 0 || u0 + 1 >= p.rgb.width || v0 + 1 >= p.rgb.height) continue;

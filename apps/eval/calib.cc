@@ -44,7 +44,7 @@ class CalibEvaluator final : public TaskEvaluator {
     calibrated_ = true;
     for (size_t k = 0; k < rig.sensors.size(); ++k) {
       const CalibrationSession& session = truth.Calibration(static_cast<int>(k));
-      const algorithms::PinholeCamera& camera = rig.sensors[k].depth_camera;
+      const PinholeCamera& camera = rig.sensors[k].depth_camera;
       algorithms::DepthCalibration calibration;
       frame_ms_.push_back(TimeMs([&] { calibration = algorithm_->Fit(camera.width, camera.height, session.training.Captures()); }));
       for (size_t c = 0; c < session.held_out.measured.size(); ++c) {

@@ -61,7 +61,7 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
 algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Matrix<double, 6, 1>& offset, int dof,
                                     const sim::SensorSpec& sensor) {
   const Eigen::Isometry3d camera_from_world = sensor.world_from_depth.inverse();
-  const sim::Intrinsics& k = sensor.params.depth;
+  const PinholeCamera& k = sensor.params.depth;
   algorithms::PoseRegion region;
   region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
   // The image's edges, half a pixel past the outermost pixels' centres.

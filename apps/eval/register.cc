@@ -56,7 +56,7 @@ class RegisterEvaluator final : public TaskEvaluator {
 
   void Draw(cv::Mat* canvas) const override {
     // The registered template, projected into the depth image.
-    const algorithms::PinholeCamera& k = camera_;
+    const PinholeCamera& k = camera_;
     for (const auto& [o, r] : last_) {
       if (!r.success) continue;
       const auto& t = db_.templates[r.template_index];
@@ -130,7 +130,7 @@ class RegisterEvaluator final : public TaskEvaluator {
     return r;
   }
 
-  algorithms::PinholeCamera camera_;
+  PinholeCamera camera_;
   Eigen::Vector3f down_ = Eigen::Vector3f::UnitY();
   std::map<std::string, Symmetry> symmetry_;
   std::unique_ptr<algorithms::Registrar> algorithm_;

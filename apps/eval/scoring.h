@@ -120,7 +120,8 @@ inline MetricSpec Iou(const std::string& doc) { return {"iou", kHigher, "", true
 inline MetricSpec Precision(const std::string& doc) { return {"precision", kHigher, "", true, doc}; }
 inline MetricSpec Recall(const std::string& doc) { return {"recall", kHigher, "", true, doc}; }
 inline const MetricSpec kPq{"pq", kHigher, "", true, "panoptic quality, a match at IoU > 0.5"};
-inline const MetricSpec kMota{"mota", kHigher, "", true, "CLEAR MOT accuracy, 1 - (FN + FP + IDSW) / GT"};
+inline const MetricSpec kMota{"mota", kHigher, "", true, "CLEAR MOT accuracy, 1 - (FN + FP + IDSW) / GT",
+                              -std::numeric_limits<double>::infinity()};
 inline const MetricSpec kMotp{"motp_m", kLower, "m", true, "CLEAR MOT precision: mean matched 3D distance"};
 inline const MetricSpec kHota{"hota", kHigher, "", true, "HOTA over alpha 0.05..0.95, distance similarity"};
 inline const MetricSpec kRotation{"rotation_error_deg", kLower, "deg", true, "geodesic rotation error, up to symmetry"};

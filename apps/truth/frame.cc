@@ -9,12 +9,9 @@
 namespace kinsim::harness {
 
 algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
-  const auto pinhole = [](const sim::Intrinsics& k) {
-    return algorithms::PinholeCamera{k.width, k.height, k.fx, k.fy, k.cx, k.cy};
-  };
   algorithms::RgbdFrame input;
-  input.depth_camera = pinhole(sensor.params.depth);
-  input.rgb_camera = pinhole(sensor.params.rgb);
+  input.depth_camera = sensor.params.depth;
+  input.rgb_camera = sensor.params.rgb;
   input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
   // The accelerometer, exactly (a Kinect's reads to about a degree).
   input.down = (sensor.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
