@@ -334,8 +334,9 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     sim::FrameTruth truth;
     // The frames the variants see: the first sensor's, or every sensor's when a task takes the
     // rig. Their buffers are swapped with the simulator's, frame by frame.
-    bool rig_wanted = false;
-    for (const auto* v : used) rig_wanted = rig_wanted || TaskSpecOf(v->task).takes_rig;
+    std::vector<char> takes_rig;  // per evaluator
+    for (const auto* v : used) takes_rig.push_back(TaskSpecOf(v->task).takes_rig);
+    const bool rig_wanted = std::count(takes_rig.begin(), takes_rig.end(), 1) > 0;
     const size_t sensors = rig_wanted ? scenario.sensors.size() : 1;
     algorithms::RigFrame rig = RigOf(scenario, sensors);
     std::vector<algorithms::DepthCalibration> calibrations;
@@ -355,7 +356,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       // instance and draws; the truth they share is derived once): they run on every core,
       // and the long pole of a run (one job's first frame, with its random poses) is shared.
       tbb::parallel_for(size_t{0}, evaluators.size(), [&](size_t k) {
-        if (TaskSpecOf(used[k]->task).takes_rig)
+        if (takes_rig[k])
           evaluators[k]->FrameOfRig(rig, truth_frame);
         else
           evaluators[k]->Frame(input, truth_frame);

@@ -572,15 +572,9 @@ std::shared_ptr<const DepthBias> DepthBias::Shared(const KinectParams& p, uint64
   static std::map<Key, std::shared_ptr<const DepthBias>> made;
   const Key key{device_seed, p.depth.width, p.depth.height, p.bias_scale};
   const std::lock_guard<std::mutex> lock(mutex);
-  auto& slot = made[key];
-  if (!slot) {
-    if (made.size() > 64) {  // bounded: a sweep over many devices does not keep them all
-      made.clear();
-      return Shared(p, device_seed);
-    }
-    slot = std::make_shared<const DepthBias>(Make(p, device_seed));
-  }
-  return slot;
+  if (const auto it = made.find(key); it != made.end()) return it->second;
+  if (made.size() >= 64) made.clear();  // bounded: a sweep over many devices does not keep them all
+  return made[key] = std::make_shared<const DepthBias>(Make(p, device_seed));
 }
 
 std::vector<std::string> NoiseModelNames() {

@@ -152,6 +152,22 @@ TEST(DepthBias, FieldIsSmoothDeterministicAndOfTheConfiguredSize) {
   EXPECT_NEAR(sim::DepthBias::Make(p, 42).At(100, 100, 4.f), 2 * a.At(100, 100, 4.f), 1e-6);
 }
 
+// The shared field is Make's, made once per device; past its bound (64 devices) it starts over
+// and still gives each device its own field.
+TEST(DepthBias, SharedIsMakesFieldOncePerDevice) {
+  sim::KinectParams p;
+  p.depth.width = 32, p.depth.height = 24;
+  const auto a = sim::DepthBias::Shared(p, 42);
+  EXPECT_EQ(a, sim::DepthBias::Shared(p, 42));
+  const sim::DepthBias made = sim::DepthBias::Make(p, 42);
+  for (int v = 0; v < 24; ++v)
+    for (int u = 0; u < 32; ++u) EXPECT_EQ(a->At(u, v, 2.f), made.At(u, v, 2.f));
+  p.bias_scale *= 2;
+  EXPECT_NE(a, sim::DepthBias::Shared(p, 42));  // another scale, another field
+  for (uint64_t seed = 100; seed < 200; ++seed) ASSERT_EQ(sim::DepthBias::Shared(p, seed)->a.width(), 32);
+  EXPECT_EQ(sim::DepthBias::Shared(p, 199), sim::DepthBias::Shared(p, 199));
+}
+
 TEST(StatisticalNoise, BiasShowsInTheMeanErrorAndCanBeSwitchedOff) {
   const double z = 3.0;
   const auto with = Parse(Statistical(WallAt(z), "device_seed: 5, bias_scale: 0.02"));

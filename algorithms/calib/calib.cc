@@ -144,8 +144,6 @@ class BlockCalibration final : public DepthCalibrator {
   explicit BlockCalibration(const CalibOptions& o) : o_(o) {}
   DepthCalibration Fit(int width, int height, const std::vector<DepthCapture>& captures) override {
     if (width <= 0 || height <= 0 || captures.empty()) return {};  // nothing to fit: the identity
-    KINSIM_THROW_UNLESS(o_.blocks_x <= width && o_.blocks_y <= height, "calib: ", o_.blocks_x, " x ", o_.blocks_y,
-                        " blocks on a ", width, " x ", height, " image");
     DepthCalibration calibration(width, height, o_.blocks_x, o_.blocks_y, o_.degree, o_.overlap_px, o_.min_samples);
     for (const DepthCapture& c : captures) calibration.Add(*c.measured, *c.truth);
     calibration.Fit();
