@@ -3,15 +3,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <string>
 
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
-#include <pcl/ModelCoefficients.h>
 #include <pcl/point_types.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
-#include <pcl/segmentation/sac_segmentation.h>
+#include <pcl/sample_consensus/msac.h>
+#include <pcl/sample_consensus/ransac.h>
+#include <pcl/sample_consensus/sac_model_plane.h>
+#include <emmintrin.h>
 
 #include "algorithms/pcl_cloud.h"
 
@@ -94,6 +98,93 @@ double SeenBehind(const PixelCloud& cloud, int width, const std::vector<int>& pi
   }
   return static_cast<double>(behind) / pixels.size();
 }
+/// PCL's plane model with its two hot loops (the inliers of each hypothesis for RANSAC, the
+/// distances for MSAC) over a copy of the indexed points laid out by coordinate, four at a
+/// time. The numbers are PCL's: it computes |n . (x, y, z, 1)| as (a x + c z) + (b y + d)
+/// (its SSE dot product) in float and compares it to the threshold in double; so does this,
+/// so a hypothesis has the same inliers and the same cost, the draws and the result are
+/// the same, in a fraction of the time (the plane search was most of planes.* and objects.*).
+class PlaneModel final : public pcl::SampleConsensusModelPlane<pcl::PointXYZ> {
+ public:
+  PlaneModel(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const pcl::Indices& indices)
+      : pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, indices, false) {
+    const size_t n = indices.size(), padded = (n + 3) / 4 * 4;
+    for (auto* c : {&x_, &y_, &z_}) c->assign(padded, 0.0f);
+    for (size_t i = 0; i < n; ++i) {
+      const auto& p = (*cloud)[indices[i]];
+      x_[i] = p.x, y_[i] = p.y, z_[i] = p.z;
+    }
+  }
+
+  std::size_t countWithinDistance(const Eigen::VectorXf& c, double threshold) const override {
+    if (!isModelValid(c)) return 0;
+    // |s| < threshold (a double) for a float s is |s| < the least float not below it.
+    float t = static_cast<float>(threshold);
+    if (static_cast<double>(t) < threshold) t = std::nextafter(t, std::numeric_limits<float>::infinity());
+    const __m128 a = _mm_set1_ps(c[0]), b = _mm_set1_ps(c[1]), cz = _mm_set1_ps(c[2]), d = _mm_set1_ps(c[3]);
+    const __m128 tv = _mm_set1_ps(t), sign = _mm_set1_ps(-0.0f);
+    const size_t n = indices_->size(), whole = n / 4 * 4;
+    __m128i count = _mm_setzero_si128();
+    for (size_t i = 0; i < whole; i += 4) {
+      const __m128 s = Distance4(i, a, b, cz, d, sign);
+      count = _mm_sub_epi32(count, _mm_castps_si128(_mm_cmplt_ps(s, tv)));  // true lanes are -1
+    }
+    alignas(16) int32_t lanes[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(lanes), count);
+    size_t inliers = static_cast<size_t>(lanes[0]) + lanes[1] + lanes[2] + lanes[3];
+    if (whole < n) {
+      alignas(16) float rest[4];
+      _mm_store_ps(rest, Distance4(whole, a, b, cz, d, sign));
+      for (size_t i = whole; i < n; ++i) inliers += rest[i - whole] < t;
+    }
+    return inliers;
+  }
+
+  void getDistancesToModel(const Eigen::VectorXf& c, std::vector<double>& distances) const override {
+    if (!isModelValid(c)) return;
+    const __m128 a = _mm_set1_ps(c[0]), b = _mm_set1_ps(c[1]), cz = _mm_set1_ps(c[2]), d = _mm_set1_ps(c[3]);
+    const __m128 sign = _mm_set1_ps(-0.0f);
+    const size_t n = indices_->size();
+    distances.resize(n);
+    alignas(16) float four[4];
+    for (size_t i = 0; i < n; i += 4) {
+      _mm_store_ps(four, Distance4(i, a, b, cz, d, sign));
+      for (size_t k = 0; k < 4 && i + k < n; ++k) distances[i + k] = four[k];
+    }
+  }
+
+ private:
+  __m128 Distance4(size_t i, __m128 a, __m128 b, __m128 c, __m128 d, __m128 sign) const {
+    const __m128 ax = _mm_mul_ps(a, _mm_loadu_ps(&x_[i])), by = _mm_mul_ps(b, _mm_loadu_ps(&y_[i]));
+    const __m128 cz = _mm_mul_ps(c, _mm_loadu_ps(&z_[i]));
+    return _mm_andnot_ps(sign, _mm_add_ps(_mm_add_ps(ax, cz), _mm_add_ps(by, d)));
+  }
+
+  std::vector<float> x_, y_, z_;  // of the indexed points, padded to a multiple of 4
+};
+
+/// PCL's SACSegmentation::segment for a plane without refinement: the model's coefficients
+/// (a, b, c, d) and the inliers of the best hypothesis; false when there is none.
+bool SegmentPlane(const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud, const pcl::Indices& sample,
+                  const PlanesOptions& options, Eigen::Vector4f* coefficients, pcl::Indices* inliers) {
+  const auto model = std::make_shared<PlaneModel>(cloud, sample);
+  std::unique_ptr<pcl::SampleConsensus<pcl::PointXYZ>> sac;
+  if (options.method == pcl::SAC_MSAC)
+    sac = std::make_unique<pcl::MEstimatorSampleConsensus<pcl::PointXYZ>>(model, options.distance_threshold_m);
+  else
+    sac = std::make_unique<pcl::RandomSampleConsensus<pcl::PointXYZ>>(model, options.distance_threshold_m);
+  sac->setProbability(0.99);
+  sac->setMaxIterations(options.max_iterations);
+  sac->setNumberOfThreads(1);  // deterministic
+  if (!sac->computeModel(0)) return false;
+  sac->getInliers(*inliers);
+  Eigen::VectorXf c(4);
+  sac->getModelCoefficients(c);
+  if (c.size() != 4) return false;
+  *coefficients = c.head<4>();
+  return true;
+}
+
 }  // namespace
 
 namespace internal {
@@ -117,14 +208,6 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
   if (n < options.min_inliers) return ex;
 
   const auto cloud = internal::ToPcl(ex.voxels.centroids);
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
-  seg.setOptimizeCoefficients(false);  // refit below on all inliers
-  seg.setNumberOfThreads(1);          // deterministic
-  seg.setModelType(pcl::SACMODEL_PLANE);
-  seg.setMethodType(options.method);
-  seg.setDistanceThreshold(options.distance_threshold_m);
-  seg.setMaxIterations(options.max_iterations);
-  seg.setInputCloud(cloud);
 
   auto remaining = std::make_shared<pcl::Indices>(n);
   for (int i = 0; i < n; ++i) (*remaining)[i] = i;
@@ -135,15 +218,12 @@ PlaneExtraction ExtractPlanes(const RgbdFrame& frame, const PlanesOptions& optio
     if (static_cast<int>(remaining->size()) < options.min_inliers) break;
     // Sample consensus on an even subsample of what remains; inliers and a least-squares
     // refit on all of it.
-    auto sample = std::make_shared<pcl::Indices>();
+    pcl::Indices sample, sample_inliers;
     const size_t stride = (remaining->size() + options.max_sample_points - 1) / options.max_sample_points;
-    for (size_t i = 0; i < remaining->size(); i += std::max<size_t>(1, stride)) sample->push_back((*remaining)[i]);
-    seg.setIndices(sample);
-    pcl::PointIndices sample_inliers;
-    pcl::ModelCoefficients model;
-    seg.segment(sample_inliers, model);
-    if (model.values.size() != 4 || sample_inliers.indices.size() < 3) break;
-    Eigen::Vector4d c(model.values[0], model.values[1], model.values[2], model.values[3]);
+    for (size_t i = 0; i < remaining->size(); i += std::max<size_t>(1, stride)) sample.push_back((*remaining)[i]);
+    Eigen::Vector4f model;
+    if (!SegmentPlane(cloud, sample, options, &model, &sample_inliers) || sample_inliers.size() < 3) break;
+    Eigen::Vector4d c = model.cast<double>();
     pcl::PointIndices inliers;
     for (int refit = 0; refit < 2; ++refit) {
       c /= c.head<3>().norm();

@@ -210,7 +210,10 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
       return;
     if (!this->error_functor_)
       this->error_functor_.reset(new typename Base::TruncatedError(static_cast<float>(this->corr_dist_threshold_)));
-    pcl::Indices samples, matches(this->nr_samples_), nn(this->k_correspondences_);
+    pcl::Indices samples, matches(this->nr_samples_);
+    // The k most similar target features of each source point, searched on its first draw
+    // (PCL searches on every draw: 3 x ia_iterations searches of a ~300-point cloud).
+    std::vector<pcl::Indices> similar(this->input_->size());
     std::vector<float> nn_d2(this->k_correspondences_);
     Cloud moved;
     float lowest = 0;
@@ -225,7 +228,9 @@ class SeededSacIa final : public pcl::SampleConsensusInitialAlignment<PointT, Po
     for (; i < this->max_iterations_; ++i) {
       SelectSamples(*this->input_, samples);
       for (size_t k = 0; k < samples.size(); ++k) {  // a random one of the k most similar features
-        this->feature_tree_->nearestKSearch(*this->input_features_, samples[k], this->k_correspondences_, nn, nn_d2);
+        pcl::Indices& nn = similar[samples[k]];
+        if (nn.empty())
+          this->feature_tree_->nearestKSearch(*this->input_features_, samples[k], this->k_correspondences_, nn, nn_d2);
         matches[k] = nn[rand_.Index(this->k_correspondences_)];
       }
       this->transformation_estimation_->estimateRigidTransformation(*this->input_, samples, *this->target_, matches,
