@@ -15,6 +15,8 @@ namespace {
 bool SameShape(const sim::ShapeSpec& a, const sim::ShapeSpec& b) {
   if (a.kind != b.kind) return false;
   if (a.kind == sim::ShapeSpec::Kind::kMesh) return a.mesh_file == b.mesh_file && a.scale == b.scale;
+  if (a.kind == sim::ShapeSpec::Kind::kCheckerboard)
+    return a.board.cols == b.board.cols && a.board.rows == b.board.rows && a.board.square_m == b.board.square_m;
   return a.size.isApprox(b.size) && a.radius == b.radius && a.height == b.height;
 }
 

@@ -30,6 +30,24 @@ json Pose(const Eigen::Isometry3d& pose) {
   return {{"R", r}, {"t", t}};
 }
 
+/// A checkerboard's inner corners (Checkerboard::InnerCorners order): world position (m) and
+/// where the RGB camera sees them (px; null behind the camera), occlusion aside.
+json CornersJson(const Checkerboard& board, const Eigen::Isometry3d& world_from_object, const SensorSpec& sensor) {
+  const Eigen::Isometry3d rgb_from_object = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * world_from_object;
+  json world = json::array(), rgb = json::array();
+  for (const Eigen::Vector3d& c : board.InnerCorners()) {
+    const Eigen::Vector3d w = world_from_object * c, r = rgb_from_object * c;
+    world.push_back({w.x(), w.y(), w.z()});
+    if (r.z() > 0) {
+      const Eigen::Vector2d px = sensor.params.rgb.Project(r);
+      rgb.push_back({px.x(), px.y()});
+    } else {
+      rgb.push_back(nullptr);
+    }
+  }
+  return {{"world", world}, {"rgb_px", rgb}};
+}
+
 json IntrinsicsJson(const PinholeCamera& k) {
   return {{"width", k.width}, {"height", k.height}, {"fx", k.fx}, {"fy", k.fy}, {"cx", k.cx}, {"cy", k.cy}};
 }
@@ -91,6 +109,11 @@ json ObjectsJson(const Scenario& s) {
       case ShapeSpec::Kind::kCylinder:
         shape["radius"] = o.shape.radius;
         shape["height"] = o.shape.height;
+        break;
+      case ShapeSpec::Kind::kCheckerboard:
+        shape["squares"] = {o.shape.board.cols, o.shape.board.rows};
+        shape["square_m"] = o.shape.board.square_m;
+        shape["size"] = {o.shape.size.x(), o.shape.size.y()};
         break;
       case ShapeSpec::Kind::kMesh:
         shape["file"] = o.shape.mesh_file_as_written;
@@ -285,13 +308,16 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
         jobs.emplace_back(dir / "rgb_labels" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.rgb.label); });
       }
       json objects = json::array();
-      for (size_t o = 0; o < scenario.objects.size(); ++o)
+      for (size_t o = 0; o < scenario.objects.size(); ++o) {
         objects.push_back({{"id", o + 1},
                            {"name", scenario.objects[o].name},
                            {"world_from_object", Pose(truth.world_from_object[o])},
                            {"camera_from_object", Pose(sensor.world_from_depth.inverse() * truth.world_from_object[o])},
                            {"visible_pixels", sf.visible_pixels[o]},
                            {"visible_pixels_rgb", sf.visible_pixels_rgb[o]}});
+        if (scenario.objects[o].shape.kind == ShapeSpec::Kind::kCheckerboard)
+          objects.back()["corners"] = CornersJson(scenario.objects[o].shape.board, truth.world_from_object[o], sensor);
+      }
       const json gt = {{"frame", f},
                        {"time_s", truth.time_s},
                        {"world_from_depth", Pose(sensor.world_from_depth)},

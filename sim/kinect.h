@@ -49,6 +49,10 @@ struct KinectParams {
   double interference_alpha = 0.5;   // dropout probability 1 - exp(-alpha * I_other / I_own)
   double interference_noise_px = 0.05;  // extra disparity sigma per unit I_other / I_own, px
   double rgb_noise_sigma = 2.0 / 255.0;  // Gaussian RGB sensor noise, in [0, 1] units
+  // Colour samples per pixel along each axis (odd): each pixel the mean of s x s samples, as the
+  // sensor integrates the light over its area; 1 samples its centre (edges then snap to the
+  // pixel grid, and corner detection loses its sub-pixel accuracy). Labels stay the centre's.
+  int rgb_supersample = 1;
 
   // `noise: speckle` (KINECT.md, after Landau et al. 2016).
   int speckle_supersample = 2;       // IR rays per pixel along each axis

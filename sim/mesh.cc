@@ -221,6 +221,28 @@ Mesh MakePlane(const Eigen::Vector2d& size) {
   return mesh;
 }
 
+Mesh MakeCheckerboard(const Checkerboard& board) {
+  MeshPart part;
+  const Eigen::Vector3f white(0.9f, 0.9f, 0.9f), black(0.05f, 0.05f, 0.05f);
+  const auto quad = [&](float x0, float y0, float x1, float y1, const Eigen::Vector3f& colour) {
+    AddQuad(&part, {x0, y0, 0}, {x1, y0, 0}, {x1, y1, 0}, {x0, y1, 0});
+    for (int k = 0; k < 4; ++k) part.colors.push_back(colour);
+  };
+  const float s = static_cast<float>(board.square_m);
+  const float hx = 0.5f * board.cols * s, hy = 0.5f * board.rows * s;
+  for (int j = 0; j < board.rows; ++j)
+    for (int i = 0; i < board.cols; ++i)
+      quad(-hx + i * s, -hy + j * s, -hx + (i + 1) * s, -hy + (j + 1) * s, (i + j) % 2 ? white : black);
+  // The margin: four white strips one square wide.
+  quad(-hx - s, -hy - s, hx + s, -hy, white);
+  quad(-hx - s, hy, hx + s, hy + s, white);
+  quad(-hx - s, -hy, -hx, hy, white);
+  quad(hx, -hy, hx + s, hy, white);
+  Mesh mesh;
+  mesh.parts.push_back(std::move(part));
+  return mesh;
+}
+
 namespace {
 
 // Header checks assimp does not make: a malformed ASCII PLY header can send its parser into

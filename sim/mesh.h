@@ -11,6 +11,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/checkerboard.h"
+
 namespace kinsim::sim {
 
 /// An 8-bit RGB texture, rows top to bottom.
@@ -48,6 +50,9 @@ Mesh MakeBox(const Eigen::Vector3d& size);  // centred on the origin
 Mesh MakeSphere(double radius);             // centred on the origin
 Mesh MakeCylinder(double radius, double height);  // axis z, centred on the origin
 Mesh MakePlane(const Eigen::Vector2d& size);      // in z = 0, normal +z, centred
+/// The board in z = 0 facing +z, its margin included: black (0.05) and white (0.9) squares as
+/// vertex colours.
+Mesh MakeCheckerboard(const Checkerboard& board);
 
 /// Reads a mesh file through assimp (OBJ, PLY, STL, OFF, glTF, ...), triangulated, with
 /// normals generated when the file has none, scaled by `scale`. Vertex colours and textures

@@ -198,12 +198,17 @@ struct RgbRenderer::Impl {
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
   }
 
-  void Render(const PinholeCamera& k,
+  void Render(const PinholeCamera& native,
               const Eigen::Isometry3d& world_from_camera,
               const std::vector<Eigen::Isometry3d>& poses,
-              RgbRender* out) {
-    KINSIM_DEMAND(poses.size() == parts.size());
-    const int w = k.width, h = k.height;
+              RgbRender* out,
+              int s) {
+    KINSIM_DEMAND(poses.size() == parts.size() && s >= 1 && s % 2 == 1);
+    // The sample grid: native pixel u spans samples s u .. s u + s - 1, its centre at s u + s / 2.
+    PinholeCamera k = native;
+    k.width *= s, k.height *= s, k.fx *= s, k.fy *= s;
+    k.cx = (native.cx + 0.5) * s - 0.5, k.cy = (native.cy + 0.5) * s - 0.5;
+    const int w = k.width, h = k.height, nw = native.width, nh = native.height;
     gl.MakeCurrent(w, h);
     glViewport(0, 0, w, h);
     glEnable(GL_DEPTH_TEST);
@@ -221,10 +226,10 @@ struct RgbRenderer::Impl {
     const Eigen::Matrix4d flip = Eigen::Vector4d(1, -1, -1, 1).asDiagonal();
     const Eigen::Matrix4d view = flip * world_from_camera.inverse().matrix();
 
-    if (out->rgb.width() != w || out->rgb.height() != h) {
-      out->rgb = Image<Rgb8>(w, h);
-      out->label = Image<uint16_t>(w, h);
-      out->depth_m = Image<float>(w, h);
+    if (out->rgb.width() != nw || out->rgb.height() != nh) {
+      out->rgb = Image<Rgb8>(nw, nh);
+      out->label = Image<uint16_t>(nw, nh);
+      out->depth_m = Image<float>(nw, nh);
     }
     readback.resize(static_cast<size_t>(w) * h * 4);
     depth_readback.resize(static_cast<size_t>(w) * h);
@@ -237,10 +242,27 @@ struct RgbRenderer::Impl {
     SetLights(view);
     Draw(poses, view, /*labels=*/false);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
-    for (int v = 0; v < h; ++v) {
-      const uint8_t* src = readback.data() + static_cast<size_t>(h - 1 - v) * w * 4;
-      Rgb8* dst = out->rgb.row(v);
-      for (int u = 0; u < w; ++u) dst[u] = Rgb8{src[4 * u], src[4 * u + 1], src[4 * u + 2]};
+    if (s == 1) {
+      for (int v = 0; v < h; ++v) {
+        const uint8_t* src = readback.data() + static_cast<size_t>(h - 1 - v) * w * 4;
+        Rgb8* dst = out->rgb.row(v);
+        for (int u = 0; u < w; ++u) dst[u] = Rgb8{src[4 * u], src[4 * u + 1], src[4 * u + 2]};
+      }
+    } else {
+      const int n = s * s;
+      for (int v = 0; v < nh; ++v) {
+        Rgb8* dst = out->rgb.row(v);
+        for (int u = 0; u < nw; ++u) {
+          int sum[3] = {0, 0, 0};
+          for (int y = s * v; y < s * v + s; ++y) {
+            const uint8_t* src = readback.data() + (static_cast<size_t>(h - 1 - y) * w + s * u) * 4;
+            for (int x = 0; x < s; ++x)
+              for (int c = 0; c < 3; ++c) sum[c] += src[4 * x + c];
+          }
+          dst[u] = Rgb8{static_cast<uint8_t>((sum[0] + n / 2) / n), static_cast<uint8_t>((sum[1] + n / 2) / n),
+                        static_cast<uint8_t>((sum[2] + n / 2) / n)};
+        }
+      }
     }
 
     // Pass 2: flat labels, and the z-buffer.
@@ -251,14 +273,15 @@ struct RgbRenderer::Impl {
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth_readback.data());
     const double a = (kFar + kNear) / (kFar - kNear), b = 2.0 * kFar * kNear / (kFar - kNear);
-    for (int v = 0; v < h; ++v) {
-      const size_t src_row = static_cast<size_t>(h - 1 - v) * w;
+    for (int v = 0; v < nh; ++v) {
+      const size_t src_row = static_cast<size_t>(h - 1 - (s * v + s / 2)) * w;
       uint16_t* lab = out->label.row(v);
       float* dep = out->depth_m.row(v);
-      for (int u = 0; u < w; ++u) {
-        const uint8_t* px = readback.data() + (src_row + u) * 4;
+      for (int u = 0; u < nw; ++u) {
+        const size_t at = src_row + s * u + s / 2;
+        const uint8_t* px = readback.data() + at * 4;
         lab[u] = static_cast<uint16_t>(px[0] | (px[1] << 8));
-        const double d = depth_readback[src_row + u];
+        const double d = depth_readback[at];
         // Window depth d in [0, 1] back to eye-space z: z = b / (a - ndc), ndc = 2d - 1.
         dep[u] = d >= 1.0 ? 0.f : static_cast<float>(b / (a - (2.0 * d - 1.0)));
       }
@@ -286,8 +309,9 @@ RgbRenderer::~RgbRenderer() = default;
 void RgbRenderer::Render(const PinholeCamera& k,
                          const Eigen::Isometry3d& world_from_camera,
                          const std::vector<Eigen::Isometry3d>& world_from_object,
-                         RgbRender* out) {
-  impl_->Render(k, world_from_camera, world_from_object, out);
+                         RgbRender* out,
+                         int supersample) {
+  impl_->Render(k, world_from_camera, world_from_object, out, supersample);
 }
 
 }  // namespace kinsim::sim

@@ -30,11 +30,14 @@ class RgbRenderer {
   RgbRenderer& operator=(const RgbRenderer&) = delete;
 
   /// Renders what a pinhole camera `k` at `world_from_camera` (OpenCV frame) sees with the
-  /// objects at `world_from_object`. Call from one thread at a time.
+  /// objects at `world_from_object`, each pixel's colour the mean of `supersample` x
+  /// `supersample` samples (odd; labels and depth are the centre sample's). Call from one
+  /// thread at a time.
   void Render(const PinholeCamera& k,
               const Eigen::Isometry3d& world_from_camera,
               const std::vector<Eigen::Isometry3d>& world_from_object,
-              RgbRender* out);
+              RgbRender* out,
+              int supersample = 1);
 
   /// OpenGL projection matrix (column-major use) for intrinsics k such that pixel centres
   /// land on OpenCV's integer pixel coordinates; near/far planes in m.

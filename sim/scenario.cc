@@ -259,6 +259,10 @@ const std::vector<ParamField>& ParamFields() {
       {"interference_alpha", [](const Node& n, KinectParams* p) { p->interference_alpha = n.InRange(0, 100); }},
       {"interference_noise_px", [](const Node& n, KinectParams* p) { p->interference_noise_px = n.InRange(0, 10); }},
       {"rgb_noise_sigma", [](const Node& n, KinectParams* p) { p->rgb_noise_sigma = n.InRange(0, 1); }},
+      {"rgb_supersample", [](const Node& n, KinectParams* p) {
+         p->rgb_supersample = static_cast<int>(n.Integer(1, 5));
+         if (p->rgb_supersample % 2 == 0) n.Fail("expected an odd number of samples per pixel (1, 3 or 5)");
+       }},
       {"speckle_supersample", [](const Node& n, KinectParams* p) { p->speckle_supersample = static_cast<int>(n.Integer(1, 4)); }},
       {"speckle_reference", [](const Node& n, KinectParams* p) { p->speckle_reference_m = n.InRange(0.3, 10); }},
       {"speckle_search_px", [](const Node& n, KinectParams* p) { p->speckle_search_px = static_cast<int>(n.Integer(4, 256)); }},
@@ -318,6 +322,7 @@ bool Contains(const ObjectSpec& o, const Eigen::Vector3d& world_point) {
     case ShapeSpec::Kind::kCylinder:
       return p.head<2>().norm() < s.radius && std::abs(p.z()) < 0.5 * s.height;
     case ShapeSpec::Kind::kPlane:
+    case ShapeSpec::Kind::kCheckerboard:
       return false;
     case ShapeSpec::Kind::kMesh:
       break;
@@ -511,8 +516,8 @@ class Loader {
   }
 
   void ParseShape(const Node& n, ObjectSpec* o) {
-    n.ExpectMap({"box", "sphere", "cylinder", "plane", "mesh"});
-    if (n.yaml().size() != 1) n.Fail("give exactly one of box, sphere, cylinder, plane or mesh");
+    n.ExpectMap({"box", "sphere", "cylinder", "plane", "mesh", "checkerboard"});
+    if (n.yaml().size() != 1) n.Fail("give exactly one of box, sphere, cylinder, plane, mesh or checkerboard");
     ShapeSpec& s = o->shape;
     if (auto b = n.Find("box")) {
       b->ExpectMap({"size"});
@@ -540,6 +545,17 @@ class Loader {
       if ((xy.array() <= 0).any()) size.Fail("plane sizes must be positive");
       s.size = Eigen::Vector3d(xy.x(), xy.y(), 0);
       o->mesh = std::make_shared<Mesh>(MakePlane(xy));
+    } else if (auto cb = n.Find("checkerboard")) {
+      cb->ExpectMap({"squares", "square_m"});
+      s.kind = ShapeSpec::Kind::kCheckerboard;
+      const Node squares = cb->Get("squares");
+      if (!squares.IsSequence() || squares.yaml().size() != 2) squares.Fail("expected [cols, rows]");
+      // OpenCV finds the inner corners of boards of at least 3 x 3 squares.
+      s.board.cols = static_cast<int>(squares.At(0).Integer(3, 64));
+      s.board.rows = static_cast<int>(squares.At(1).Integer(3, 64));
+      s.board.square_m = cb->Get("square_m").InRange(0.005, 1.0);
+      s.size = Eigen::Vector3d(s.board.Size().x(), s.board.Size().y(), 0);
+      o->mesh = std::make_shared<Mesh>(MakeCheckerboard(s.board));
     } else {
       const Node m = n.Get("mesh");
       m.ExpectMap({"file", "scale"});
@@ -645,6 +661,7 @@ const char* ToString(ShapeSpec::Kind k) {
     case ShapeSpec::Kind::kCylinder: return "cylinder";
     case ShapeSpec::Kind::kPlane: return "plane";
     case ShapeSpec::Kind::kMesh: return "mesh";
+    case ShapeSpec::Kind::kCheckerboard: return "checkerboard";
   }
   return "?";
 }

@@ -26,14 +26,15 @@ struct Material {
 };
 
 struct ShapeSpec {
-  enum class Kind { kBox, kSphere, kCylinder, kPlane, kMesh };
+  enum class Kind { kBox, kSphere, kCylinder, kPlane, kMesh, kCheckerboard };
   Kind kind = Kind::kBox;
-  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full extents (m); plane: x, y
+  Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full extents (m); plane, checkerboard: x, y
   double radius = 0;                              // sphere, cylinder (m)
   double height = 0;                              // cylinder (m)
   std::filesystem::path mesh_file;                // mesh: resolved path
   std::string mesh_file_as_written;               // mesh: as in the YAML
   double scale = 1.0;                             // mesh: uniform scale
+  Checkerboard board;                             // checkerboard: squares and their size
 };
 const char* ToString(ShapeSpec::Kind k);
 

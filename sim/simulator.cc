@@ -55,7 +55,7 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
     f.visible_pixels_rgb.assign(n_objects, 0);
     if (rgb_) {
       rgb_->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
-                   truth->world_from_object, &f.rgb);
+                   truth->world_from_object, &f.rgb, sensor.params.rgb_supersample);
       CountLabels(f.rgb.label, nullptr, &f.visible_pixels_rgb);
       noise_[s]->ApplyRgb(rng, &f.rgb.rgb);
     }

@@ -408,7 +408,9 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
   const auto bias = [&](int u, int v, double z) {
     return (0.002 + 0.001 * std::sin(u / 40.0)) * z * z + 0.003 * std::cos(v / 30.0) * z - 0.002;
   };
-  DepthCalibration calibration(w, h, 20, 15);
+  CalibOptions o;
+  o.overlap_px = 0;
+  DepthCalibration calibration(w, h, o);
   for (double z : {0.8, 1.6, 2.4, 3.2, 4.0}) {
     Image<float> truth(w, h, static_cast<float>(z)), measured(w, h);
     for (int v = 0; v < h; ++v)
@@ -443,8 +445,13 @@ TEST(DepthCalibration, RemovesAKnownSmoothQuadraticBias) {
 // outermost blocks' coefficients are held).
 TEST(DepthCalibration, DegreeBlocksAndOverlapFitWhatTheyCan) {
   const int w = 320, h = 240;
+  const auto options = [](int bx, int by, int degree, int overlap) {
+    CalibOptions o;
+    o.blocks_x = bx, o.blocks_y = by, o.degree = degree, o.overlap_px = overlap;
+    return o;
+  };
   const auto fit = [&](int bx, int by, int degree, int overlap, double (*bias)(int, int, double)) {
-    DepthCalibration c(w, h, bx, by, degree, overlap);
+    DepthCalibration c(w, h, options(bx, by, degree, overlap));
     for (double z : {0.8, 1.6, 2.4, 3.2, 4.0}) {
       Image<float> truth(w, h, static_cast<float>(z)), measured(w, h);
       for (int v = 0; v < h; ++v)
@@ -473,8 +480,44 @@ TEST(DepthCalibration, DegreeBlocksAndOverlapFitWhatTheyCan) {
   EXPECT_GT(fit(1, 1, 2, 0, field), 0.01);
   EXPECT_LT(fit(20, 15, 2, 0, field), 1e-3);
   EXPECT_LT(fit(20, 15, 2, 16, field), 2e-3);
-  EXPECT_THROW(DepthCalibration(w, h, 1, 1, 3), InputError);
-  EXPECT_THROW(DepthCalibration(w, h, 1, 1, 2, -1), InputError);
+  EXPECT_THROW(DepthCalibration(w, h, options(1, 1, 3, 0)), InputError);
+  EXPECT_THROW(DepthCalibration(w, h, options(1, 1, 2, -1)), InputError);
+}
+
+// Sparse samples (a checkerboard's corners) leave blocks short: with borrow_rings a short block
+// takes its neighbours' samples and follows the bias; without, it gets no correction. Beyond
+// the depths a block was fitted on, its correction holds the value at the end of its span.
+TEST(DepthCalibration, ShortBlocksBorrowAndFitsDoNotExtrapolate) {
+  const int w = 200, h = 150;  // 20 x 15 blocks of 10 px
+  const auto bias = [](double z) { return 0.004 * z * z; };
+  const auto fit = [&](int rings) {
+    CalibOptions o;
+    o.overlap_px = 0, o.min_samples = 20, o.borrow_rings = rings;
+    DepthCalibration c(w, h, o);
+    // Samples on every fourth pixel row and column, and none at all in block (10, 7).
+    for (double z : {1.0, 2.0, 3.0, 4.0})
+      for (int v = 0; v < h; v += 4)
+        for (int u = 0; u < w; u += 4)
+          if (u / 10 != 10 || v / 10 != 7) c.AddSample(u, v, z + bias(z), z);
+    c.Fit();
+    return c;
+  };
+  const auto corrected = [](const DepthCalibration& c, int u, int v, double z) {
+    Image<float> depth(w, h, static_cast<float>(z + 0.004 * z * z));
+    c.Apply(&depth);
+    return static_cast<double>(depth(u, v));
+  };
+  const DepthCalibration alone = fit(0), borrowing = fit(1);
+  // Its own block has no data and no correction (the pixel interpolates a little of the next).
+  EXPECT_GT(corrected(alone, 105, 75, 2.5) - 2.5, 0.8 * bias(2.5));
+  EXPECT_NEAR(corrected(borrowing, 105, 75, 2.5), 2.5, 1e-3);           // borrowed from the ring around it
+  EXPECT_NEAR(corrected(borrowing, 50, 50, 2.5), 2.5, 1e-3);
+  // Fitted on 1-4 m (measured 1.004-4.064 m): at 6 m the correction is the one at 4.064 m.
+  const double far = 6 + bias(6);
+  EXPECT_NEAR(corrected(borrowing, 50, 50, 6), far - bias(4.0), 2e-3);
+  DepthCalibration c(w, h, CalibOptions{});
+  EXPECT_THROW(c.AddSample(-1, 0, 1, 1), InputError);
+  EXPECT_THROW(c.AddSample(0, 0, 0, 1), InputError);
 }
 
 // ------------------------------------------------------------------------------- register

@@ -71,6 +71,43 @@ TEST(NativeDataset, WallReads2000MillimetresWithGroundTruth) {
   for (const auto& f : FilesUnder(dir / "out")) EXPECT_EQ(f.string().find(".tmp."), std::string::npos) << f;
 }
 
+// A checkerboard's ground truth lists its inner corners: each is the board's pose applied to
+// its corner on the printed board, and lands in the RGB image where the pinhole model (525 px,
+// centre 319.5, 239.5) puts it through the frame's world_from_rgb.
+TEST(NativeDataset, CheckerboardCornersAreInTheGroundTruth) {
+  testing::TempDir dir;
+  const auto s = sim::LoadScenario(testing::SourceDir() / "scenarios" / "calib_checkerboard.yaml");
+  sim::RenderOptions options;
+  options.out = dir / "out";
+  options.frames = 1;
+  sim::RenderDataset(s, options);
+  const auto gt = nlohmann::json::parse(ReadFile(dir / "out/k0/gt/000000.json"));
+  const auto pose = [](const nlohmann::json& j) {
+    Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) t.linear()(r, c) = j["R"][3 * r + c].get<double>();
+      t.translation()[r] = j["t"][r].get<double>();
+    }
+    return t;
+  };
+  const Eigen::Isometry3d world_from_board = pose(gt["objects"][0]["world_from_object"]);
+  const Eigen::Isometry3d rgb_from_world = pose(gt["world_from_rgb"]).inverse();
+  const auto& corners = gt["objects"][0]["corners"];
+  const std::vector<Eigen::Vector3d> printed = s.objects[0].shape.board.InnerCorners();
+  ASSERT_EQ(printed.size(), 24u);  // 7 x 5 squares: 6 x 4 inner corners
+  ASSERT_EQ(corners["world"].size(), 24u);
+  ASSERT_EQ(corners["rgb_px"].size(), 24u);
+  EXPECT_NEAR(printed[0].x(), -0.2, 1e-12);  // 2.5 squares of 8 cm left of the centre
+  EXPECT_NEAR(printed[0].y(), -0.12, 1e-12);
+  for (size_t i = 0; i < printed.size(); ++i) {
+    const Eigen::Vector3d w = world_from_board * printed[i];
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(corners["world"][i][k].get<double>(), w[k], 1e-9);
+    const Eigen::Vector3d r = rgb_from_world * w;
+    EXPECT_NEAR(corners["rgb_px"][i][0].get<double>(), 525 * r.x() / r.z() + 319.5, 1e-6);
+    EXPECT_NEAR(corners["rgb_px"][i][1].get<double>(), 525 * r.y() / r.z() + 239.5, 1e-6);
+  }
+}
+
 TEST(NativeDataset, SameSeedGivesIdenticalBytesWithOneAndTwoThreads) {
   testing::TempDir dir;
   const std::string scenario = (testing::SourceDir() / "scenarios" / "room_ball.yaml").string();

@@ -28,7 +28,7 @@ Rendered RenderBoth(const sim::Scenario& s, double t = 0) {
   rays.Render(s.sensors[0], &r.depth);
   sim::RgbRenderer gl(s);
   const auto& p = s.sensors[0].params;
-  gl.Render(p.rgb, p.WorldFromRgb(s.sensors[0].world_from_depth), rays.world_from_object(), &r.rgb);
+  gl.Render(p.rgb, p.WorldFromRgb(s.sensors[0].world_from_depth), rays.world_from_object(), &r.rgb, p.rgb_supersample);
   return r;
 }
 
@@ -139,6 +139,43 @@ TEST(RgbShading, MaterialVertexColourAndTextureShow) {
   EXPECT_LT(left.b, 10);
   EXPECT_GT(right.b, 80);
   EXPECT_LT(right.g, 10);
+}
+
+
+// A checkerboard 1.5 m ahead, facing the camera: its squares are black and white where the
+// pinhole model puts them, its depth is the board's plane, and supersampling keeps the labels
+// and the squares' insides while an edge pixel gets the share of each side it covers.
+TEST(Checkerboard, SquaresLandWhereThePinholeSaysAndSupersamplingAveragesEdges) {
+  const std::string board = "  - {name: board, class: background, shape: {checkerboard: {squares: [7, 5], square_m: 0.1}}, "
+                            "pose: {position: [0.0, 1.5, 1.0], rotation: {rpy_deg: [90, 0, 0]}}}\n";
+  const auto one = Parse(OneSensorScenario(board));
+  const auto three = Parse(OneSensorScenario(board, "    params: {rgb_supersample: 3}\n"));
+  const Rendered a = RenderBoth(one), b = RenderBoth(three);
+  const auto& p = one.sensors[0].params;
+  const Eigen::Isometry3d rgb_from_board = p.WorldFromRgb(one.sensors[0].world_from_depth).inverse() * one.objects[0].pose;
+  const Checkerboard& geometry = one.objects[0].shape.board;
+  for (int j = 0; j < geometry.rows; ++j)
+    for (int i = 0; i < geometry.cols; ++i) {
+      const Eigen::Vector3d centre((i + 0.5 - 0.5 * geometry.cols) * 0.1, (j + 0.5 - 0.5 * geometry.rows) * 0.1, 0);
+      const Eigen::Vector2d px = p.rgb.Project(rgb_from_board * centre);
+      const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+      const bool black = (i + j) % 2 == 0;
+      for (const Rendered* r : {&a, &b}) {
+        const Rgb8 c = r->rgb.rgb(u, v);
+        if (black) EXPECT_LT(c.r, 40) << i << "," << j;
+        else EXPECT_GT(c.r, 150) << i << "," << j;
+      }
+    }
+  EXPECT_NEAR(a.depth.depth_m(320, 240), 1.5, 1e-3);
+  size_t grey = 0, grey_native = 0;
+  for (int v = 0; v < p.rgb.height; ++v)
+    for (int u = 0; u < p.rgb.width; ++u) {
+      ASSERT_EQ(a.rgb.label(u, v), b.rgb.label(u, v)) << u << "," << v;  // the centre sample's
+      grey += b.rgb.rgb(u, v).r > 60 && b.rgb.rgb(u, v).r < 140;
+      grey_native += a.rgb.rgb(u, v).r > 60 && a.rgb.rgb(u, v).r < 140;
+    }
+  EXPECT_GT(grey, 500u);  // the squares' edges, partly covered
+  EXPECT_LT(grey_native, grey / 4);
 }
 
 }  // namespace

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <Eigen/Dense>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "algorithms/opencv_cpu.h"
 #include "core/check.h"
 
 namespace kinsim::algorithms {
@@ -14,7 +18,9 @@ std::vector<ParamField> CalibOptions::Fields() {
           {"blocks_y", &blocks_y, "blocks down the image, at most its height", AtLeast(1)},
           {"degree", EnumRef{&degree, {{"linear", 1}, {"quadratic", 2}}}, "the bias polynomial in the measured depth"},
           {"overlap_px", &overlap_px, "a block's fit also takes the samples this far outside it (px)", AtLeast(0)},
-          {"min_samples", &min_samples, "a block with fewer samples gets no correction", AtLeast(3)}};
+          {"min_samples", &min_samples, "a block with fewer samples borrows its neighbours' (or gets no correction)", AtLeast(3)},
+          {"borrow_rings", &borrow_rings, "rings of neighbouring blocks a block short of samples may borrow from", AtLeast(0)},
+          {"min_span_m", &min_span_m, "... or whose measured depths span less than this (m)", AtLeast(0)}};
 }
 
 void CalibOptions::Check() const {}
@@ -37,17 +43,18 @@ std::vector<std::array<int, 2>> BlocksOf(int size, int blocks, int overlap) {
 
 }  // namespace
 
-DepthCalibration::DepthCalibration(int width, int height, int blocks_x, int blocks_y, int degree, int overlap_px,
-                                   int min_samples)
-    : width_(width), height_(height), blocks_x_(blocks_x), blocks_y_(blocks_y), degree_(degree),
-      overlap_px_(overlap_px), min_samples_(min_samples) {
-  KINSIM_THROW_UNLESS(width > 0 && height > 0 && blocks_x >= 1 && blocks_y >= 1 && blocks_x <= width && blocks_y <= height,
-                      "depth calibration: ", blocks_x, " x ", blocks_y, " blocks on a ", width, " x ", height, " image");
-  KINSIM_THROW_UNLESS((degree == 1 || degree == 2) && overlap_px >= 0 && min_samples >= 3,
-                      "depth calibration: degree ", degree, ", overlap ", overlap_px, " px, ", min_samples, " samples per block");
-  sums_.resize(static_cast<size_t>(blocks_x) * blocks_y);
-  blocks_of_u_ = BlocksOf(width, blocks_x, overlap_px);
-  blocks_of_v_ = BlocksOf(height, blocks_y, overlap_px);
+DepthCalibration::DepthCalibration(int width, int height, const CalibOptions& options)
+    : width_(width), height_(height), o_(options) {
+  KINSIM_THROW_UNLESS(width > 0 && height > 0 && o_.blocks_x >= 1 && o_.blocks_y >= 1 && o_.blocks_x <= width &&
+                          o_.blocks_y <= height,
+                      "depth calibration: ", o_.blocks_x, " x ", o_.blocks_y, " blocks on a ", width, " x ", height, " image");
+  KINSIM_THROW_UNLESS((o_.degree == 1 || o_.degree == 2) && o_.overlap_px >= 0 && o_.min_samples >= 3 &&
+                          o_.borrow_rings >= 0 && o_.min_span_m >= 0,
+                      "depth calibration: degree ", o_.degree, ", overlap ", o_.overlap_px, " px, ", o_.min_samples,
+                      " samples per block, ", o_.borrow_rings, " rings to borrow from, a span of ", o_.min_span_m, " m");
+  sums_.resize(static_cast<size_t>(o_.blocks_x) * o_.blocks_y);
+  blocks_of_u_ = BlocksOf(width, o_.blocks_x, o_.overlap_px);
+  blocks_of_v_ = BlocksOf(height, o_.blocks_y, o_.overlap_px);
 }
 
 void DepthCalibration::Add(const Image<float>& measured, const Image<float>& truth) {
@@ -55,36 +62,62 @@ void DepthCalibration::Add(const Image<float>& measured, const Image<float>& tru
                           truth.height() == height_,
                       "depth calibration: a ", measured.width(), " x ", measured.height(), " capture for a ", width_, " x ",
                       height_, " sensor");
-  for (int v = 0; v < height_; ++v) {
-    const auto [by0, by1] = blocks_of_v_[v];
+  for (int v = 0; v < height_; ++v)
     for (int u = 0; u < width_; ++u) {
       const double z = measured(u, v), t = truth(u, v);
-      if (z <= 0 || t <= 0) continue;
-      const double z2 = z * z, e = z - t;
-      const auto [bx0, bx1] = blocks_of_u_[u];
-      for (int by = by0; by <= by1; ++by)
-        for (int bx = bx0; bx <= bx1; ++bx) {
-          Sums& s = sums_[static_cast<size_t>(by) * blocks_x_ + bx];
-          s.ata[0] += z2 * z2, s.ata[1] += z2 * z, s.ata[2] += z2, s.ata[3] += z2, s.ata[4] += z, s.ata[5] += 1;
-          s.atb[0] += z2 * e, s.atb[1] += z * e, s.atb[2] += e;
-          s.z_min = std::min(s.z_min, z), s.z_max = std::max(s.z_max, z);
-          ++s.n;
-        }
-      ++samples_;
+      if (z > 0 && t > 0) Accumulate(u, v, z, t);
     }
-  }
+}
+
+void DepthCalibration::AddSample(int u, int v, double z, double t) {
+  KINSIM_THROW_UNLESS(u >= 0 && v >= 0 && u < width_ && v < height_ && z > 0 && t > 0, "depth calibration: sample (", u,
+                      ", ", v, ") of ", z, " m against ", t, " m on a ", width_, " x ", height_, " sensor");
+  Accumulate(u, v, z, t);
+}
+
+void DepthCalibration::Accumulate(int u, int v, double z, double t) {
+  const double z2 = z * z, e = z - t;
+  const auto [by0, by1] = blocks_of_v_[v];
+  const auto [bx0, bx1] = blocks_of_u_[u];
+  for (int by = by0; by <= by1; ++by)
+    for (int bx = bx0; bx <= bx1; ++bx) {
+      Sums& s = sums_[static_cast<size_t>(by) * o_.blocks_x + bx];
+      s.ata[0] += z2 * z2, s.ata[1] += z2 * z, s.ata[2] += z2, s.ata[3] += z2, s.ata[4] += z, s.ata[5] += 1;
+      s.atb[0] += z2 * e, s.atb[1] += z * e, s.atb[2] += e;
+      s.z_min = std::min(s.z_min, z), s.z_max = std::max(s.z_max, z);
+      ++s.n;
+    }
+  ++samples_;
+}
+
+void DepthCalibration::Sums::operator+=(const Sums& o) {
+  for (size_t i = 0; i < ata.size(); ++i) ata[i] += o.ata[i];
+  for (size_t i = 0; i < atb.size(); ++i) atb[i] += o.atb[i];
+  z_min = std::min(z_min, o.z_min), z_max = std::max(z_max, o.z_max);
+  n += o.n;
 }
 
 void DepthCalibration::Fit() {
   // Each block's coefficients, then per pixel by bilinear interpolation between block centres.
   std::vector<Eigen::Vector3d> coef(sums_.size(), Eigen::Vector3d::Zero());
+  // The measured depths each block's fit spans: the correction holds its value beyond them
+  // rather than extrapolate the polynomial (a block seen only far away, at the image's edge).
+  std::vector<Eigen::Vector2d> span(sums_.size(), Eigen::Vector2d(1e30, 0));  // empty: no data
   for (size_t k = 0; k < sums_.size(); ++k) {
-    const Sums& s = sums_[k];
-    if (s.n < static_cast<size_t>(min_samples_)) continue;
+    Sums s = sums_[k];
+    const int bx = static_cast<int>(k % o_.blocks_x), by = static_cast<int>(k / o_.blocks_x);
+    const auto short_of_data = [&] { return s.n < static_cast<size_t>(o_.min_samples) || s.z_max - s.z_min < o_.min_span_m; };
+    for (int ring = 1; ring <= o_.borrow_rings && short_of_data(); ++ring)
+      for (int y = by - ring; y <= by + ring; ++y)
+        for (int x = bx - ring; x <= bx + ring; ++x)
+          if (std::max(std::abs(x - bx), std::abs(y - by)) == ring && x >= 0 && y >= 0 && x < o_.blocks_x && y < o_.blocks_y)
+            s += sums_[static_cast<size_t>(y) * o_.blocks_x + x];
+    if (s.n < static_cast<size_t>(o_.min_samples)) continue;
+    span[k] = {s.z_min, s.z_max};
     Eigen::Matrix3d m;
     m << s.ata[0], s.ata[1], s.ata[2], s.ata[1], s.ata[3], s.ata[4], s.ata[2], s.ata[4], s.ata[5];
     const Eigen::Vector3d rhs(s.atb[0], s.atb[1], s.atb[2]);
-    if (degree_ == 2 && s.z_max - s.z_min > 0.5) {  // depths spread enough for a quadratic
+    if (o_.degree == 2 && s.z_max - s.z_min > 0.5) {  // depths spread enough for a quadratic
       coef[k] = m.ldlt().solve(rhs);
     } else if (s.z_max - s.z_min > 0.1) {  // a line
       coef[k].tail<2>() = m.bottomRightCorner<2, 2>().ldlt().solve(rhs.tail<2>());
@@ -94,18 +127,27 @@ void DepthCalibration::Fit() {
     if (!coef[k].allFinite()) coef[k].setZero();
   }
   a_ = Image<float>(width_, height_), b_ = Image<float>(width_, height_), c_ = Image<float>(width_, height_);
-  const double bw = static_cast<double>(width_) / blocks_x_, bh = static_cast<double>(height_) / blocks_y_;
+  lo_ = Image<float>(width_, height_), hi_ = Image<float>(width_, height_);
+  const double bw = static_cast<double>(width_) / o_.blocks_x, bh = static_cast<double>(height_) / o_.blocks_y;
   for (int v = 0; v < height_; ++v) {
-    const double gy = std::clamp((v + 0.5) / bh - 0.5, 0.0, blocks_y_ - 1.0);
-    const int y0 = std::min(static_cast<int>(gy), blocks_y_ - 1), y1 = std::min(y0 + 1, blocks_y_ - 1);
+    const double gy = std::clamp((v + 0.5) / bh - 0.5, 0.0, o_.blocks_y - 1.0);
+    const int y0 = std::min(static_cast<int>(gy), o_.blocks_y - 1), y1 = std::min(y0 + 1, o_.blocks_y - 1);
     const double fy = gy - y0;
     for (int u = 0; u < width_; ++u) {
-      const double gx = std::clamp((u + 0.5) / bw - 0.5, 0.0, blocks_x_ - 1.0);
-      const int x0 = std::min(static_cast<int>(gx), blocks_x_ - 1), x1 = std::min(x0 + 1, blocks_x_ - 1);
+      const double gx = std::clamp((u + 0.5) / bw - 0.5, 0.0, o_.blocks_x - 1.0);
+      const int x0 = std::min(static_cast<int>(gx), o_.blocks_x - 1), x1 = std::min(x0 + 1, o_.blocks_x - 1);
       const double fx = gx - x0;
-      const auto at = [&](int x, int y) -> const Eigen::Vector3d& { return coef[static_cast<size_t>(y) * blocks_x_ + x]; };
+      const auto at = [&](int x, int y) -> const Eigen::Vector3d& { return coef[static_cast<size_t>(y) * o_.blocks_x + x]; };
       const Eigen::Vector3d k = (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x1, y0)) + fy * ((1 - fx) * at(x0, y1) + fx * at(x1, y1));
       a_(u, v) = static_cast<float>(k[0]), b_(u, v) = static_cast<float>(k[1]), c_(u, v) = static_cast<float>(k[2]);
+      // The span: the widest of the four blocks' with data (none: no limit).
+      double lo = 1e30, hi = 0;
+      for (const auto& [x, y] : {std::pair{x0, y0}, {x1, y0}, {x0, y1}, {x1, y1}}) {
+        const Eigen::Vector2d& r = span[static_cast<size_t>(y) * o_.blocks_x + x];
+        lo = std::min(lo, r[0]), hi = std::max(hi, r[1]);
+      }
+      if (lo > hi) lo = 0, hi = 1e30;
+      lo_(u, v) = static_cast<float>(lo), hi_(u, v) = static_cast<float>(hi);
     }
   }
 }
@@ -118,11 +160,31 @@ void DepthCalibration::Apply(Image<float>* depth) const {
   const float* __restrict a = a_.data();
   const float* __restrict b = b_.data();
   const float* __restrict c = c_.data();
+  const float* __restrict lo = lo_.data();
+  const float* __restrict hi = hi_.data();
   const size_t n = depth->size();
   for (size_t i = 0; i < n; ++i) {
-    const float e = (a[i] * z[i] + b[i]) * z[i] + c[i];
+    const float zc = std::min(std::max(z[i], lo[i]), hi[i]);
+    const float e = (a[i] * zc + b[i]) * zc + c[i];
     z[i] = z[i] > 0.f ? z[i] - e : 0.f;
   }
+}
+
+std::vector<Eigen::Vector2f> FindBoardCorners(const Image<Rgb8>& rgb, const Checkerboard& board) {
+  if (rgb.empty()) return {};
+  cv::Mat gray;
+  cv::cvtColor(cv::Mat(rgb.height(), rgb.width(), CV_8UC3, const_cast<Rgb8*>(rgb.data())), gray, cv::COLOR_RGB2GRAY);
+  std::vector<cv::Point2f> found;
+  const cv::Size inner(board.cols - 1, board.rows - 1);
+  if (!cv::findChessboardCorners(gray, inner, found,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
+    return {};
+  cv::cornerSubPix(gray, found, {5, 5}, {-1, -1},
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+  std::vector<Eigen::Vector2f> out;
+  out.reserve(found.size());
+  for (const auto& p : found) out.emplace_back(p.x, p.y);
+  return out;
 }
 
 namespace {
@@ -144,7 +206,7 @@ class BlockCalibration final : public DepthCalibrator {
   explicit BlockCalibration(const CalibOptions& o) : o_(o) {}
   DepthCalibration Fit(int width, int height, const std::vector<DepthCapture>& captures) override {
     if (width <= 0 || height <= 0 || captures.empty()) return {};  // nothing to fit: the identity
-    DepthCalibration calibration(width, height, o_.blocks_x, o_.blocks_y, o_.degree, o_.overlap_px, o_.min_samples);
+    DepthCalibration calibration(width, height, o_);
     for (const DepthCapture& c : captures) calibration.Add(*c.measured, *c.truth);
     calibration.Fit();
     return calibration;
@@ -152,6 +214,82 @@ class BlockCalibration final : public DepthCalibrator {
 
  private:
   CalibOptions o_;
+};
+
+struct BoardCalibOptions : CalibOptions {
+  int window_px = 4;
+
+  BoardCalibOptions() { min_samples = 250, borrow_rings = 3, min_span_m = 2.0; }
+  std::vector<ParamField> Fields() {
+    std::vector<ParamField> f = CalibOptions::Fields();
+    f.push_back({"window_px", &window_px, "half size of the window of depth pixels taken around each corner (px)", In(0, 16)});
+    return f;
+  }
+};
+
+/// Seed 001's procedure (Sec. 3.1): in each view the board's inner corners are found in the RGB
+/// image and its pose by solvePnP (planar, IPPE); each corner, carried into the depth camera
+/// through the device's extrinsics, lands on a depth pixel, and the depth pixels of a small
+/// window around it are samples of measured depth against the depth of the board's plane
+/// along their rays (z_d against z_c, Fig. 7). The blocks are fitted as the wall variants'.
+class BoardCalibration final : public DepthCalibrator {
+ public:
+  explicit BoardCalibration(const BoardCalibOptions& o) : o_(o) { PinOpenCvCpu(); }
+
+  void AddView(const RgbdFrame& frame, const Checkerboard& board) override {
+    const std::vector<Eigen::Vector2f> corners = FindBoardCorners(frame.rgb, board);
+    if (corners.empty()) return;
+    const PinholeCamera& d = frame.depth_camera;
+    if (!calibration_) {
+      calibration_.emplace(d.width, d.height, o_);
+    }
+    std::vector<cv::Point3f> object;
+    for (const Eigen::Vector3d& c : board.InnerCorners())
+      object.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()));
+    std::vector<cv::Point2f> image;
+    for (const auto& c : corners) image.emplace_back(c.x(), c.y());
+    const PinholeCamera& k = frame.rgb_camera;
+    const cv::Matx33d camera(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    cv::Vec3d rvec, tvec;
+    if (!cv::solvePnP(object, image, camera, cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE)) return;
+    cv::Matx33d r;
+    cv::Rodrigues(rvec, r);
+    Eigen::Isometry3d rgb_from_board = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) rgb_from_board.linear()(i, j) = r(i, j);
+      rgb_from_board.translation()[i] = tvec[i];
+    }
+    // The corners may come in reverse order: the plane and the corners' set are the same.
+    const Eigen::Isometry3d depth_from_board = frame.rgb_from_depth.inverse() * rgb_from_board;
+    const Eigen::Vector3d n = depth_from_board.linear().col(2);
+    const double offset = n.dot(depth_from_board.translation());  // n . p = offset on the board
+    const int w = o_.window_px;
+    for (const Eigen::Vector3d& c : board.InnerCorners()) {
+      const Eigen::Vector3d p = depth_from_board * c;
+      if (p.z() <= 0) continue;
+      const Eigen::Vector2d px = d.Project(p);
+      const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
+      for (int v = v0 - w; v <= v0 + w; ++v)
+        for (int u = u0 - w; u <= u0 + w; ++u) {
+          if (u < 0 || v < 0 || u >= d.width || v >= d.height) continue;
+          const float z = frame.depth_m(u, v);
+          const double along = n.dot(Eigen::Vector3d((u - d.cx) / d.fx, (v - d.cy) / d.fy, 1.0));
+          if (z <= 0 || along <= 1e-6) continue;
+          calibration_->AddSample(u, v, z, offset / along);
+        }
+    }
+  }
+
+  DepthCalibration Fit(int width, int height, const std::vector<DepthCapture>&) override {
+    if (!calibration_ || width <= 0 || height <= 0) return {};  // no board seen: the identity
+    DepthCalibration out = *calibration_;
+    out.Fit();
+    return out;
+  }
+
+ private:
+  BoardCalibOptions o_;
+  std::optional<DepthCalibration> calibration_;
 };
 
 }  // namespace
@@ -172,6 +310,11 @@ void RegisterCalib(Registry& registry) {
       registry, "calib.regional_quadratic",
       "a quadratic per block of 20 x 15, each fitted with 16 px of its neighbours, interpolated (seed 001, Fig. 7d)",
       CalibOptions{});
+  AddVariant<DepthCalibrator, BoardCalibration>(
+      registry, "calib.regional_quadratic_checkerboard",
+      "as calib.regional_quadratic, fitted on the device's own views of a checkerboard: corners by OpenCV, the board's "
+      "pose by solvePnP, the depth pixels around each corner against the board's plane (seed 001, Sec. 3.1)",
+      BoardCalibOptions{});
 }
 
 }  // namespace kinsim::algorithms

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,13 +26,18 @@ std::string BinKey(const char* stat, int bin) {
 }
 
 /// Depth calibration (seed 001, Fig. 7) of every device of the rig: each fitted on its own
-/// training walls, scored on walls it never saw (HeldOutWalls). The residual bias is measured
-/// per tile of kCalibTilePx: the mean of (corrected - true) depth over the tile's pixels, so
-/// that the per-pixel noise (a few mm, which no calibration removes) averages out, binned by
-/// the tile's mean true depth.
+/// training walls, or on the scene's views of its checkerboard (the board variant: every frame
+/// of the scenario, fitted after the last), and scored on walls it never saw (HeldOutWalls).
+/// The residual bias is measured per tile of kCalibTilePx: the mean of (corrected - true) depth
+/// over the tile's pixels, so that the per-pixel noise (a few mm, which no calibration removes)
+/// averages out, binned by the tile's mean true depth.
 class CalibEvaluator final : public TaskEvaluator {
  public:
-  explicit CalibEvaluator(std::unique_ptr<algorithms::DepthCalibrator> algorithm) : algorithm_(std::move(algorithm)) {}
+  CalibEvaluator(const algorithms::Registry& registry, const std::string& variant, const sim::Scenario& scenario)
+      : registry_(registry), variant_(variant) {
+    for (const sim::ObjectSpec& o : scenario.objects)
+      if (o.shape.kind == sim::ShapeSpec::Kind::kCheckerboard && !board_) board_ = o.shape.board;
+  }
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
     algorithms::RigFrame rig;
@@ -40,13 +46,26 @@ class CalibEvaluator final : public TaskEvaluator {
   }
 
   void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
-    if (calibrated_) return;  // a device is calibrated once; the scene's frames are not its input
-    calibrated_ = true;
+    if (fitted_) return;  // a device is calibrated once
+    while (calibrators_.size() < rig.sensors.size()) {
+      calibrators_.push_back(registry_.MakeAs<algorithms::DepthCalibrator>(variant_));
+      device_ms_.push_back(0);
+    }
+    // The board's views are the scene's frames; without a board they are not the input.
+    if (board_) {
+      for (size_t k = 0; k < rig.sensors.size(); ++k)
+        device_ms_[k] += TimeMs([&] { calibrators_[k]->AddView(rig.sensors[k], *board_); });
+      if (truth.truth().index + 1 < truth.scenario().frames) return;
+    }
+    fitted_ = true;
     for (size_t k = 0; k < rig.sensors.size(); ++k) {
       const CalibrationSession& session = truth.Calibration(static_cast<int>(k));
       const PinholeCamera& camera = rig.sensors[k].depth_camera;
       algorithms::DepthCalibration calibration;
-      frame_ms_.push_back(TimeMs([&] { calibration = algorithm_->Fit(camera.width, camera.height, session.training.Captures()); }));
+      // The device's time: its views and its fit.
+      frame_ms_.push_back(device_ms_[k] + TimeMs([&] {
+                            calibration = calibrators_[k]->Fit(camera.width, camera.height, session.training.Captures());
+                          }));
       for (size_t c = 0; c < session.held_out.measured.size(); ++c) {
         Image<float> corrected = session.held_out.measured[c];
         calibration.Apply(&corrected);
@@ -111,8 +130,12 @@ class CalibEvaluator final : public TaskEvaluator {
       }
   }
 
-  std::unique_ptr<algorithms::DepthCalibrator> algorithm_;
-  bool calibrated_ = false;
+  const algorithms::Registry& registry_;
+  std::string variant_;
+  std::optional<Checkerboard> board_;                                  // the scene's, if any
+  std::vector<std::unique_ptr<algorithms::DepthCalibrator>> calibrators_;  // one per device
+  std::vector<double> device_ms_;                                        // each device's views so far
+  bool fitted_ = false;
   Bin bins_[kBins];
   struct Tile {
     int u, v;
@@ -122,7 +145,7 @@ class CalibEvaluator final : public TaskEvaluator {
 };
 
 std::unique_ptr<TaskEvaluator> MakeCalib(const EvaluatorInputs& in) {
-  return std::make_unique<CalibEvaluator>(in.registry.MakeAs<algorithms::DepthCalibrator>(in.variant.name));
+  return std::make_unique<CalibEvaluator>(in.registry, in.variant.name, in.scenario);
 }
 
 std::vector<MetricSpec> CalibMetrics() {
@@ -142,8 +165,8 @@ std::vector<MetricSpec> CalibMetrics() {
 
 TaskSpec CalibTask() {
   TaskSpec t{"calib",
-             "depth-bias calibration (seed 001, Fig. 7): each device of the rig fitted on its own flat-wall captures, "
-             "scored on walls at other depths and angles",
+             "depth-bias calibration (seed 001, Fig. 7): each device of the rig fitted on its own flat-wall captures "
+             "or its views of the scene's checkerboard, scored on walls at other depths and angles",
              false,
              [](const sim::Scenario& s) {
                return !s.depth_calibration.empty() || std::count(s.tasks.begin(), s.tasks.end(), "calib") > 0;
