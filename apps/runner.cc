@@ -349,7 +349,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       const auto r0 = Clock::now();
       simulator.Render(i, seed, &truth, &frames);
       out.render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
-      TakeFrames(i, truth.time_s, calibrations, &frames, &rig);
+      TakeFrames(scenario, truth, seed, calibrations, &frames, &rig);
       sim::SensorFrame& f = frames[0];
       TruthFrame truth_frame(scenario, truth, f, input, seed);
       // The variants of a frame are independent of one another (each has its own algorithm

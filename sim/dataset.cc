@@ -32,14 +32,15 @@ json Pose(const Eigen::Isometry3d& pose) {
 
 /// A checkerboard's inner corners (Checkerboard::InnerCorners order): world position (m) and
 /// where the RGB camera sees them (px; null behind the camera), occlusion aside.
-json CornersJson(const Checkerboard& board, const Eigen::Isometry3d& world_from_object, const SensorSpec& sensor) {
-  const Eigen::Isometry3d rgb_from_object = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * world_from_object;
+json CornersJson(const Checkerboard& board, const Eigen::Isometry3d& world_from_object, const KinectParams& params,
+                 const Eigen::Isometry3d& world_from_depth) {
+  const Eigen::Isometry3d rgb_from_object = params.WorldFromRgb(world_from_depth).inverse() * world_from_object;
   json world = json::array(), rgb = json::array();
   for (const Eigen::Vector3d& c : board.InnerCorners()) {
     const Eigen::Vector3d w = world_from_object * c, r = rgb_from_object * c;
     world.push_back({w.x(), w.y(), w.z()});
     if (r.z() > 0) {
-      const Eigen::Vector2d px = sensor.params.rgb.Project(r);
+      const Eigen::Vector2d px = params.rgb.Project(r);
       rgb.push_back({px.x(), px.y()});
     } else {
       rgb.push_back(nullptr);
@@ -83,6 +84,7 @@ json SensorsJson(const Scenario& s) {
         {"world_from_depth", Pose(sensor.world_from_depth)},
         {"world_from_rgb", Pose(p.WorldFromRgb(sensor.world_from_depth))},
         {"world_from_projector", Pose(p.WorldFromProjector(sensor.world_from_depth))},
+        {"moves", sensor.motion.kind != Motion::Kind::kStatic},  // then each frame's gt has its pose
         {"depth_scale_mm", 1.0},
         {"params",
          {{"baseline_m", p.baseline_m},
@@ -293,6 +295,7 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
     std::vector<std::pair<fs::path, std::function<std::string()>>> jobs;
     for (size_t s = 0; s < scenario.sensors.size(); ++s) {
       const SensorSpec& sensor = scenario.sensors[s];
+      const Eigen::Isometry3d& world_from_depth = truth.world_from_depth[s];  // where it is at this frame
       const SensorFrame& sf = sensor_frames[s];
       const fs::path dir = options.out / sensor.name;
       jobs.emplace_back(dir / "depth" / FrameName(f, "png"), [&sf] { return EncodeDepthPng(sf.noisy.depth_m); });
@@ -312,17 +315,18 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
         objects.push_back({{"id", o + 1},
                            {"name", scenario.objects[o].name},
                            {"world_from_object", Pose(truth.world_from_object[o])},
-                           {"camera_from_object", Pose(sensor.world_from_depth.inverse() * truth.world_from_object[o])},
+                           {"camera_from_object", Pose(world_from_depth.inverse() * truth.world_from_object[o])},
                            {"visible_pixels", sf.visible_pixels[o]},
                            {"visible_pixels_rgb", sf.visible_pixels_rgb[o]}});
         if (scenario.objects[o].shape.kind == ShapeSpec::Kind::kCheckerboard)
-          objects.back()["corners"] = CornersJson(scenario.objects[o].shape.board, truth.world_from_object[o], sensor);
+          objects.back()["corners"] =
+              CornersJson(scenario.objects[o].shape.board, truth.world_from_object[o], sensor.params, world_from_depth);
       }
       const json gt = {{"frame", f},
                        {"time_s", truth.time_s},
-                       {"world_from_depth", Pose(sensor.world_from_depth)},
-                       {"world_from_rgb", Pose(sensor.params.WorldFromRgb(sensor.world_from_depth))},
-                       {"world_from_projector", Pose(sensor.params.WorldFromProjector(sensor.world_from_depth))},
+                       {"world_from_depth", Pose(world_from_depth)},
+                       {"world_from_rgb", Pose(sensor.params.WorldFromRgb(world_from_depth))},
+                       {"world_from_projector", Pose(sensor.params.WorldFromProjector(world_from_depth))},
                        {"objects", objects}};
       std::string text = gt.dump() + "\n";
       jobs.emplace_back(dir / "gt" / FrameName(f, "json"), [text] { return text; });

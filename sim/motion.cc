@@ -41,6 +41,34 @@ void BallisticState(const Ballistic& b,
   *velocity = Eigen::Vector3d(b.velocity.x(), b.velocity.y(), vy);
 }
 
+namespace {
+
+/// Linear position and slerped rotation between the keyframes around t, clamped at the ends.
+Eigen::Isometry3d KeyframePose(const std::vector<Keyframe>& k, double t) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  if (t <= k.front().t || k.size() == 1) {
+    pose.linear() = k.front().rotation.toRotationMatrix();
+    pose.translation() = k.front().position;
+  } else if (t >= k.back().t) {
+    pose.linear() = k.back().rotation.toRotationMatrix();
+    pose.translation() = k.back().position;
+  } else {
+    const auto next = std::upper_bound(k.begin(), k.end(), t, [](double x, const Keyframe& f) { return x < f.t; });
+    const Keyframe& a = *(next - 1);
+    const Keyframe& b = *next;
+    const double s = (t - a.t) / (b.t - a.t);
+    pose.linear() = a.rotation.slerp(s, b.rotation).toRotationMatrix();
+    pose.translation() = (1 - s) * a.position + s * b.position;
+  }
+  return pose;
+}
+
+}  // namespace
+
+Eigen::Isometry3d WorldFromDepth(const SensorSpec& sensor, double t) {
+  return sensor.motion.kind == Motion::Kind::kKeyframes ? KeyframePose(sensor.motion.keyframes, t) : sensor.world_from_depth;
+}
+
 Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t) {
   const Motion& m = object.motion;
   switch (m.kind) {
@@ -53,26 +81,8 @@ Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t) {
       pose.translation() = p;
       return pose;
     }
-    case Motion::Kind::kKeyframes: {
-      const auto& k = m.keyframes;
-      Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-      if (t <= k.front().t || k.size() == 1) {
-        pose.linear() = k.front().rotation.toRotationMatrix();
-        pose.translation() = k.front().position;
-      } else if (t >= k.back().t) {
-        pose.linear() = k.back().rotation.toRotationMatrix();
-        pose.translation() = k.back().position;
-      } else {
-        const auto next = std::upper_bound(k.begin(), k.end(), t,
-                                           [](double x, const Keyframe& f) { return x < f.t; });
-        const Keyframe& a = *(next - 1);
-        const Keyframe& b = *next;
-        const double s = (t - a.t) / (b.t - a.t);
-        pose.linear() = a.rotation.slerp(s, b.rotation).toRotationMatrix();
-        pose.translation() = (1 - s) * a.position + s * b.position;
-      }
-      return pose;
-    }
+    case Motion::Kind::kKeyframes:
+      return KeyframePose(m.keyframes, t);
   }
   return object.pose;
 }

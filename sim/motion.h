@@ -11,6 +11,9 @@ namespace kinsim::sim {
 /// world_from_object of `object` at time t (s).
 Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t);
 
+/// world_from_depth of `sensor` at time t (s): its pose, or its keyframes'.
+Eigen::Isometry3d WorldFromDepth(const SensorSpec& sensor, double t);
+
 /// Position and velocity at time t of a ballistic body whose lowest point sits
 /// `contact_height` below its origin. Bounces lose speed by `restitution`; once the bounce
 /// speed falls below 1 mm/s the body rests on the floor (and slides on with its horizontal

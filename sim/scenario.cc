@@ -449,7 +449,7 @@ class Loader {
   }
 
   SensorSpec ParseSensor(const Node& n) {
-    n.ExpectMap({"name", "model", "noise", "pose", "params"});
+    n.ExpectMap({"name", "model", "noise", "pose", "motion", "pose_error", "params"});
     SensorSpec s;
     const Node name = n.Get("name");
     s.name = name.String();
@@ -470,6 +470,15 @@ class Loader {
       }
     }
     s.world_from_depth = ParsePose(n.Get("pose"));
+    if (auto m = n.Find("motion")) {
+      if (m->Has("ballistic")) m->Fail("a sensor moves by keyframes");
+      ParseMotion(*m, s.world_from_depth, 0, &s.motion);
+    }
+    if (auto e = n.Find("pose_error")) {
+      e->ExpectMap({"rotation_deg", "translation_m"});
+      if (auto r = e->Find("rotation_deg")) s.pose_error.rotation_deg = r->InRange(0, 180);
+      if (auto t = e->Find("translation_m")) s.pose_error.translation_m = t->InRange(0, 10);
+    }
     s.params = ParseParams(n.Find("params"));
     if (s.params.device_seed == 0) s.params.device_seed = Mix64(HashKey(s.name)) | 1;
     return s;
@@ -511,7 +520,7 @@ class Loader {
         for (const auto& v : part.positions) lowest = std::min(lowest, (r * v).z());
     }
     o.contact_height = -lowest;
-    if (auto m = n.Find("motion")) ParseMotion(*m, &o);
+    if (auto m = n.Find("motion")) ParseMotion(*m, o.pose, o.contact_height, &o.motion);
     return o;
   }
 
@@ -596,10 +605,12 @@ class Loader {
     return resolved;
   }
 
-  void ParseMotion(const Node& n, ObjectSpec* o) {
+  /// Motion from `pose` (the static pose keyframes default to) for a body whose lowest point is
+  /// `contact_height` below its origin.
+  void ParseMotion(const Node& n, const Eigen::Isometry3d& pose, double contact_height, Motion* motion) {
     n.ExpectMap({"keyframes", "ballistic"});
     if (n.yaml().size() != 1) n.Fail("give exactly one of keyframes or ballistic");
-    Motion& m = o->motion;
+    Motion& m = *motion;
     if (auto k = n.Find("keyframes")) {
       m.kind = Motion::Kind::kKeyframes;
       if (k->SequenceSize() == 0) k->Fail("at least one keyframe is needed");
@@ -611,9 +622,8 @@ class Loader {
         key.t = t.Double();
         if (!m.keyframes.empty() && key.t <= m.keyframes.back().t)
           t.Fail("keyframe times must increase strictly");
-        key.position = f.Has("position") ? Eigen::Vector3d(f.Get("position").Vec3())
-                                         : Eigen::Vector3d(o->pose.translation());
-        key.rotation = Eigen::Quaterniond(o->pose.linear());
+        key.position = f.Has("position") ? Eigen::Vector3d(f.Get("position").Vec3()) : Eigen::Vector3d(pose.translation());
+        key.rotation = Eigen::Quaterniond(pose.linear());
         if (f.Has("rotation") && f.Has("quaternion")) f.Fail("give at most one of rotation or quaternion");
         if (auto r = f.Find("rotation")) key.rotation = ParseRotation(*r);
         if (auto q = f.Find("quaternion")) key.rotation = ParseQuaternion(*q);
@@ -624,15 +634,14 @@ class Loader {
       b.ExpectMap({"position", "velocity", "restitution", "gravity", "floor_z"});
       m.kind = Motion::Kind::kBallistic;
       Ballistic& bal = m.ballistic;
-      bal.position = b.Has("position") ? Eigen::Vector3d(b.Get("position").Vec3())
-                                       : Eigen::Vector3d(o->pose.translation());
+      bal.position = b.Has("position") ? Eigen::Vector3d(b.Get("position").Vec3()) : Eigen::Vector3d(pose.translation());
       if (auto v = b.Find("velocity")) bal.velocity = v->Vec3();
       if (auto e = b.Find("restitution")) bal.restitution = e->InRange(0, 1);
       if (auto g = b.Find("gravity")) bal.gravity = g->InRange(1e-3, 1000);
       if (auto f = b.Find("floor_z")) bal.floor_z = f->Double();
-      if (bal.position.z() - o->contact_height < bal.floor_z - 1e-6)
+      if (bal.position.z() - contact_height < bal.floor_z - 1e-6)
         b.Fail("the body starts below the floor (its lowest point is " +
-               std::to_string(bal.position.z() - o->contact_height) + " m)");
+               std::to_string(bal.position.z() - contact_height) + " m)");
     }
   }
 

@@ -74,11 +74,21 @@ struct ObjectSpec {
   double contact_height = 0;
 };
 
+/// What the algorithms are told of a sensor's pose, per frame: the true pose off by a
+/// rotation of rotation_deg about a random axis and a translation of translation_m in a random
+/// direction (drawn from the run's seed), as imperfect tracking or extrinsics give it.
+struct PoseError {
+  double rotation_deg = 0;
+  double translation_m = 0;
+};
+
 struct SensorSpec {
   std::string name;
   std::string model = "kinect_v1";
   std::string noise = "statistical";  // ideal | statistical | speckle
-  Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();  // IR camera pose
+  Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();  // IR camera pose (static)
+  Motion motion;  // static, or keyframes (a handheld sensor); the pose of frame i is in FrameTruth
+  PoseError pose_error;
   KinectParams params;
 };
 

@@ -1,5 +1,7 @@
 #include "sim/simulator.h"
 
+#include "sim/motion.h"
+
 #include "core/rng.h"
 
 namespace kinsim::sim {
@@ -38,14 +40,18 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
   truth->index = index;
   truth->time_s = t;
   truth->world_from_object = rays_->world_from_object();
+  posed_ = scenario_.sensors;
+  truth->world_from_depth.resize(posed_.size());
+  for (size_t s = 0; s < posed_.size(); ++s)
+    truth->world_from_depth[s] = posed_[s].world_from_depth = WorldFromDepth(scenario_.sensors[s], t);
   frames->resize(scenario_.sensors.size());
   const size_t n_objects = scenario_.objects.size();
-  for (size_t s = 0; s < scenario_.sensors.size(); ++s) {
-    const SensorSpec& sensor = scenario_.sensors[s];
+  for (size_t s = 0; s < posed_.size(); ++s) {
+    const SensorSpec& sensor = posed_[s];
     SensorFrame& f = (*frames)[s];
     rays_->Render(sensor, &f.ideal);
-    if (noise_[s]->NeedsOtherProjectors() && scenario_.sensors.size() > 1)
-      rays_->OtherProjectors(scenario_.sensors, s, &f.ideal);
+    if (noise_[s]->NeedsOtherProjectors() && posed_.size() > 1)
+      rays_->OtherProjectors(posed_, s, &f.ideal);
     else
       f.ideal.ir_other = Image<float>();
     Rng rng(SubSeed(seed, sensor.name, static_cast<uint64_t>(index)));

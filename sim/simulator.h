@@ -33,6 +33,7 @@ struct FrameTruth {
   int index = 0;
   double time_s = 0;
   std::vector<Eigen::Isometry3d> world_from_object;  // objects[i]
+  std::vector<Eigen::Isometry3d> world_from_depth;   // sensors[i], where each is at this frame
 };
 
 class Simulator {
@@ -55,6 +56,7 @@ class Simulator {
   std::unique_ptr<RayScene> rays_;
   std::unique_ptr<RgbRenderer> rgb_;
   std::vector<std::unique_ptr<NoiseModel>> noise_;
+  std::vector<SensorSpec> posed_;  // the sensors at the frame being rendered
 };
 
 }  // namespace kinsim::sim

@@ -172,6 +172,32 @@ TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
 
 // The rig: every sensor's frame, with its own extrinsics. Each sensor's floor pixels, moved by
 // its world_from_depth, lie on the world floor (z = 0) within the depth noise, and the depth is
+// What a sensor reports of its pose: the truth, or with pose_error the truth turned by exactly
+// that angle and moved by exactly that distance, a different error each frame, the same for the
+// same seed; the accelerometer stays exact.
+TEST(Rig, ReportedPosesAreOffByThePoseError) {
+  auto s = testing::Parse(testing::OneSensorScenario(testing::WallAt(2.0), "    pose_error: {rotation_deg: 2, translation_m: 0.05}\n"));
+  sim::Simulator simulator(s);
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  std::vector<Eigen::Isometry3d> reported;
+  for (int f = 0; f < 3; ++f) {
+    simulator.Render(f, 7, &truth, &frames);
+    algorithms::RigFrame rig = RigOf(s);
+    TakeFrames(s, truth, 7, std::vector<algorithms::DepthCalibration>(1), &frames, &rig);
+    const Eigen::Isometry3d error = truth.world_from_depth[0].inverse() * rig.sensors[0].world_from_depth;
+    EXPECT_NEAR(Eigen::AngleAxisd(error.linear()).angle() * 180 / M_PI, 2, 1e-9);
+    EXPECT_NEAR(error.translation().norm(), 0.05, 1e-12);
+    EXPECT_TRUE(rig.sensors[0].down.isApprox(Eigen::Vector3f(0, 1, 0), 1e-6));  // level, looking along +y
+    reported.push_back(rig.sensors[0].world_from_depth);
+  }
+  EXPECT_FALSE(reported[0].isApprox(reported[1]));
+  s.sensors[0].pose_error = {};
+  algorithms::RigFrame rig = RigOf(s);
+  simulator.Render(0, 7, &truth, &frames);
+  TakeFrames(s, truth, 7, std::vector<algorithms::DepthCalibration>(1), &frames, &rig);
+  EXPECT_TRUE(rig.sensors[0].world_from_depth.isApprox(truth.world_from_depth[0], 0));
+}
 // the sensor's own (a rig with sensors' images or poses swapped fails).
 TEST(Rig, EverySensorsDepthLandsOnTheWorldFloorThroughItsOwnExtrinsics) {
   const auto s = sim::LoadScenario(ResolveScenario("rig_calibrated"));
@@ -184,7 +210,7 @@ TEST(Rig, EverySensorsDepthLandsOnTheWorldFloorThroughItsOwnExtrinsics) {
   for (const auto& f : frames) noisy.push_back(f.noisy.depth_m);
   algorithms::RigFrame rig = RigOf(s);
   ASSERT_EQ(rig.sensors.size(), 3u);
-  TakeFrames(0, truth.time_s, std::vector<algorithms::DepthCalibration>(3), &frames, &rig);
+  TakeFrames(s, truth, s.seed, std::vector<algorithms::DepthCalibration>(3), &frames, &rig);
   int floor_index = -1;
   for (size_t o = 0; o < s.objects.size(); ++o)
     if (s.objects[o].name == "floor") floor_index = static_cast<int>(o);

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "sim/motion.h"
+#include "sim/simulator.h"
 #include "tests/test_util.h"
 
 namespace kinsim {
@@ -63,6 +64,24 @@ TEST(Ballistic, ObjectsUseTheirLowestPointForContact) {
       "  - {name: a, class: dynamic, shape: {box: {size: [0.2, 0.2, 0.4]}}, motion: {ballistic: {position: [0, 2, 1]}}}\n"));
   EXPECT_NEAR(s.objects[0].contact_height, 0.2, 1e-6);
   EXPECT_NEAR(sim::WorldFromObject(s.objects[0], 50).translation().z(), 0.2, 1e-6);
+}
+
+// A handheld sensor: keyframed, it walks from 2 m to 1.5 m before a wall; its depth reads the
+// distance of each frame and the frame's truth holds where it was.
+TEST(MovingSensor, DepthAndTruthFollowItsKeyframes) {
+  const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
+      testing::WallAt(2.0), "    motion: {keyframes: [{t: 0, position: [0, 0, 1]}, {t: 1, position: [0, 0.5, 1]}]}\n"));
+  sim::Simulator simulator(s);
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  for (const auto& [frame, distance] : {std::pair{0, 2.0}, {15, 1.75}, {30, 1.5}, {45, 1.5}}) {
+    simulator.Render(frame, s.seed, &truth, &frames);
+    ASSERT_EQ(truth.world_from_depth.size(), 1u);
+    EXPECT_NEAR(truth.world_from_depth[0].translation().y(), 2.0 - distance, 1e-12) << frame;
+    EXPECT_TRUE(truth.world_from_depth[0].linear().isApprox(s.sensors[0].world_from_depth.linear(), 1e-12));
+    EXPECT_NEAR(frames[0].ideal.depth_m(320, 240), distance, 1e-4) << frame;
+    EXPECT_NEAR(frames[0].noisy.depth_m(320, 240), distance, 1e-4) << frame;  // ideal noise
+  }
 }
 
 }  // namespace

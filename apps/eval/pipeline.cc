@@ -108,7 +108,7 @@ class PipelineEvaluator final : public TaskEvaluator {
     for (int k = 0; k < object_truth.count; ++k)
       per_object_[scenario_.objects[object_truth.object_index[k]].name]["iou"] = segmentation_.iou_per_gt[k];
     // Objects: each template instance, and each registered scene object, right or not.
-    const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
+    const Eigen::Isometry3d camera_from_world = truth.truth().world_from_depth[0].inverse();
     std::vector<bool> used(scene.objects.size(), false);
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       if (scenario_.objects[o].object_class != sim::ObjectClass::kStationary) continue;

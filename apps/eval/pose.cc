@@ -59,9 +59,8 @@ algorithms::PoseModel ModelOf(const sim::ObjectSpec& o) {
 /// region's radii: x, y, z, then the rotation vector): 2 and 3 DOF in the world floor plane
 /// (its x, y and yaw), 6 DOF in full.
 algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Matrix<double, 6, 1>& offset, int dof,
-                                    const sim::SensorSpec& sensor) {
-  const Eigen::Isometry3d camera_from_world = sensor.world_from_depth.inverse();
-  const PinholeCamera& k = sensor.params.depth;
+                                    const Eigen::Isometry3d& world_from_depth, const PinholeCamera& k) {
+  const Eigen::Isometry3d camera_from_world = world_from_depth.inverse();
   algorithms::PoseRegion region;
   region.dof = static_cast<algorithms::PoseRegion::Dof>(dof);
   // The image's edges, half a pixel past the outermost pixels' centres.
@@ -90,7 +89,7 @@ algorithms::PoseRegion RegionAround(const Eigen::Isometry3d& gt, const Eigen::Ma
 
 std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame& truth, int dof, int trials) {
   std::vector<PoseProblem> problems;
-  const Eigen::Isometry3d camera_from_world = scenario.sensors[0].world_from_depth.inverse();
+  const Eigen::Isometry3d camera_from_world = truth.truth().world_from_depth[0].inverse();
   for (size_t o = 0; o < scenario.objects.size(); ++o) {
     const auto& object = scenario.objects[o];
     if (object.object_class != sim::ObjectClass::kStationary || !object.is_template) continue;
@@ -112,11 +111,15 @@ std::vector<PoseProblem> PoseProblems(const sim::Scenario& scenario, TruthFrame&
       for (int i = 0; i < 6; ++i) x[i] = u(rng);
       return x;
     };
-    for (int trial = 0; trial < trials; ++trial) p.regions.push_back(RegionAround(p.truth, offset(), dof, scenario.sensors[0]));
-    // The object at the scenario's random poses, one initial state each.
+    const PinholeCamera& k = scenario.sensors[0].params.depth;
+    for (int trial = 0; trial < trials; ++trial)
+      p.regions.push_back(RegionAround(p.truth, offset(), dof, truth.truth().world_from_depth[0], k));
+    // The object at the scenario's random poses (seen from the sensor's `pose`), one initial
+    // state each.
     if (scenario.random_poses > 0)
       for (const PoseView& view : truth.RandomViews(p.object_index))
-        p.random.push_back({view.points, view.camera_from_object, RegionAround(view.camera_from_object, offset(), dof, scenario.sensors[0])});
+        p.random.push_back({view.points, view.camera_from_object,
+                            RegionAround(view.camera_from_object, offset(), dof, scenario.sensors[0].world_from_depth, k)});
     problems.push_back(std::move(p));
   }
   return problems;
@@ -163,7 +166,7 @@ class PoseEvaluator final : public TaskEvaluator {
         adds_.push_back(adds);
         add_recall_.push_back(add < kAddRecallDiameters * p.diameter_m);
         adds_recall_.push_back(adds < kAddRecallDiameters * p.diameter_m);
-        const Eigen::Isometry3d world_from_est = scenario_.sensors[0].world_from_depth * e.camera_from_object;
+        const Eigen::Isometry3d world_from_est = truth.truth().world_from_depth[0] * e.camera_from_object;
         const Eigen::Vector3d est_plane = region.plane_axes.transpose() * e.camera_from_object.translation();
         const double est_yaw = std::atan2(world_from_est.linear()(1, 0), world_from_est.linear()(0, 0));
         const double yaw_error = std::remainder(est_yaw - gt_yaw, 2 * M_PI);

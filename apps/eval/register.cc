@@ -31,7 +31,7 @@ class RegisterEvaluator final : public TaskEvaluator {
     if (frames_++ > 0) return;
     camera_ = input.depth_camera;
     down_ = input.down;
-    const Eigen::Isometry3d camera_from_world = scenario_.sensors[0].world_from_depth.inverse();
+    const Eigen::Isometry3d camera_from_world = truth.truth().world_from_depth[0].inverse();
     for (size_t o = 0; o < scenario_.objects.size(); ++o) {
       if (scenario_.objects[o].object_class != sim::ObjectClass::kStationary) continue;
       const std::string expected = TemplateOf(scenario_, static_cast<int>(o));

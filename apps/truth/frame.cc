@@ -1,10 +1,13 @@
 #include "apps/truth/truth.h"
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 
 #include <tbb/task_arena.h>
 
 #include "core/check.h"
+#include "core/rng.h"
 
 namespace kinsim::harness {
 
@@ -25,13 +28,40 @@ algorithms::RigFrame RigOf(const sim::Scenario& scenario, size_t sensors) {
   return rig;
 }
 
-void TakeFrames(int index, double time_s, const std::vector<algorithms::DepthCalibration>& calibrations,
-                std::vector<sim::SensorFrame>* frames, algorithms::RigFrame* rig) {
-  KINSIM_DEMAND(calibrations.size() == rig->sensors.size() && frames->size() >= rig->sensors.size());
+namespace {
+
+/// The pose a sensor reports: `truth` turned by `e.rotation_deg` about a random axis and moved
+/// by `e.translation_m` in a random direction (in the depth camera's frame).
+Eigen::Isometry3d Reported(const Eigen::Isometry3d& truth, const sim::PoseError& e, uint64_t seed) {
+  if (e.rotation_deg == 0 && e.translation_m == 0) return truth;
+  Rng rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  const auto direction = [&] {
+    Eigen::Vector3d d(n(rng), n(rng), n(rng));
+    return d.norm() > 1e-12 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::UnitX();
+  };
+  Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+  error.linear() = Eigen::AngleAxisd(e.rotation_deg * M_PI / 180, direction()).toRotationMatrix();
+  error.translation() = e.translation_m * direction();
+  return truth * error;
+}
+
+}  // namespace
+
+void TakeFrames(const sim::Scenario& scenario, const sim::FrameTruth& truth, uint64_t seed,
+                const std::vector<algorithms::DepthCalibration>& calibrations, std::vector<sim::SensorFrame>* frames,
+                algorithms::RigFrame* rig) {
+  KINSIM_DEMAND(calibrations.size() == rig->sensors.size() && frames->size() >= rig->sensors.size() &&
+                truth.world_from_depth.size() >= rig->sensors.size());
   for (size_t k = 0; k < rig->sensors.size(); ++k) {
     algorithms::RgbdFrame& in = rig->sensors[k];
-    in.index = index;
-    in.time_s = time_s;
+    const sim::SensorSpec& sensor = scenario.sensors[k];
+    in.index = truth.index;
+    in.time_s = truth.time_s;
+    const Eigen::Isometry3d& world_from_depth = truth.world_from_depth[k];
+    in.down = (world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
+    in.world_from_depth = Reported(world_from_depth, sensor.pose_error,
+                                   SubSeed(seed, "pose_error", static_cast<uint64_t>(k) << 32 | static_cast<uint32_t>(truth.index)));
     std::swap(in.depth_m, (*frames)[k].noisy.depth_m);
     calibrations[k].Apply(&in.depth_m);
     std::swap(in.rgb, (*frames)[k].rgb.rgb);

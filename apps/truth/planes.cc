@@ -14,7 +14,7 @@ PlaneTruth TruthFrame::MakePlanes() const {
   const auto& ideal = frame_.ideal;
   const int w = ideal.depth_m.width(), h = ideal.depth_m.height();
   t.region.assign(static_cast<size_t>(w) * h, 0);
-  const Eigen::Isometry3d& world_from_camera = scenario_.sensors[0].world_from_depth;
+  const Eigen::Isometry3d& world_from_camera = truth_.world_from_depth[0];
   const Eigen::Isometry3d camera_from_world = world_from_camera.inverse();
   // Rotation taking camera-frame normals into each planar object's frame.
   std::vector<Eigen::Matrix3f> object_from_camera(scenario_.objects.size());

@@ -26,6 +26,7 @@ std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int 
   alone.fps = 1;
   alone.frames = count;
   alone.sensors.resize(1);
+  alone.sensors[0].motion = sim::Motion{};  // a moving sensor's views are from its `pose`
   Rng rng(SubSeed(seed, "random_poses", static_cast<uint64_t>(o)));
   std::uniform_real_distribution<double> yaw(0, 2 * M_PI), shift(-0.4, 0.4);
   const Eigen::Isometry3d& rest = scenario.objects[o].pose;

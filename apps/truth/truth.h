@@ -28,10 +28,12 @@ algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor);
 /// images empty.
 algorithms::RigFrame RigOf(const sim::Scenario& scenario, size_t sensors = SIZE_MAX);
 /// Hands the rendered frames of a rig's sensors on to it, as calibrated devices would: each
-/// sensor's noisy depth, corrected by its calibration, and its colour. The buffers are swapped
-/// (`frames` gets the rig's old ones back).
-void TakeFrames(int index, double time_s, const std::vector<algorithms::DepthCalibration>& calibrations,
-                std::vector<sim::SensorFrame>* frames, algorithms::RigFrame* rig);
+/// sensor's noisy depth, corrected by its calibration, and its colour, with where the sensor is
+/// (`truth`'s pose, off by the sensor's pose_error drawn from `seed`) and its accelerometer
+/// (exact). The buffers are swapped (`frames` gets the rig's old ones back).
+void TakeFrames(const sim::Scenario& scenario, const sim::FrameTruth& truth, uint64_t seed,
+                const std::vector<algorithms::DepthCalibration>& calibrations, std::vector<sim::SensorFrame>* frames,
+                algorithms::RigFrame* rig);
 
 /// A device's captures of flat walls: its measured depth and the true depth, frame by frame.
 struct CalibrationCaptures {
