@@ -170,8 +170,6 @@ TEST(Harness, DepthCalibrationRemovesTheDeviceBias) {
   EXPECT_EQ(after.metrics.at("hoover_correct"), 3.0);
 }
 
-// The rig: every sensor's frame, with its own extrinsics. Each sensor's floor pixels, moved by
-// its world_from_depth, lie on the world floor (z = 0) within the depth noise, and the depth is
 // What a sensor reports of its pose: the truth, or with pose_error the truth turned by exactly
 // that angle and moved by exactly that distance, a different error each frame, the same for the
 // same seed; the accelerometer stays exact.
@@ -192,12 +190,21 @@ TEST(Rig, ReportedPosesAreOffByThePoseError) {
     reported.push_back(rig.sensors[0].world_from_depth);
   }
   EXPECT_FALSE(reported[0].isApprox(reported[1]));
+  {  // the same seed and frame: the same error
+    algorithms::RigFrame again = RigOf(s);
+    simulator.Render(0, 7, &truth, &frames);
+    TakeFrames(s, truth, 7, std::vector<algorithms::DepthCalibration>(1), &frames, &again);
+    EXPECT_TRUE(again.sensors[0].world_from_depth.isApprox(reported[0], 0));
+  }
   s.sensors[0].pose_error = {};
   algorithms::RigFrame rig = RigOf(s);
   simulator.Render(0, 7, &truth, &frames);
   TakeFrames(s, truth, 7, std::vector<algorithms::DepthCalibration>(1), &frames, &rig);
   EXPECT_TRUE(rig.sensors[0].world_from_depth.isApprox(truth.world_from_depth[0], 0));
 }
+
+// The rig: every sensor's frame, with its own extrinsics. Each sensor's floor pixels, moved by
+// its world_from_depth, lie on the world floor (z = 0) within the depth noise, and the depth is
 // the sensor's own (a rig with sensors' images or poses swapped fails).
 TEST(Rig, EverySensorsDepthLandsOnTheWorldFloorThroughItsOwnExtrinsics) {
   const auto s = sim::LoadScenario(ResolveScenario("rig_calibrated"));
