@@ -15,9 +15,11 @@ namespace kinsim::algorithms {
 /// calls it on construction.
 void PinOpenCvCpu();
 
-/// The frame's RGB image as a CV_8UC3 header over its pixels (no copy; RGB order).
-inline cv::Mat RgbMat(const RgbdFrame& frame) {
-  return cv::Mat(frame.rgb.height(), frame.rgb.width(), CV_8UC3, const_cast<Rgb8*>(frame.rgb.data()));
+/// An RGB image as a CV_8UC3 header over its pixels (no copy; RGB order).
+inline cv::Mat RgbMat(const Image<Rgb8>& rgb) {
+  return cv::Mat(rgb.height(), rgb.width(), CV_8UC3, const_cast<Rgb8*>(rgb.data()));
 }
+/// The frame's RGB image, likewise.
+inline cv::Mat RgbMat(const RgbdFrame& frame) { return RgbMat(frame.rgb); }
 
 }  // namespace kinsim::algorithms

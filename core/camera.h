@@ -21,6 +21,10 @@ struct PinholeCamera {
   Eigen::Vector3d Unproject3d(double u, double v, double z) const { return {(u - cx) / fx * z, (v - cy) / fy * z, z}; }
   /// Pixel coordinates of a camera-frame point (z > 0).
   Eigen::Vector2d Project(const Eigen::Vector3d& p) const { return {fx * p.x() / p.z() + cx, fy * p.y() / p.z() + cy}; }
+  /// The same view on a grid s times finer: pixel u covers samples s u .. s u + s - 1.
+  PinholeCamera Supersampled(int s) const {
+    return {width * s, height * s, fx * s, fy * s, (cx + 0.5) * s - 0.5, (cy + 0.5) * s - 0.5};
+  }
 };
 
 }  // namespace kinsim

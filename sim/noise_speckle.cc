@@ -227,13 +227,7 @@ class SpeckleNoise final : public NoiseModel {
     const KinectParams& p = c_.params;
     const int w = p.depth.width, h = p.depth.height, s = p.speckle_supersample;
     // The IR camera's intrinsics on the s-times finer grid (pixel centres kept in place).
-    PinholeCamera k = p.depth;
-    k.width = w * s;
-    k.height = h * s;
-    k.fx *= s;
-    k.fy *= s;
-    k.cx = (p.depth.cx + 0.5) * s - 0.5;
-    k.cy = (p.depth.cy + 0.5) * s - 0.5;
+    const PinholeCamera k = p.depth.Supersampled(s);
     const DepthRender* hits = &ideal;
     if (s > 1) {
       SensorSpec fine = *c_.sensor;

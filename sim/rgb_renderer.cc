@@ -205,9 +205,7 @@ struct RgbRenderer::Impl {
               int s) {
     KINSIM_DEMAND(poses.size() == parts.size() && s >= 1 && s % 2 == 1);
     // The sample grid: native pixel u spans samples s u .. s u + s - 1, its centre at s u + s / 2.
-    PinholeCamera k = native;
-    k.width *= s, k.height *= s, k.fx *= s, k.fy *= s;
-    k.cx = (native.cx + 0.5) * s - 0.5, k.cy = (native.cy + 0.5) * s - 0.5;
+    const PinholeCamera k = native.Supersampled(s);
     const int w = k.width, h = k.height, nw = native.width, nh = native.height;
     gl.MakeCurrent(w, h);
     glViewport(0, 0, w, h);

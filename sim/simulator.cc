@@ -20,7 +20,10 @@ Simulator::Simulator(const Scenario& scenario, const SimOptions& options)
     : scenario_(scenario), options_(options) {
   rays_ = std::make_unique<RayScene>(scenario, options.motion);
   if (options.render_rgb) rgb_ = std::make_unique<RgbRenderer>(scenario);
-  for (const SensorSpec& s : scenario.sensors) {
+  // The sensors as posed at the frame being rendered; the noise models see these (speckle
+  // re-renders from the sensor's pose).
+  posed_ = scenario.sensors;
+  for (const SensorSpec& s : posed_) {
     NoiseContext context;
     context.params = s.params;
     context.device_seed = s.params.device_seed;
@@ -40,7 +43,6 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
   truth->index = index;
   truth->time_s = t;
   truth->world_from_object = rays_->world_from_object();
-  posed_ = scenario_.sensors;
   truth->world_from_depth.resize(posed_.size());
   for (size_t s = 0; s < posed_.size(); ++s)
     truth->world_from_depth[s] = posed_[s].world_from_depth = WorldFromDepth(scenario_.sensors[s], t);

@@ -56,7 +56,7 @@ class Simulator {
   std::unique_ptr<RayScene> rays_;
   std::unique_ptr<RgbRenderer> rgb_;
   std::vector<std::unique_ptr<NoiseModel>> noise_;
-  std::vector<SensorSpec> posed_;  // the sensors at the frame being rendered
+  std::vector<SensorSpec> posed_;  // the sensors at the frame being rendered (fixed size: the noise models point into it)
 };
 
 }  // namespace kinsim::sim

@@ -2,6 +2,7 @@
 // minute: the accuracy label, not the quick set).
 #include <cmath>
 #include <map>
+#include <optional>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -18,21 +19,27 @@ namespace {
 
 using kinsim::testing::TempDir;
 
+/// Every calib variant on a bundled scenario, over `seeds` seeds (and `frames` frames if given).
+reports::Report RunCalib(const TempDir& dir, const std::string& scenario, int seeds, std::optional<int> frames = {}) {
+  RunOptions options;
+  options.scenarios = {ResolveScenario(scenario)};
+  options.suite = "test";
+  options.algorithms = "calib.*";
+  options.out = dir / "out";
+  options.quiet = true;
+  options.images = false;
+  options.seeds = seeds;
+  options.frames = frames;
+  return RunSuite(options, algorithms::GlobalRegistry());
+}
+
 // Seed 001's Fig. 7 on held-out walls, for every device of a three-Kinect rig and three seeds:
 // the regional quadratic removes most of the bias (a fifth of the raw RMS or less, in every
 // depth bin), the global fits cannot follow a field that varies across the image and stay
 // near the raw device, and the identity is the raw device.
 TEST(Calib, RegionalQuadraticBeatsTheGlobalFitsOnHeldOutWalls) {
   TempDir dir;
-  RunOptions options;
-  options.scenarios = {ResolveScenario("rig_calibrated")};
-  options.suite = "test";
-  options.algorithms = "calib.*";
-  options.out = dir / "out";
-  options.quiet = true;
-  options.images = false;
-  options.seeds = 3;
-  const auto report = RunSuite(options, algorithms::GlobalRegistry());
+  const auto report = RunCalib(dir, "rig_calibrated", 3);
   int results = 0;
   for (int seed = 0; seed < 3; ++seed) {
     std::map<std::string, const reports::Result*> by;
@@ -116,15 +123,7 @@ TEST(Calib, FindsTheCheckerboardInNearlyEveryViewInSight) {
 // and comes within twice the dense wall fit.
 TEST(Calib, CheckerboardProcedureRemovesMostOfTheBias) {
   TempDir dir;
-  RunOptions options;
-  options.scenarios = {ResolveScenario("calib_checkerboard")};
-  options.suite = "test";
-  options.algorithms = "calib.*";
-  options.out = dir / "out";
-  options.quiet = true;
-  options.images = false;
-  options.frames = sim::LoadScenario(ResolveScenario("calib_checkerboard")).frames / 2;
-  const auto report = RunSuite(options, algorithms::GlobalRegistry());
+  const auto report = RunCalib(dir, "calib_checkerboard", 1, sim::LoadScenario(ResolveScenario("calib_checkerboard")).frames / 2);
   std::map<std::string, double> rms;
   for (const auto& r : report.results) rms[r.algorithm] = r.metrics.at("bias_rms_mm");
   ASSERT_EQ(rms.size(), 5u);

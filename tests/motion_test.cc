@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/motion.h"
@@ -82,6 +83,18 @@ TEST(MovingSensor, DepthAndTruthFollowItsKeyframes) {
     EXPECT_NEAR(frames[0].ideal.depth_m(320, 240), distance, 1e-4) << frame;
     EXPECT_NEAR(frames[0].noisy.depth_m(320, 240), distance, 1e-4) << frame;  // ideal noise
   }
+  // The speckle model renders its IR image itself: from where the sensor is at the frame too.
+  sim::Scenario speckle = s;
+  speckle.sensors[0].noise = "speckle";
+  sim::Simulator speckled(speckle);
+  speckled.Render(30, s.seed, &truth, &frames);
+  std::vector<float> centre;
+  for (int v = 230; v <= 250; ++v)
+    for (int u = 310; u <= 330; ++u)
+      if (frames[0].noisy.depth_m(u, v) > 0) centre.push_back(frames[0].noisy.depth_m(u, v));
+  ASSERT_GT(centre.size(), 200u);
+  std::nth_element(centre.begin(), centre.begin() + centre.size() / 2, centre.end());
+  EXPECT_NEAR(centre[centre.size() / 2], 1.5, 0.03);
 }
 
 }  // namespace

@@ -173,7 +173,7 @@ void DepthCalibration::Apply(Image<float>* depth) const {
 std::vector<Eigen::Vector2f> FindBoardCorners(const Image<Rgb8>& rgb, const Checkerboard& board) {
   if (rgb.empty()) return {};
   cv::Mat gray;
-  cv::cvtColor(cv::Mat(rgb.height(), rgb.width(), CV_8UC3, const_cast<Rgb8*>(rgb.data())), gray, cv::COLOR_RGB2GRAY);
+  cv::cvtColor(RgbMat(rgb), gray, cv::COLOR_RGB2GRAY);
   std::vector<cv::Point2f> found;
   const cv::Size inner(board.cols - 1, board.rows - 1);
   if (!cv::findChessboardCorners(gray, inner, found,
