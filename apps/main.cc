@@ -22,6 +22,7 @@
 #include "apps/soak.h"
 #include "apps/tasks.h"
 #include "core/check.h"
+#include "core/numerics.h"
 #include "sim/dataset.h"
 #include "sim/noise.h"
 #include "sim/raycaster.h"
@@ -275,6 +276,7 @@ int Main(int argc, char** argv) {
 }  // namespace kinsim
 
 int main(int argc, char** argv) {
+  kinsim::PinNumerics();
   try {
     return kinsim::Main(argc, argv);
   } catch (const kinsim::InputError& e) {

@@ -1,3 +1,3 @@
 kinsim_add_library(kinsim_core
-  SRCS atomic_file.cc
+  SRCS atomic_file.cc numerics.cc
   PUBLIC_LINK_LIBS Eigen3::Eigen)

@@ -1,6 +1,6 @@
 include(GoogleTest)
 add_library(kinsim_test_main STATIC test_main.cc)
-target_link_libraries(kinsim_test_main PUBLIC GTest::gtest)
+target_link_libraries(kinsim_test_main PUBLIC GTest::gtest kinsim_core)
 target_include_directories(kinsim_test_main PUBLIC ${PROJECT_SOURCE_DIR})
 
 set(KINSIM_TEST_DEFS KINSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KINSIM_BINARY="$<TARGET_FILE:kinsim>")

@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+
 #include "core/check.h"
+#include "core/numerics.h"
 #include "metrics/metrics.h"
 
 namespace kinsim::metrics {
@@ -218,3 +221,36 @@ TEST(Mot, DegenerateCases) {
 
 }  // namespace
 }  // namespace kinsim::metrics
+
+namespace kinsim {
+namespace {
+
+// Eigen splits a long product into partial sums by the CPU's L1 size, which it reads at run
+// time: PCL's Umeyama fit (3 x N by N x 3) summed differently on a 48 KiB-L1 CPU than on a
+// 32 KiB one, and every point-to-point ICP moved. The tests' main pins the sizes as kinsim's does.
+TEST(Numerics, EigenBlocksLongProductsByThePinnedCacheSizes) {
+  EXPECT_EQ(Eigen::l1CacheSize(), 32 << 10);
+  EXPECT_EQ(Eigen::l2CacheSize(), 1 << 20);
+  EXPECT_EQ(Eigen::l3CacheSize(), 32 << 20);
+  Eigen::MatrixXd a(3, 20000), b(20000, 3);
+  uint64_t x = 88172645463325252ull;
+  auto next = [&x] {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    return static_cast<double>(x >> 11) / 9007199254740992.0 - 0.5;
+  };
+  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = next();
+  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = next();
+  const Eigen::Matrix3d pinned = a * b;
+  Eigen::setCpuCacheSizes(48 << 10, 1 << 20, 32 << 20);  // an AMD Zen 5 / Intel Ice Lake L1
+  const Eigen::Matrix3d other = a * b;
+  PinNumerics();
+  const Eigen::Matrix3d again = a * b;
+  EXPECT_TRUE((pinned.array() == again.array()).all());
+  EXPECT_FALSE((pinned.array() == other.array()).all()) << "the product no longer depends on the L1 size";
+  EXPECT_TRUE(pinned.isApprox(other, 1e-12));
+}
+
+}  // namespace
+}  // namespace kinsim
