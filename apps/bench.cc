@@ -124,6 +124,9 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
   sim::RayScene instanced(room, sim::MotionMode::kInstances);
   sim::RayScene flat(room, sim::MotionMode::kGeometryUpdates);
   sim::RayScene rig_scene(rig, sim::MotionMode::kInstances);
+  const sim::Scenario people = LoadNamedScenario("room_10k_people");  // room_10k and two people
+  sim::RayScene people_scene(people, sim::MotionMode::kInstances);
+  std::vector<sim::PosedMesh> posed(people.objects.size());
   sim::RgbRenderer rgb(room);
   sim::DepthRender depth;
   std::vector<sim::DepthRender> rig_depth(rig.sensors.size());
@@ -179,12 +182,27 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
     rig_scene.SetTime(f / rig.fps);
     for (size_t s = 0; s < rig.sensors.size(); ++s) rig_scene.Render(rig.sensors[s], &rig_depth[s]);
   });
+  // Frames spread over the people's two seconds of motion.
+  timer.Add("render.rig10_people", [&](int f) {
+    people_scene.SetTime((f % 60) / people.fps);
+    for (size_t s = 0; s < people.sensors.size(); ++s) people_scene.Render(people.sensors[s], &rig_depth[s]);
+  });
+  timer.Add("render.skinning", [&](int f) {
+    for (size_t o = 0; o < people.objects.size(); ++o)
+      if (people.objects[o].skin) sim::PoseSkin(*people.objects[o].skin, (f % 60) / people.fps, &posed[o]);
+  });
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: warning: no ray returned\n");
 
   size_t room_tris = 0, rig_tris = 0;
   for (const auto& o : room.objects) room_tris += o.mesh->TriangleCount();
   for (const auto& o : rig.objects) rig_tris += o.mesh->TriangleCount();
+  size_t people_tris = 0, people_vertices = 0;
+  for (const auto& o : people.objects)
+    if (o.skin) {
+      people_tris += o.mesh->TriangleCount();
+      people_vertices += o.mesh->VertexCount();
+    }
   const std::string room_note = "room_ball, " + std::to_string(room_tris) + " triangles, 640x480";
   return {
       Result(timer, "render.ideal", "render.embree_bare",
@@ -201,6 +219,12 @@ std::vector<BenchResult> RunRenderBench(const BenchOptions& options) {
       Result(timer, "render.rig10", "render.ideal",
              "room_10k, " + std::to_string(rig.sensors.size()) + " Kinects, " + std::to_string(rig_tris) +
                  " triangles: ideal depth of every sensor per rig-frame (fps = rig-frames/s)"),
+      Result(timer, "render.rig10_people", "render.rig10",
+             "room_10k_people: render.rig10's room with two skinned people (" + std::to_string(people_tris) +
+                 " triangles), each rig-frame posing them and rebuilding their BVHs"),
+      Result(timer, "render.skinning", "render.rig10",
+             "linear blend skinning of room_10k_people's two people (" + std::to_string(people_vertices) +
+                 " vertices) per frame, single-threaded"),
   };
 }
 

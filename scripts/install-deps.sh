@@ -8,7 +8,7 @@ packages=(
   libosmesa6-dev libopencv-dev libpcl-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
-  gnuplot-nox clang-14 libclang-rt-14-dev
+  gnuplot-nox clang-14 libclang-rt-14-dev assimp-testmodels
 )
 
 missing=()

@@ -3,6 +3,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -121,6 +122,22 @@ json ObjectsJson(const Scenario& s) {
         shape["file"] = o.shape.mesh_file_as_written;
         shape["scale"] = o.shape.scale;
         break;
+      case ShapeSpec::Kind::kSkinned:
+        shape["file"] = o.shape.mesh_file_as_written;
+        shape["scale"] = o.shape.scale;
+        shape["animation"] = o.shape.animation;
+        shape["speed"] = o.shape.speed;
+        shape["time_offset"] = o.shape.time_offset;
+        break;
+      case ShapeSpec::Kind::kHuman:
+        shape["height"] = o.shape.human.height_m;
+        shape["girth"] = o.shape.human.girth;
+        break;
+    }
+    if (o.skin) {
+      shape["vertices"] = o.mesh->VertexCount();
+      shape["parts"] = o.skin->part_names;
+      shape["gt_mesh"] = "gt_mesh/" + o.name + "/NNNNNN.ply";
     }
     objects.push_back({{"id", i + 1},
                        {"name", o.name},
@@ -144,10 +161,54 @@ bool WritesInterference(const Scenario& s, const SensorSpec& sensor) {
   return sensor.noise == "statistical" && s.sensors.size() > 1;
 }
 
+/// A skinned object's mesh at one frame as binary little-endian PLY: per vertex its world
+/// position and normal (float) and its body part (uchar, an index into objects.json's parts),
+/// then the triangles (the mesh's parts one after another).
+std::string PosedMeshPly(const ObjectSpec& o, const PosedMesh& posed, const Eigen::Isometry3d& world_from_object) {
+  size_t vertices = 0, faces = 0;
+  for (size_t p = 0; p < o.mesh->parts.size(); ++p) {
+    vertices += posed.positions[p].size();
+    faces += o.mesh->parts[p].triangles.size();
+  }
+  std::string out = "ply\nformat binary_little_endian 1.0\ncomment kinsim gt_mesh of " + o.name +
+                    ", world frame (m)\nelement vertex " + std::to_string(vertices) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+                    "property float nz\nproperty uchar part\nelement face " + std::to_string(faces) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  const size_t header = out.size();
+  out.resize(header + vertices * 25 + faces * 13);
+  char* w = out.data() + header;
+  auto put = [&w](const void* src, size_t n) {
+    std::memcpy(w, src, n);
+    w += n;
+  };
+  const Eigen::Matrix3d r = world_from_object.linear();
+  for (size_t p = 0; p < o.mesh->parts.size(); ++p)
+    for (size_t v = 0; v < posed.positions[p].size(); ++v) {
+      const Eigen::Vector3f x = (world_from_object * posed.positions[p][v].cast<double>()).cast<float>();
+      const Eigen::Vector3f n = (r * posed.normals[p][v].cast<double>()).cast<float>();
+      put(x.data(), 12);
+      put(n.data(), 12);
+      put(&o.skin->vertex_part[p][v], 1);
+    }
+  uint32_t base = 0;
+  for (size_t p = 0; p < o.mesh->parts.size(); ++p) {
+    for (const auto& t : o.mesh->parts[p].triangles) {
+      const uint8_t three = 3;
+      put(&three, 1);
+      const int32_t idx[3] = {static_cast<int32_t>(base + t[0]), static_cast<int32_t>(base + t[1]),
+                              static_cast<int32_t>(base + t[2])};
+      put(idx, 12);
+    }
+    base += static_cast<uint32_t>(posed.positions[p].size());
+  }
+  return out;
+}
+
 // Every file a finished dataset holds, relative to DIR, frames in order.
 std::vector<std::string> ExpectedFiles(const Scenario& s, int frames, bool rgb) {
   std::vector<std::string> files = {"scenario.yaml", "sensors.json", "objects.json"};
-  for (int f = 0; f < frames; ++f)
+  for (int f = 0; f < frames; ++f) {
     for (const SensorSpec& sensor : s.sensors) {
       const std::string dir = sensor.name + "/";
       files.push_back(dir + "depth/" + FrameName(f, "png"));
@@ -161,6 +222,9 @@ std::vector<std::string> ExpectedFiles(const Scenario& s, int frames, bool rgb) 
       }
       files.push_back(dir + "gt/" + FrameName(f, "json"));
     }
+    for (const ObjectSpec& o : s.objects)
+      if (o.skin) files.push_back("gt_mesh/" + o.name + "/" + FrameName(f, "ply"));
+  }
   return files;
 }
 
@@ -264,6 +328,7 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
         for (const char* f : {"complete.json", "scenario.yaml", "sensors.json", "objects.json"})
           fs::remove(options.out / f, ec);
         for (const SensorSpec& s : scenario.sensors) fs::remove_all(options.out / s.name, ec);
+        fs::remove_all(options.out / "gt_mesh", ec);
         break;
     }
   }
@@ -280,6 +345,12 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
       if (name == "ir" && s.noise != "speckle") continue;
       fs::create_directories(options.out / s.name / d, ec);
       if (ec) throw RuntimeError((options.out / s.name / d).string() + ": cannot create directory: " + ec.message());
+    }
+
+  for (const ObjectSpec& o : scenario.objects)
+    if (o.skin) {
+      fs::create_directories(options.out / "gt_mesh" / o.name, ec);
+      if (ec) throw RuntimeError((options.out / "gt_mesh" / o.name).string() + ": cannot create directory: " + ec.message());
     }
 
   Write(options.out / "scenario.yaml", resolved_yaml, &summary.files);
@@ -331,6 +402,11 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
       std::string text = gt.dump() + "\n";
       jobs.emplace_back(dir / "gt" / FrameName(f, "json"), [text] { return text; });
     }
+    for (size_t o = 0; o < scenario.objects.size(); ++o)
+      if (scenario.objects[o].skin)
+        jobs.emplace_back(options.out / "gt_mesh" / scenario.objects[o].name / FrameName(f, "ply"), [&, o] {
+          return PosedMeshPly(scenario.objects[o], truth.posed[o], truth.world_from_object[o]);
+        });
     tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t j) { WriteFileAtomic(jobs[j].first, jobs[j].second()); });
     summary.files += jobs.size();
     ++summary.frames;

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <csignal>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <limits>
 #include <set>
@@ -18,6 +19,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/check.h"
+#include "sim/skin.h"
 
 namespace kinsim::sim {
 namespace {
@@ -327,11 +329,12 @@ void PrecheckHeader(const std::filesystem::path& file) {
 
 
 Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale);
+Skin LoadSkinnedInProcess(const std::filesystem::path& file, double scale, const std::string& animation, Mesh* mesh);
 
 // assimp has parsers that crash or loop on some malformed files (found by fuzzing). Each file
 // is therefore read once in a child process first: a crash or a hang there becomes a clean
 // error here, and only a file the child read cleanly is read in this process.
-void ProbeInChild(const std::filesystem::path& file) {
+void ProbeInChild(const std::function<void()>& load) {
   constexpr int kTimeoutMs = 30000;
   int fds[2];
   if (::pipe(fds) != 0) throw RuntimeError("cannot create a pipe to probe a mesh file");
@@ -349,7 +352,7 @@ void ProbeInChild(const std::filesystem::path& file) {
     int code = 0;
     std::string message;
     try {
-      LoadMeshInProcess(file, 1.0);
+      load();
     } catch (const std::exception& e) {
       message = e.what();
       code = 2;
@@ -385,24 +388,27 @@ void ProbeInChild(const std::filesystem::path& file) {
 
 Mesh LoadMeshFile(const std::filesystem::path& file, double scale) {
   PrecheckHeader(file);
-  ProbeInChild(file);
+  ProbeInChild([&] { LoadMeshInProcess(file, 1.0); });
   return LoadMeshInProcess(file, scale);
+}
+
+Skin LoadSkinnedFile(const std::filesystem::path& file, double scale, const std::string& animation, Mesh* mesh) {
+  PrecheckHeader(file);
+  ProbeInChild([&] {
+    Mesh unused;
+    LoadSkinnedInProcess(file, 1.0, animation, &unused);
+  });
+  return LoadSkinnedInProcess(file, scale, animation, mesh);
 }
 
 namespace {
 
-Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale) {
-  Assimp::Importer importer;
-  // Points and lines are dropped; everything else becomes triangles in one flat frame.
-  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  // Normals missing from the file are made here (GenerateNormals), not by assimp, whose
-  // smoothing across shared corners darkens boxes.
-  const unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
-                         aiProcess_SortByPType | aiProcess_FindInvalidData |
-                         aiProcess_FindDegenerates | aiProcess_ValidateDataStructure;
-  // Parse first, check what assimp's post-processing steps take for granted (they abort on
-  // out-of-range face indices), then post-process.
-  const aiScene* scene = importer.ReadFile(file.string(), 0);
+/// Parses `file`, checks what assimp's post-processing steps take for granted (they abort on
+/// out-of-range face indices), then post-processes it with `flags`.
+const aiScene* ReadScene(Assimp::Importer* importer, const std::filesystem::path& file, unsigned flags) {
+  // Points and lines are dropped; everything else becomes triangles.
+  importer->SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer->ReadFile(file.string(), 0);
   if (scene != nullptr) {
     for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
       const aiMesh* m = scene->mMeshes[mi];
@@ -412,87 +418,256 @@ Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale) {
           KINSIM_THROW_UNLESS(m->mFaces[f].mIndices[i] < m->mNumVertices, "face ", f, " of mesh ", mi,
                               " indexes vertex ", m->mFaces[f].mIndices[i], " of ", m->mNumVertices);
     }
-    scene = importer.ApplyPostProcessing(flags);
+    scene = importer->ApplyPostProcessing(flags);
   }
   if (scene == nullptr || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) != 0) {
-    std::string why = importer.GetErrorString();
+    std::string why = importer->GetErrorString();
     if (why.empty()) why = "not a mesh assimp can read";
     while (!why.empty() && (why.back() == '\n' || why.back() == '\r')) why.pop_back();
     std::replace(why.begin(), why.end(), '\n', ' ');
     throw InputError("cannot read mesh (" + why + ")");
   }
-  Mesh mesh;
-  const float s = static_cast<float>(scale);
-  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
-    const aiMesh* in = scene->mMeshes[mi];
-    if ((in->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0 || in->mNumFaces == 0) continue;
-    MeshPart part;
-    part.positions.reserve(in->mNumVertices);
-    for (unsigned v = 0; v < in->mNumVertices; ++v) {
-      const aiVector3D& p = in->mVertices[v];
-      const Eigen::Vector3f q(p.x * s, p.y * s, p.z * s);
-      KINSIM_THROW_UNLESS(q.allFinite(), "vertex ", v, " is not finite");
-      part.positions.push_back(q);
-      Eigen::Vector3f n(0, 0, 1);
-      if (in->HasNormals()) {
-        n = Eigen::Vector3f(in->mNormals[v].x, in->mNormals[v].y, in->mNormals[v].z);
-        if (!n.allFinite() || n.norm() < 1e-12f) n = Eigen::Vector3f(0, 0, 1);
-        n.normalize();
-      }
-      part.normals.push_back(n);
-      if (in->HasVertexColors(0)) {
-        const aiColor4D& c = in->mColors[0][v];
-        part.colors.push_back(Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.f).cwiseMin(1.f));
-      }
+  return scene;
+}
+
+// Normals missing from the file are made here (GenerateNormals), not by assimp, whose
+// smoothing across shared corners darkens boxes.
+constexpr unsigned kCommonFlags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                                  aiProcess_FindInvalidData | aiProcess_FindDegenerates | aiProcess_ValidateDataStructure;
+
+/// One aiMesh as a part, its positions scaled by `s`; false when it holds no triangles.
+bool PartFromAiMesh(const aiScene* scene, const aiMesh* in, const std::filesystem::path& file, float s, MeshPart* out) {
+  if ((in->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) == 0 || in->mNumFaces == 0) return false;
+  MeshPart part;
+  part.positions.reserve(in->mNumVertices);
+  for (unsigned v = 0; v < in->mNumVertices; ++v) {
+    const aiVector3D& p = in->mVertices[v];
+    const Eigen::Vector3f q(p.x * s, p.y * s, p.z * s);
+    KINSIM_THROW_UNLESS(q.allFinite(), "vertex ", v, " is not finite");
+    part.positions.push_back(q);
+    Eigen::Vector3f n(0, 0, 1);
+    if (in->HasNormals()) {
+      n = Eigen::Vector3f(in->mNormals[v].x, in->mNormals[v].y, in->mNormals[v].z);
+      if (!n.allFinite() || n.norm() < 1e-12f) n = Eigen::Vector3f(0, 0, 1);
+      n.normalize();
     }
-    for (unsigned f = 0; f < in->mNumFaces; ++f) {
-      const aiFace& face = in->mFaces[f];
-      if (face.mNumIndices != 3) continue;
-      part.triangles.push_back(Tri(face.mIndices[0], face.mIndices[1], face.mIndices[2]));
+    part.normals.push_back(n);
+    if (in->HasVertexColors(0)) {
+      const aiColor4D& c = in->mColors[0][v];
+      part.colors.push_back(Eigen::Vector3f(c.r, c.g, c.b).cwiseMax(0.f).cwiseMin(1.f));
     }
-    if (part.triangles.empty()) continue;
-    for (const Tri& t : part.triangles)
-      KINSIM_THROW_UNLESS(t.maxCoeff() < part.positions.size(), "face index out of range");
-    if (in->mMaterialIndex < scene->mNumMaterials) {
-      const aiMaterial* mat = scene->mMaterials[in->mMaterialIndex];
-      aiColor4D diffuse;
-      if (mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS)
-        part.file_color = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b).cwiseMax(0.f).cwiseMin(1.f);
-      aiString tex_path;
-      if (in->HasTextureCoords(0) && mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS) {
-        cv::Mat img;
-        if (const aiTexture* embedded = scene->GetEmbeddedTexture(tex_path.C_Str())) {
-          if (embedded->mHeight == 0) {  // compressed (PNG/JPEG) bytes
-            const cv::Mat bytes(1, static_cast<int>(embedded->mWidth), CV_8U, embedded->pcData);
-            img = cv::imdecode(bytes, cv::IMREAD_COLOR);
-          } else {  // raw BGRA texels
-            img.create(static_cast<int>(embedded->mHeight), static_cast<int>(embedded->mWidth), CV_8UC3);
-            for (int y = 0; y < img.rows; ++y)
-              for (int x = 0; x < img.cols; ++x) {
-                const aiTexel& t = embedded->pcData[y * img.cols + x];
-                img.at<cv::Vec3b>(y, x) = cv::Vec3b(t.b, t.g, t.r);
-              }
-          }
-        } else {
-          img = cv::imread((file.parent_path() / tex_path.C_Str()).string(), cv::IMREAD_COLOR);
+  }
+  for (unsigned f = 0; f < in->mNumFaces; ++f) {
+    const aiFace& face = in->mFaces[f];
+    if (face.mNumIndices != 3) continue;
+    part.triangles.push_back(Tri(face.mIndices[0], face.mIndices[1], face.mIndices[2]));
+  }
+  if (part.triangles.empty()) return false;
+  for (const Tri& t : part.triangles)
+    KINSIM_THROW_UNLESS(t.maxCoeff() < part.positions.size(), "face index out of range");
+  if (in->mMaterialIndex < scene->mNumMaterials) {
+    const aiMaterial* mat = scene->mMaterials[in->mMaterialIndex];
+    aiColor4D diffuse;
+    if (mat->Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS)
+      part.file_color = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b).cwiseMax(0.f).cwiseMin(1.f);
+    aiString tex_path;
+    if (in->HasTextureCoords(0) && mat->GetTexture(aiTextureType_DIFFUSE, 0, &tex_path) == AI_SUCCESS) {
+      cv::Mat img;
+      if (const aiTexture* embedded = scene->GetEmbeddedTexture(tex_path.C_Str())) {
+        if (embedded->mHeight == 0) {  // compressed (PNG/JPEG) bytes
+          const cv::Mat bytes(1, static_cast<int>(embedded->mWidth), CV_8U, embedded->pcData);
+          img = cv::imdecode(bytes, cv::IMREAD_COLOR);
+        } else {  // raw BGRA texels
+          img.create(static_cast<int>(embedded->mHeight), static_cast<int>(embedded->mWidth), CV_8UC3);
+          for (int y = 0; y < img.rows; ++y)
+            for (int x = 0; x < img.cols; ++x) {
+              const aiTexel& t = embedded->pcData[y * img.cols + x];
+              img.at<cv::Vec3b>(y, x) = cv::Vec3b(t.b, t.g, t.r);
+            }
         }
-        KINSIM_THROW_UNLESS(!img.empty(), "cannot read texture '", tex_path.C_Str(), "'");
-        cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
-        auto tex = std::make_shared<Texture>();
-        tex->width = img.cols;
-        tex->height = img.rows;
-        tex->rgb.assign(img.data, img.data + img.total() * 3);
-        part.texture = std::move(tex);
-        part.uvs.reserve(in->mNumVertices);
-        for (unsigned v = 0; v < in->mNumVertices; ++v)
-          part.uvs.push_back(Eigen::Vector2f(in->mTextureCoords[0][v].x, in->mTextureCoords[0][v].y));
+      } else {
+        img = cv::imread((file.parent_path() / tex_path.C_Str()).string(), cv::IMREAD_COLOR);
       }
+      KINSIM_THROW_UNLESS(!img.empty(), "cannot read texture '", tex_path.C_Str(), "'");
+      cv::cvtColor(img, img, cv::COLOR_BGR2RGB);
+      auto tex = std::make_shared<Texture>();
+      tex->width = img.cols;
+      tex->height = img.rows;
+      tex->rgb.assign(img.data, img.data + img.total() * 3);
+      part.texture = std::move(tex);
+      part.uvs.reserve(in->mNumVertices);
+      for (unsigned v = 0; v < in->mNumVertices; ++v)
+        part.uvs.push_back(Eigen::Vector2f(in->mTextureCoords[0][v].x, in->mTextureCoords[0][v].y));
     }
-    if (!in->HasNormals()) GenerateNormals(&part);
-    mesh.parts.push_back(std::move(part));
+  }
+  if (!in->HasNormals()) GenerateNormals(&part);
+  *out = std::move(part);
+  return true;
+}
+
+Mesh LoadMeshInProcess(const std::filesystem::path& file, double scale) {
+  Assimp::Importer importer;
+  // Everything in one flat frame: the nodes' transforms are applied to the vertices.
+  const aiScene* scene = ReadScene(&importer, file, kCommonFlags | aiProcess_PreTransformVertices);
+  Mesh mesh;
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    MeshPart part;
+    if (PartFromAiMesh(scene, scene->mMeshes[mi], file, static_cast<float>(scale), &part)) mesh.parts.push_back(std::move(part));
   }
   KINSIM_THROW_UNLESS(!mesh.parts.empty(), "mesh holds no triangles");
   return mesh;
+}
+
+Eigen::Affine3d ToEigen(const aiMatrix4x4& m) {
+  Eigen::Matrix4d e;
+  e << m.a1, m.a2, m.a3, m.a4, m.b1, m.b2, m.b3, m.b4, m.c1, m.c2, m.c3, m.c4, m.d1, m.d2, m.d3, m.d4;
+  return Eigen::Affine3d(e);
+}
+
+/// Appends `node` and its descendants to the skin's joints (parents first), noting the joint of
+/// each mesh (the first node that draws it).
+void AddJoints(const aiNode* node, int parent, Skin* skin, std::vector<int>* joint_of_mesh) {
+  KINSIM_THROW_UNLESS(skin->joints.size() < 4096, "more than 4096 nodes");
+  Joint j;
+  j.name = node->mName.C_Str();
+  j.parent = parent;
+  aiVector3D s, p;
+  aiQuaternion q;
+  node->mTransformation.Decompose(s, q, p);
+  j.position = Eigen::Vector3d(p.x, p.y, p.z);
+  j.rotation = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized();
+  j.scale = Eigen::Vector3d(s.x, s.y, s.z);
+  KINSIM_THROW_UNLESS(j.position.allFinite() && j.rotation.coeffs().allFinite() && j.scale.allFinite(),
+                      "node '", j.name, "' has a transform that is not finite");
+  const int self = static_cast<int>(skin->joints.size());
+  skin->joints.push_back(std::move(j));
+  for (unsigned i = 0; i < node->mNumMeshes; ++i)
+    if (node->mMeshes[i] < joint_of_mesh->size() && (*joint_of_mesh)[node->mMeshes[i]] < 0)
+      (*joint_of_mesh)[node->mMeshes[i]] = self;
+  for (unsigned c = 0; c < node->mNumChildren; ++c) AddJoints(node->mChildren[c], self, skin, joint_of_mesh);
+}
+
+Skin LoadSkinnedInProcess(const std::filesystem::path& file, double scale, const std::string& animation, Mesh* mesh) {
+  Assimp::Importer importer;
+  const aiScene* scene = ReadScene(&importer, file, kCommonFlags | aiProcess_LimitBoneWeights);
+  KINSIM_THROW_UNLESS(scene->mRootNode != nullptr, "the file has no node hierarchy");
+  Skin skin;
+  skin.scale = scale;
+  std::vector<int> joint_of_mesh(scene->mNumMeshes, -1);
+  AddJoints(scene->mRootNode, -1, &skin, &joint_of_mesh);
+  auto joint_named = [&](const std::string& name) {
+    for (size_t j = 0; j < skin.joints.size(); ++j)
+      if (skin.joints[j].name == name) return static_cast<int>(j);
+    return -1;
+  };
+  bool any_bones = false;
+  Mesh bind;
+  for (unsigned mi = 0; mi < scene->mNumMeshes; ++mi) {
+    const aiMesh* in = scene->mMeshes[mi];
+    MeshPart part;
+    // Skinning works on the file's own (unscaled) coordinates; the scale applies after it.
+    if (!PartFromAiMesh(scene, in, file, 1.0f, &part)) continue;
+    std::vector<Influence> influences(part.positions.size());
+    std::vector<int> count(part.positions.size(), 0);
+    for (unsigned b = 0; b < in->mNumBones; ++b) {
+      const aiBone* bone = in->mBones[b];
+      const int joint = joint_named(bone->mName.C_Str());
+      KINSIM_THROW_UNLESS(joint >= 0, "bone '", bone->mName.C_Str(), "' names no node");
+      KINSIM_THROW_UNLESS(skin.bones.size() < 65535, "more than 65535 bones");
+      const Eigen::Affine3d offset = ToEigen(bone->mOffsetMatrix);
+      KINSIM_THROW_UNLESS(offset.matrix().allFinite(), "bone '", bone->mName.C_Str(), "' has an offset that is not finite");
+      const uint16_t id = static_cast<uint16_t>(skin.bones.size());
+      skin.bones.push_back({joint, offset});
+      any_bones = true;
+      for (unsigned w = 0; w < bone->mNumWeights; ++w) {
+        const aiVertexWeight& vw = bone->mWeights[w];
+        if (vw.mVertexId >= influences.size() || !(vw.mWeight > 0.f)) continue;
+        int& c = count[vw.mVertexId];
+        if (c == 4) continue;  // LimitBoneWeights keeps four; be safe
+        influences[vw.mVertexId].bone[c] = id;
+        influences[vw.mVertexId].weight[c] = vw.mWeight;
+        ++c;
+      }
+    }
+    // Vertices no bone moves ride on the node that draws the mesh.
+    const int mesh_joint = joint_of_mesh[mi] >= 0 ? joint_of_mesh[mi] : 0;
+    int rigid = -1;
+    for (size_t v = 0; v < influences.size(); ++v) {
+      Influence& inf = influences[v];
+      const float sum = inf.weight[0] + inf.weight[1] + inf.weight[2] + inf.weight[3];
+      if (count[v] == 0 || !(sum > 1e-6f)) {
+        if (rigid < 0) {
+          rigid = static_cast<int>(skin.bones.size());
+          skin.bones.push_back({mesh_joint, Eigen::Affine3d::Identity()});
+        }
+        inf = Influence{};
+        inf.bone[0] = static_cast<uint16_t>(rigid);
+        inf.weight[0] = 1.f;
+        continue;
+      }
+      for (float& w : inf.weight) w /= sum;
+    }
+    skin.bind_positions.push_back(part.positions);
+    skin.bind_normals.push_back(part.normals);
+    skin.influences.push_back(std::move(influences));
+    skin.vertex_part.push_back(std::vector<uint8_t>(part.positions.size(), static_cast<uint8_t>(std::min<size_t>(bind.parts.size(), 255))));
+    skin.part_names.push_back(in->mName.length > 0 ? in->mName.C_Str() : "part" + std::to_string(bind.parts.size()));
+    bind.parts.push_back(std::move(part));
+  }
+  KINSIM_THROW_UNLESS(!bind.parts.empty(), "mesh holds no triangles");
+  KINSIM_THROW_UNLESS(any_bones, "the file has no bones (use shape: mesh for a rigid mesh)");
+  // The animation: by name, else the first; none keeps the nodes' rest transforms.
+  const aiAnimation* anim = nullptr;
+  for (unsigned a = 0; a < scene->mNumAnimations; ++a)
+    if (animation.empty() || animation == scene->mAnimations[a]->mName.C_Str()) {
+      anim = scene->mAnimations[a];
+      break;
+    }
+  if (!animation.empty() && anim == nullptr) {
+    std::string names;
+    for (unsigned a = 0; a < scene->mNumAnimations; ++a)
+      names += std::string(names.empty() ? "" : ", ") + "'" + scene->mAnimations[a]->mName.C_Str() + "'";
+    throw InputError("no animation '" + animation + "' in the file (it has: " + (names.empty() ? "none" : names) + ")");
+  }
+  if (anim != nullptr) {
+    const double tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
+    skin.duration_s = anim->mDuration / tps;
+    KINSIM_THROW_UNLESS(std::isfinite(skin.duration_s) && skin.duration_s >= 0, "animation duration is not finite");
+    for (unsigned c = 0; c < anim->mNumChannels; ++c) {
+      const aiNodeAnim* ch = anim->mChannels[c];
+      const int joint = joint_named(ch->mNodeName.C_Str());
+      if (joint < 0) continue;
+      JointTrack& tr = skin.joints[joint].track;
+      auto time = [&](double ticks, const std::vector<double>& ts) {
+        const double t = ticks / tps;
+        KINSIM_THROW_UNLESS(std::isfinite(t) && (ts.empty() || t > ts.back()), "animation channel '",
+                            ch->mNodeName.C_Str(), "' has keys out of order");
+        return t;
+      };
+      for (unsigned k = 0; k < ch->mNumPositionKeys; ++k) {
+        tr.position_t.push_back(time(ch->mPositionKeys[k].mTime, tr.position_t));
+        const aiVector3D& v = ch->mPositionKeys[k].mValue;
+        tr.position.emplace_back(v.x, v.y, v.z);
+      }
+      for (unsigned k = 0; k < ch->mNumRotationKeys; ++k) {
+        tr.rotation_t.push_back(time(ch->mRotationKeys[k].mTime, tr.rotation_t));
+        const aiQuaternion& q = ch->mRotationKeys[k].mValue;
+        tr.rotation.push_back(Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized());
+      }
+      for (unsigned k = 0; k < ch->mNumScalingKeys; ++k) {
+        tr.scale_t.push_back(time(ch->mScalingKeys[k].mTime, tr.scale_t));
+        const aiVector3D& v = ch->mScalingKeys[k].mValue;
+        tr.scale.emplace_back(v.x, v.y, v.z);
+      }
+      KINSIM_THROW_UNLESS(Eigen::Map<const Eigen::VectorXd>(tr.position.empty() ? nullptr : tr.position[0].data(), 3 * tr.position.size()).allFinite() &&
+                              Eigen::Map<const Eigen::VectorXd>(tr.scale.empty() ? nullptr : tr.scale[0].data(), 3 * tr.scale.size()).allFinite(),
+                          "animation channel '", ch->mNodeName.C_Str(), "' has keys that are not finite");
+    }
+  }
+  PosedMesh posed;
+  PoseSkin(skin, 0.0, &posed);
+  *mesh = WithVertices(bind, posed);
+  return skin;
 }
 
 }  // namespace

@@ -148,6 +148,7 @@ struct RayScene::Impl {
     float* vertices;
   };
   std::vector<FlatGeometry> flat;
+  std::vector<FlatGeometry> skinned_geometry;  // every geometry of a skinned object, either mode
   std::vector<int> object_of_geom;  // geomID -> object (flat mode)
   std::vector<int> flat_of_geom;    // geomID -> index into `flat` (flat mode)
   std::vector<bool> moving;
@@ -212,6 +213,7 @@ struct RayScene::Impl {
       device.ThrowIfError("mesh geometry");
       Register(id, g, o, static_cast<int>(p), v);
       Buffers(o, id) = {v, idx};
+      if (scenario.objects[o].skin) skinned_geometry.push_back({g, o, static_cast<int>(p), v});
     }
   }
 
@@ -243,7 +245,8 @@ struct RayScene::Impl {
   void Build() {
     const int n = static_cast<int>(scenario.objects.size());
     moving.resize(n);
-    for (int o = 0; o < n; ++o) moving[o] = scenario.objects[o].motion.kind != Motion::Kind::kStatic;
+    for (int o = 0; o < n; ++o)
+      moving[o] = scenario.objects[o].motion.kind != Motion::Kind::kStatic || scenario.objects[o].skin != nullptr;
     top = SceneHandle(rtcNewScene(device.get()));
     device.ThrowIfError("rtcNewScene");
     rtcSetSceneBuildQuality(top.get(), RTC_BUILD_QUALITY_MEDIUM);
@@ -253,8 +256,12 @@ struct RayScene::Impl {
       for (int o = 0; o < n; ++o) {
         object_scenes.emplace_back(rtcNewScene(device.get()));
         RTCScene os = object_scenes.back().get();
-        rtcSetSceneBuildQuality(os, RTC_BUILD_QUALITY_HIGH);
-        AddObjectGeometry(os, o, Eigen::Isometry3f::Identity(), RTC_BUILD_QUALITY_HIGH);
+        // A skinned object's BVH is rebuilt every frame, at medium quality (binned SAH, no
+        // spatial splits): a quarter of the high-quality build's time on the render benchmark.
+        const RTCBuildQuality q = scenario.objects[o].skin ? RTC_BUILD_QUALITY_MEDIUM : RTC_BUILD_QUALITY_HIGH;
+        if (scenario.objects[o].skin) rtcSetSceneFlags(os, RTC_SCENE_FLAG_DYNAMIC);
+        rtcSetSceneBuildQuality(os, q);
+        AddObjectGeometry(os, o, Eigen::Isometry3f::Identity(), q);
         rtcCommitScene(os);
         RTCGeometry inst = NewGeometry(RTC_GEOMETRY_TYPE_INSTANCE);
         rtcSetGeometryInstancedScene(inst, os);
@@ -272,14 +279,25 @@ struct RayScene::Impl {
     }
   }
 
-  void SetTime(double t, std::vector<Eigen::Isometry3d>* poses, bool first) {
+  void SetTime(double t, std::vector<Eigen::Isometry3d>* poses, std::vector<PosedMesh>* posed, bool first) {
     const int n = static_cast<int>(scenario.objects.size());
+    posed->resize(n);
+    for (int o = 0; o < n; ++o)
+      if (scenario.objects[o].skin) PoseSkin(*scenario.objects[o].skin, t, &(*posed)[o]);
     poses->resize(n);
     for (int o = 0; o < n; ++o) (*poses)[o] = WorldFromObject(scenario.objects[o], t);
     geometry_from_world.resize(n);
     for (int o = 0; o < n; ++o)
       geometry_from_world[o] = mode == MotionMode::kInstances ? (*poses)[o].inverse() : Eigen::Isometry3d::Identity();
     if (mode == MotionMode::kInstances) {
+      for (const FlatGeometry& sg : skinned_geometry) {
+        const auto& pos = (*posed)[sg.object].positions[sg.part];
+        for (size_t i = 0; i < pos.size(); ++i) Eigen::Map<Eigen::Vector3f>(sg.vertices + 3 * i) = pos[i];
+        rtcUpdateGeometryBuffer(sg.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+        rtcCommitGeometry(sg.geometry);
+      }
+      for (int o = 0; o < n; ++o)
+        if (scenario.objects[o].skin) rtcCommitScene(object_scenes[o].get());
       for (int o = 0; o < n; ++o) {
         if (!first && !moving[o]) continue;
         const Eigen::Matrix<float, 3, 4> m = (*poses)[o].matrix().topRows<3>().cast<float>();
@@ -294,7 +312,8 @@ struct RayScene::Impl {
         if (fg.part < 0) {
           Eigen::Map<Eigen::Vector3f>(fg.vertices) = xf.translation();
         } else {
-          const auto& pos = mesh.parts[fg.part].positions;
+          const auto& pos = scenario.objects[fg.object].skin ? (*posed)[fg.object].positions[fg.part]
+                                                             : mesh.parts[fg.part].positions;
           for (size_t i = 0; i < pos.size(); ++i)
             Eigen::Map<Eigen::Vector3f>(fg.vertices + 3 * i) = xf * pos[i];
         }
@@ -487,12 +506,12 @@ struct RayScene::Impl {
 RayScene::RayScene(const Scenario& scenario, MotionMode mode)
     : impl_(std::make_unique<Impl>(scenario, mode)) {
   impl_->Build();
-  impl_->SetTime(0.0, &poses_, /*first=*/true);
+  impl_->SetTime(0.0, &poses_, &posed_, /*first=*/true);
 }
 
 RayScene::~RayScene() = default;
 
-void RayScene::SetTime(double t) { impl_->SetTime(t, &poses_, /*first=*/false); }
+void RayScene::SetTime(double t) { impl_->SetTime(t, &poses_, &posed_, /*first=*/false); }
 
 void RayScene::Render(const SensorSpec& sensor, DepthRender* out) const {
   const PinholeCamera& k = sensor.params.depth;

@@ -10,6 +10,7 @@
 
 #include "core/image.h"
 #include "sim/scenario.h"
+#include "sim/skin.h"
 
 namespace kinsim::sim {
 
@@ -50,7 +51,8 @@ class RayScene {
   RayScene(const RayScene&) = delete;
   RayScene& operator=(const RayScene&) = delete;
 
-  /// Moves every object to its pose at time t (s) and commits the scene.
+  /// Moves every object to its pose at time t (s), poses every skinned object's mesh (linear
+  /// blend skinning; its BVH is rebuilt) and commits the scene.
   void SetTime(double t);
 
   /// Renders the ideal depth of `sensor` at the current time into `out` (resized as needed).
@@ -67,11 +69,14 @@ class RayScene {
 
   /// world_from_object of every object at the current time.
   const std::vector<Eigen::Isometry3d>& world_from_object() const { return poses_; }
+  /// Every skinned object's vertices at the current time (object frame); empty for rigid ones.
+  const std::vector<PosedMesh>& posed_meshes() const { return posed_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
   std::vector<Eigen::Isometry3d> poses_;
+  std::vector<PosedMesh> posed_;
 };
 
 }  // namespace kinsim::sim

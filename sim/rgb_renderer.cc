@@ -121,6 +121,21 @@ struct RgbRenderer::Impl {
     if (glGetError() != GL_NO_ERROR) throw RuntimeError("OpenGL: uploading meshes failed");
   }
 
+  void UpdateMeshes(const std::vector<PosedMesh>& posed) {
+    gl.MakeCurrent(1, 1);
+    for (size_t o = 0; o < posed.size() && o < parts.size(); ++o)
+      for (size_t p = 0; p < posed[o].positions.size() && p < parts[o].size(); ++p) {
+        const auto& pos = posed[o].positions[p];
+        const auto& nrm = posed[o].normals[p];
+        glBindBuffer(GL_ARRAY_BUFFER, parts[o][p].vbo_pos);
+        glBufferSubData(GL_ARRAY_BUFFER, 0, pos.size() * sizeof(pos[0]), pos.data());
+        glBindBuffer(GL_ARRAY_BUFFER, parts[o][p].vbo_nrm);
+        glBufferSubData(GL_ARRAY_BUFFER, 0, nrm.size() * sizeof(nrm[0]), nrm.data());
+      }
+    glBindBuffer(GL_ARRAY_BUFFER, 0);
+    if (glGetError() != GL_NO_ERROR) throw RuntimeError("OpenGL: updating skinned meshes failed");
+  }
+
   void SetLights(const Eigen::Matrix4d& view) {
     glEnable(GL_LIGHTING);
     const float a = static_cast<float>(scenario.ambient);
@@ -287,6 +302,8 @@ struct RgbRenderer::Impl {
     if (glGetError() != GL_NO_ERROR) throw RuntimeError("OpenGL: rendering failed");
   }
 };
+
+void RgbRenderer::UpdateMeshes(const std::vector<PosedMesh>& posed) { impl_->UpdateMeshes(posed); }
 
 Eigen::Matrix4d RgbRenderer::Projection(const PinholeCamera& k, double n, double f) {
   const double w = k.width, h = k.height;

@@ -11,6 +11,7 @@
 #include "core/image.h"
 #include "sim/kinect.h"
 #include "sim/scenario.h"
+#include "sim/skin.h"
 
 namespace kinsim::sim {
 
@@ -38,6 +39,10 @@ class RgbRenderer {
               const std::vector<Eigen::Isometry3d>& world_from_object,
               RgbRender* out,
               int supersample = 1);
+
+  /// Replaces the vertices and normals of every skinned object by `posed` (RayScene's
+  /// posed_meshes(); entries of rigid objects are empty and ignored).
+  void UpdateMeshes(const std::vector<PosedMesh>& posed);
 
   /// OpenGL projection matrix (column-major use) for intrinsics k such that pixel centres
   /// land on OpenCV's integer pixel coordinates; near/far planes in m.

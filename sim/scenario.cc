@@ -325,6 +325,8 @@ bool Contains(const ObjectSpec& o, const Eigen::Vector3d& world_point) {
     case ShapeSpec::Kind::kCheckerboard:
       return false;
     case ShapeSpec::Kind::kMesh:
+    case ShapeSpec::Kind::kSkinned:
+    case ShapeSpec::Kind::kHuman:
       break;
   }
   if (!o.mesh->Bounds().contains(p.cast<float>())) return false;
@@ -525,8 +527,9 @@ class Loader {
   }
 
   void ParseShape(const Node& n, ObjectSpec* o) {
-    n.ExpectMap({"box", "sphere", "cylinder", "plane", "mesh", "checkerboard"});
-    if (n.yaml().size() != 1) n.Fail("give exactly one of box, sphere, cylinder, plane, mesh or checkerboard");
+    n.ExpectMap({"box", "sphere", "cylinder", "plane", "mesh", "checkerboard", "skinned", "human"});
+    if (n.yaml().size() != 1)
+      n.Fail("give exactly one of box, sphere, cylinder, plane, mesh, checkerboard, skinned or human");
     ShapeSpec& s = o->shape;
     if (auto b = n.Find("box")) {
       b->ExpectMap({"size"});
@@ -565,6 +568,32 @@ class Loader {
       s.board.square_m = cb->Get("square_m").InRange(0.005, 1.0);
       s.size = Eigen::Vector3d(s.board.Size().x(), s.board.Size().y(), 0);
       o->mesh = std::make_shared<Mesh>(MakeCheckerboard(s.board));
+    } else if (auto sk = n.Find("skinned")) {
+      sk->ExpectMap({"file", "scale", "animation", "speed", "time_offset"});
+      s.kind = ShapeSpec::Kind::kSkinned;
+      if (auto sc = sk->Find("scale")) s.scale = sc->Positive();
+      if (auto a = sk->Find("animation")) s.animation = a->String();
+      if (auto sp = sk->Find("speed")) s.speed = sp->InRange(-100, 100);
+      if (auto to = sk->Find("time_offset")) s.time_offset = to->InRange(-1e6, 1e6);
+      const Node file = sk->Get("file");
+      s.mesh_file_as_written = file.String();
+      s.mesh_file = ResolveMeshPath(file, s.mesh_file_as_written);
+      auto mesh = std::make_shared<Mesh>();
+      std::shared_ptr<Skin> skin;
+      try {
+        skin = std::make_shared<Skin>(LoadSkinnedFile(s.mesh_file, s.scale, s.animation, mesh.get()));
+      } catch (const InputError& e) {
+        file.Fail(e.what());
+      }
+      skin->speed = s.speed;
+      skin->time_offset_s = s.time_offset;
+      PosedMesh posed;
+      PoseSkin(*skin, 0.0, &posed);
+      *mesh = WithVertices(*mesh, posed);
+      o->mesh = std::move(mesh);
+      o->skin = std::move(skin);
+    } else if (auto hu = n.Find("human")) {
+      ParseHuman(*hu, o);
     } else {
       const Node m = n.Get("mesh");
       m.ExpectMap({"file", "scale"});
@@ -584,6 +613,59 @@ class Loader {
       }
       o->mesh = it->second;
     }
+  }
+
+  void ParseHuman(const Node& n, ObjectSpec* o) {
+    n.ExpectMap({"height", "girth", "seat", "wave_hz", "pose", "keyframes"});
+    ShapeSpec& s = o->shape;
+    s.kind = ShapeSpec::Kind::kHuman;
+    HumanSpec& h = s.human;
+    if (auto v = n.Find("height")) h.height_m = v->InRange(0.5, 2.5);
+    if (auto v = n.Find("girth")) h.girth = v->InRange(0.5, 2.0);
+    if (auto v = n.Find("seat")) h.seat_m = v->InRange(0.1, 1.2);
+    if (auto v = n.Find("wave_hz")) h.wave_hz = v->InRange(0.05, 5.0);
+    if (n.Has("pose") == n.Has("keyframes")) n.Fail("give exactly one of pose or keyframes");
+    const auto& poses = HumanPoseNames();
+    auto pose_name = [&](const Node& p) {
+      const std::string name = p.String();
+      if (std::find(poses.begin(), poses.end(), name) == poses.end()) {
+        std::string list;
+        for (const auto& q : poses) list += (list.empty() ? "" : ", ") + q;
+        p.Fail("unknown pose (known: " + list + ")");
+      }
+      return name;
+    };
+    if (auto p = n.Find("pose")) {
+      h.keys.push_back(HumanKey{0.0, pose_name(*p), {}});
+    } else {
+      const Node k = n.Get("keyframes");
+      if (k.SequenceSize() == 0) k.Fail("at least one keyframe is needed");
+      const auto& joints = HumanJointNames();
+      for (size_t i = 0; i < k.SequenceSize(); ++i) {
+        const Node f = k.At(i);
+        f.ExpectMap({"t", "pose", "joints"});
+        HumanKey key;
+        const Node t = f.Get("t");
+        key.t = t.InRange(-1e6, 1e6);
+        if (!h.keys.empty() && key.t <= h.keys.back().t) t.Fail("keyframe times must increase strictly");
+        key.pose = pose_name(f.Get("pose"));
+        if (auto j = f.Find("joints")) {
+          if (!j->IsMap()) j->Fail("expected a map of joint names to [x, y, z] angles (deg)");
+          j->ExpectMap(joints);
+          for (const auto& kv : j->yaml()) {
+            const std::string name = kv.first.Scalar();
+            const Node angles = j->Get(name.c_str());
+            const Eigen::Vector3d a = angles.Vec3();
+            if ((a.array().abs() > 360).any()) angles.Fail("joint angles must be in [-360, 360] deg");
+            key.joints_deg[name] = a;
+          }
+        }
+        h.keys.push_back(std::move(key));
+      }
+    }
+    auto mesh = std::make_shared<Mesh>();
+    o->skin = std::make_shared<Skin>(MakeHuman(h, mesh.get()));
+    o->mesh = std::move(mesh);
   }
 
   fs::path ResolveMeshPath(const Node& n, const std::string& written) {
@@ -671,6 +753,8 @@ const char* ToString(ShapeSpec::Kind k) {
     case ShapeSpec::Kind::kPlane: return "plane";
     case ShapeSpec::Kind::kMesh: return "mesh";
     case ShapeSpec::Kind::kCheckerboard: return "checkerboard";
+    case ShapeSpec::Kind::kSkinned: return "skinned";
+    case ShapeSpec::Kind::kHuman: return "human";
   }
   return "?";
 }

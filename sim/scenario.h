@@ -12,7 +12,9 @@
 #include <Eigen/Geometry>
 
 #include "sim/kinect.h"
+#include "sim/human.h"
 #include "sim/mesh.h"
+#include "sim/skin.h"
 
 namespace kinsim::sim {
 
@@ -26,15 +28,19 @@ struct Material {
 };
 
 struct ShapeSpec {
-  enum class Kind { kBox, kSphere, kCylinder, kPlane, kMesh, kCheckerboard };
+  enum class Kind { kBox, kSphere, kCylinder, kPlane, kMesh, kCheckerboard, kSkinned, kHuman };
   Kind kind = Kind::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Ones();  // box: full extents (m); plane, checkerboard: x, y
   double radius = 0;                              // sphere, cylinder (m)
   double height = 0;                              // cylinder (m)
-  std::filesystem::path mesh_file;                // mesh: resolved path
-  std::string mesh_file_as_written;               // mesh: as in the YAML
-  double scale = 1.0;                             // mesh: uniform scale
+  std::filesystem::path mesh_file;                // mesh, skinned: resolved path
+  std::string mesh_file_as_written;               // mesh, skinned: as in the YAML
+  double scale = 1.0;                             // mesh, skinned: uniform scale
   Checkerboard board;                             // checkerboard: squares and their size
+  std::string animation;                          // skinned: the file's animation (empty: its first)
+  double speed = 1.0;                             // skinned: animation time per scene second
+  double time_offset = 0.0;                       // skinned: animation time at t = 0 (s)
+  HumanSpec human;                                // human: body and keyed poses
 };
 const char* ToString(ShapeSpec::Kind k);
 
@@ -64,7 +70,8 @@ struct ObjectSpec {
   std::string name;
   ObjectClass object_class = ObjectClass::kBackground;
   ShapeSpec shape;
-  std::shared_ptr<const Mesh> mesh;  // object frame
+  std::shared_ptr<const Mesh> mesh;  // object frame; a skinned object's as posed at t = 0
+  std::shared_ptr<const Skin> skin;  // skinned and human shapes: how the mesh deforms; else null
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_object when static
   Material material;
   Motion motion;

@@ -20,6 +20,7 @@ Simulator::Simulator(const Scenario& scenario, const SimOptions& options)
     : scenario_(scenario), options_(options) {
   rays_ = std::make_unique<RayScene>(scenario, options.motion);
   if (options.render_rgb) rgb_ = std::make_unique<RgbRenderer>(scenario);
+  for (const ObjectSpec& o : scenario.objects) has_skins_ = has_skins_ || o.skin != nullptr;
   // The sensors as posed at the frame being rendered; the noise models see these (speckle
   // re-renders from the sensor's pose).
   posed_ = scenario.sensors;
@@ -43,6 +44,8 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
   truth->index = index;
   truth->time_s = t;
   truth->world_from_object = rays_->world_from_object();
+  truth->posed = rays_->posed_meshes();
+  if (rgb_ && has_skins_) rgb_->UpdateMeshes(truth->posed);
   truth->world_from_depth.resize(posed_.size());
   for (size_t s = 0; s < posed_.size(); ++s)
     truth->world_from_depth[s] = posed_[s].world_from_depth = WorldFromDepth(scenario_.sensors[s], t);

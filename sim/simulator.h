@@ -34,6 +34,8 @@ struct FrameTruth {
   double time_s = 0;
   std::vector<Eigen::Isometry3d> world_from_object;  // objects[i]
   std::vector<Eigen::Isometry3d> world_from_depth;   // sensors[i], where each is at this frame
+  /// objects[i]'s vertices and normals (object frame) when it is skinned; empty when rigid.
+  std::vector<PosedMesh> posed;
 };
 
 class Simulator {
@@ -56,6 +58,7 @@ class Simulator {
   std::unique_ptr<RayScene> rays_;
   std::unique_ptr<RgbRenderer> rgb_;
   std::vector<std::unique_ptr<NoiseModel>> noise_;
+  bool has_skins_ = false;
   std::vector<SensorSpec> posed_;  // the sensors at the frame being rendered (fixed size: the noise models point into it)
 };
 

@@ -7,7 +7,7 @@ set(KINSIM_TEST_DEFS KINSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" KINSIM_BINARY="$<
 
 # The simulator alone (no algorithms, no harness): CI also runs it under the sanitizers.
 kinsim_add_test(sim_test
-  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc determinism_test.cc
+  SRCS scenario_test.cc motion_test.cc raycaster_test.cc rgb_test.cc determinism_test.cc skin_test.cc
   LINK_LIBS kinsim_sim nlohmann_json::nlohmann_json TBB::tbb
   LABELS quick)
 target_compile_definitions(sim_test PRIVATE ${KINSIM_TEST_DEFS})
