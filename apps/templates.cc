@@ -15,6 +15,17 @@ namespace {
 bool SameShape(const sim::ShapeSpec& a, const sim::ShapeSpec& b) {
   if (a.kind != b.kind) return false;
   if (a.kind == sim::ShapeSpec::Kind::kMesh) return a.mesh_file == b.mesh_file && a.scale == b.scale;
+  if (a.kind == sim::ShapeSpec::Kind::kSkinned)
+    return a.mesh_file == b.mesh_file && a.scale == b.scale && a.animation == b.animation && a.speed == b.speed &&
+           a.time_offset == b.time_offset;
+  if (a.kind == sim::ShapeSpec::Kind::kHuman) {
+    const sim::HumanSpec &x = a.human, &y = b.human;
+    bool same = x.height_m == y.height_m && x.girth == y.girth && x.seat_m == y.seat_m && x.wave_hz == y.wave_hz &&
+                x.keys.size() == y.keys.size();
+    for (size_t k = 0; same && k < x.keys.size(); ++k)
+      same = x.keys[k].t == y.keys[k].t && x.keys[k].pose == y.keys[k].pose && x.keys[k].joints_deg == y.keys[k].joints_deg;
+    return same;
+  }
   if (a.kind == sim::ShapeSpec::Kind::kCheckerboard)
     return a.board.cols == b.board.cols && a.board.rows == b.board.rows && a.board.square_m == b.board.square_m;
   return a.size.isApprox(b.size) && a.radius == b.radius && a.height == b.height;

@@ -7,7 +7,7 @@ import sys
 
 COLS, ROWS, SQUARE = 7, 5, 0.08  # squares; m. Inner corners 6 x 4; 0.72 x 0.56 m with the margin.
 FX = 525.0                       # the Kinect's RGB focal length, px
-STEP = 0.15                      # spacing of the board's positions across the view, m
+STEP = 0.10                      # spacing of the board's positions across the view, m
 
 
 def poses():
@@ -19,8 +19,8 @@ def poses():
             # The view's half extents at z (less 20 px), less the board's, less 3 % of z.
             rx = z * 300 / FX - half_w - 0.03 * z
             rz = z * 220 / FX - half_h - 0.03 * z
-            nx = max(1, min(5, 1 + int(2 * rx / STEP))) if rx > 0 else 1
-            nz = max(1, min(4, 1 + int(2 * rz / STEP))) if rz > 0 else 1
+            nx = max(1, min(6, 1 + int(2 * rx / STEP))) if rx > 0 else 1
+            nz = max(1, min(5, 1 + int(2 * rz / STEP))) if rz > 0 else 1
             for j in range(nz):
                 for k in range(nx):
                     n = len(out)

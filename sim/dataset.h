@@ -14,6 +14,8 @@
 ///   DIR/<sensor>/interference/NNNNNN.png  (statistical, several sensors) 255 where other
 ///                                         projectors made the pixel drop out
 ///   DIR/<sensor>/ir/NNNNNN.png            (speckle) 16-bit IR image
+///   DIR/gt_mesh/<object>/NNNNNN.ply       (skinned, human) the frame's deformed mesh: binary PLY,
+///                                         world x y z, nx ny nz, part per vertex; triangles
 ///
 /// Every file is written to a temporary name and renamed into place.
 

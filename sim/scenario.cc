@@ -238,6 +238,7 @@ const std::vector<ParamField>& ParamFields() {
       {"depth_max", [](const Node& n, KinectParams* p) { p->depth_max_m = n.InRange(0.05, 65.0); }},
       {"near_mode", [](const Node& n, KinectParams* p) { p->near_mode = n.Bool(); }},
       {"shadow", [](const Node& n, KinectParams* p) { p->shadow = n.Bool(); }},
+      {"disparity_subpixel", [](const Node& n, KinectParams* p) { p->disparity_subpixel = static_cast<int>(n.Integer(1, 64)); }},
       {"ir_min", [](const Node& n, KinectParams* p) { p->ir_min = n.InRange(0, 100); }},
       {"theta_max_deg", [](const Node& n, KinectParams* p) { p->theta_max_deg = n.InRange(1, 90); }},
       {"lateral_sigma_px", [](const Node& n, KinectParams* p) { p->lateral_sigma_px = n.InRange(0, 10); }},
