@@ -205,17 +205,15 @@ std::vector<Eigen::Quaterniond> LocalRotations(const Rig& rig, const PoseTargets
   return local;
 }
 
-/// The lowest z over the vertices of parts `parts` of `skin` posed by `key` alone.
-double LowestOf(const Skin& skin, const KeyPose& key, std::initializer_list<int> parts) {
-  Skin one = skin;
-  one.key_poses = {key};
-  one.wave_joint = -1;
-  PosedMesh posed;
-  PoseSkin(one, 0.0, &posed);
+/// The lowest z over the vertices of parts `parts` of `one` (a copy of the human's skin without
+/// its wave) posed by `key` alone.
+double LowestZ(Skin* one, const KeyPose& key, std::initializer_list<int> parts, PosedMesh* posed) {
+  one->key_poses = {key};
+  PoseSkin(*one, 0.0, posed);
   double lowest = std::numeric_limits<double>::infinity();
-  for (size_t v = 0; v < posed.positions[0].size(); ++v)
+  for (size_t v = 0; v < posed->positions[0].size(); ++v)
     for (int p : parts)
-      if (skin.vertex_part[0][v] == p) lowest = std::min(lowest, static_cast<double>(posed.positions[0][v].z()));
+      if (one->vertex_part[0][v] == p) lowest = std::min(lowest, static_cast<double>(posed->positions[0][v].z()));
   return lowest;
 }
 
@@ -230,19 +228,23 @@ KeyPose MakeKeyPose(const Skin& skin, const Rig& rig, const HumanSpec& spec, con
   // Sitting: the feet flat on the floor with the shins upright, or the seat at seat_m with the
   // shins tilted forward until the feet clear the floor.
   const std::initializer_list<int> seat_parts = {kPelvis, kLHip, kRHip}, feet = {kLAnkle, kRAnkle};
-  out.root_position.z() -= LowestOf(skin, out, feet);
+  Skin one = skin;
+  one.wave_joint = -1;
+  PosedMesh posed;
+  const auto lowest = [&](std::initializer_list<int> parts) { return LowestZ(&one, out, parts, &posed); };
+  out.root_position.z() -= lowest(feet);
   if (!spec.seat_m) return out;
-  out.root_position.z() += *spec.seat_m - LowestOf(skin, out, seat_parts);
-  if (LowestOf(skin, out, feet) >= 0) return out;  // a higher seat: the feet hang
+  out.root_position.z() += *spec.seat_m - lowest(seat_parts);
+  if (lowest(feet) >= 0) return out;  // a higher seat: the feet hang
   double lo = 0, hi = 80 * M_PI / 180;             // the tilt that puts the feet on the floor
   for (int i = 0; i < 40; ++i) {
     const double mid = 0.5 * (lo + hi);
     out.rotation = LocalRotations(rig, NamedPose(key.pose, mid), key.joints_deg);
-    (LowestOf(skin, out, feet) < 0 ? lo : hi) = mid;
+    (lowest(feet) < 0 ? lo : hi) = mid;
   }
   out.rotation = LocalRotations(rig, NamedPose(key.pose, hi), key.joints_deg);
   // The thighs' vertices by the knees blend with the shins: set the seat once more.
-  out.root_position.z() += *spec.seat_m - LowestOf(skin, out, seat_parts);
+  out.root_position.z() += *spec.seat_m - lowest(seat_parts);
   return out;
 }
 
@@ -315,7 +317,15 @@ Skin MakeHuman(const HumanSpec& spec, Mesh* mesh) {
   skin.bind_normals = {part.normals};
   skin.influences = {std::move(influences)};
   skin.vertex_part = {std::move(labels)};
-  for (const HumanKey& key : spec.keys) skin.key_poses.push_back(MakeKeyPose(skin, rig, spec, key));
+  for (size_t k = 0; k < spec.keys.size(); ++k) {
+    // A pose with the same joint angles as an earlier key's is the same (sitting takes a search).
+    size_t same = k;
+    for (size_t e = 0; e < k && same == k; ++e)
+      if (spec.keys[e].pose == spec.keys[k].pose && spec.keys[e].joints_deg == spec.keys[k].joints_deg) same = e;
+    KeyPose pose = same < k ? skin.key_poses[same] : MakeKeyPose(skin, rig, spec, spec.keys[k]);
+    pose.t = spec.keys[k].t;
+    skin.key_poses.push_back(std::move(pose));
+  }
   Mesh m;
   m.parts.push_back(std::move(part));
   PosedMesh posed;

@@ -641,6 +641,7 @@ class Loader {
     } else {
       const Node k = n.Get("keyframes");
       if (k.SequenceSize() == 0) k.Fail("at least one keyframe is needed");
+      if (k.SequenceSize() > 256) k.Fail("at most 256 keyframes");
       const auto& joints = HumanJointNames();
       for (size_t i = 0; i < k.SequenceSize(); ++i) {
         const Node f = k.At(i);
