@@ -109,7 +109,9 @@ TEST(Human, SitsOnTheSeatWithItsFeetOnTheFloor) {
     EXPECT_NEAR(seat_low, seat, 1e-6) << seat;
     // The feet reach the floor (tilted shins) unless the seat is too high for them.
     EXPECT_GT(lowest, -1e-3) << seat;
-    if (seat < sim::HumanSeatHeight(spec)) EXPECT_NEAR(lowest, 0.0, 1e-3) << seat;
+    if (seat < sim::HumanSeatHeight(spec)) {
+      EXPECT_NEAR(lowest, 0.0, 1e-3) << seat;
+    }
   }
   sim::HumanSpec standard;
   const double natural = sim::HumanSeatHeight(standard);
@@ -241,15 +243,15 @@ TEST(Skinned, RenderOfAPosedMeshEqualsRenderOfItsExportedVertices) {
   // The colour is given: a PLY file's default material would otherwise colour the copy.
   const std::string person =
       "  - {name: person, class: human, material: {color: [0.8, 0.6, 0.5]},\n"
-      "     shape: {human: {keyframes: [{t: 0, pose: open}, {t: 1, pose: wave}]}}}\n";
+      "     shape: {human: {keyframes: [{t: -1, pose: open}, {t: 0.5, pose: wave}]}}}\n";  // mid-way at t = 0
   const std::string wall = testing::WallAt(4.0);
-  const std::string yaml = "name: t\nframes: 20\nfps: 30\nsensors:\n  - name: k0\n    noise: ideal\n"
+  const std::string yaml = "name: t\nframes: 1\nfps: 30\nsensors:\n  - name: k0\n    noise: ideal\n"
                            "    pose: {position: [-0.3, 0, 1.2], look_at: [0, 2.5, 1.1]}\nobjects:\n" + wall;
   const sim::Scenario skinned = testing::Parse(yaml + person, dir.path());
   sim::RenderOptions options;
   options.out = dir / "out";
   sim::RenderDataset(skinned, options);
-  const auto ply = dir / "out" / "gt_mesh" / "person" / "000015.ply";
+  const auto ply = dir / "out" / "gt_mesh" / "person" / "000000.ply";
   ASSERT_TRUE(std::filesystem::exists(ply));
   std::filesystem::copy_file(ply, dir / "posed.ply");
   const sim::Scenario exported =
@@ -258,8 +260,8 @@ TEST(Skinned, RenderOfAPosedMeshEqualsRenderOfItsExportedVertices) {
   sim::Simulator a(skinned), b(exported);
   sim::FrameTruth ta, tb;
   std::vector<sim::SensorFrame> fa, fb;
-  a.Render(15, 1, &ta, &fa);
-  b.Render(15, 1, &tb, &fb);
+  a.Render(0, 1, &ta, &fa);
+  b.Render(0, 1, &tb, &fb);
   int person_pixels = 0, depth_diff = 0, label_diff = 0, rgb_diff = 0;
   for (int v = 0; v < 480; ++v)
     for (int u = 0; u < 640; ++u) {
