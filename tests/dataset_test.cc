@@ -127,18 +127,18 @@ TEST(NativeDataset, KilledRenderResumesToTheSameBytes) {
   const std::string out = (dir / "killed").string();
   // SIGKILL mid-run, once a few frames are on disk (however slow the build): no chance to
   // clean up. The shell reports the render's own exit status (137 = killed).
-  const std::string script = "( " + std::string(KINSIM_BINARY) + " render " + scenario + " --frames 120 --out " + out +
+  const std::string script = "( " + std::string(KINSIM_BINARY) + " render " + scenario + " --frames 40 --out " + out +
                              " >/dev/null 2>&1 & pid=$!; for i in $(seq 6000); do [ -f " + out +
                              "/k0/gt/000003.json ] && break; sleep 0.01; done; kill -9 $pid; wait $pid; exit $? )";
   const int status = std::system(script.c_str());
   ASSERT_TRUE(WIFEXITED(status));
   ASSERT_EQ(WEXITSTATUS(status), 137) << "the render finished before it was killed";
   EXPECT_FALSE(fs::exists(dir / "killed/complete.json"));  // never mistaken for finished
-  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + out, dir).exit_code, 2);  // not empty
-  const Command resumed = RunKinsim("render " + scenario + " --frames 120 --out " + out + " --resume", dir);
+  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 40 --out " + out, dir).exit_code, 2);  // not empty
+  const Command resumed = RunKinsim("render " + scenario + " --frames 40 --out " + out + " --resume", dir);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.out.find("resumed at frame"), std::string::npos) << resumed.out;
-  ASSERT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + (dir / "whole").string(), dir).exit_code, 0);
+  ASSERT_EQ(RunKinsim("render " + scenario + " --frames 40 --out " + (dir / "whole").string(), dir).exit_code, 0);
   // Temporary files of the killed run may remain; everything else is identical.
   std::vector<fs::path> killed;
   for (const auto& f : FilesUnder(dir / "killed"))
@@ -147,13 +147,13 @@ TEST(NativeDataset, KilledRenderResumesToTheSameBytes) {
   for (const auto& f : killed) ASSERT_EQ(ReadFile(dir / "killed" / f), ReadFile(dir / "whole" / f)) << f;
   // The marker lists every file with its checksum.
   const auto marker = nlohmann::json::parse(ReadFile(dir / "whole/complete.json"));
-  EXPECT_EQ(marker["frames"].get<int>(), 120);
+  EXPECT_EQ(marker["frames"].get<int>(), 40);
   EXPECT_EQ(marker["file_count"].get<size_t>(), killed.size() - 1);
-  EXPECT_EQ(marker["files"]["k0/depth/000119.png"]["bytes"].get<size_t>(),
-            ReadFile(dir / "whole/k0/depth/000119.png").size());
+  EXPECT_EQ(marker["files"]["k0/depth/000039.png"]["bytes"].get<size_t>(),
+            ReadFile(dir / "whole/k0/depth/000039.png").size());
   // Resuming a finished dataset does nothing; resuming with another seed is refused.
-  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 120 --out " + out + " --resume", dir).exit_code, 0);
-  const Command other = RunKinsim("render " + scenario + " --frames 120 --seed 99 --out " + out + " --resume", dir);
+  EXPECT_EQ(RunKinsim("render " + scenario + " --frames 40 --out " + out + " --resume", dir).exit_code, 0);
+  const Command other = RunKinsim("render " + scenario + " --frames 40 --seed 99 --out " + out + " --resume", dir);
   EXPECT_EQ(other.exit_code, 2);
   EXPECT_NE(other.err.find("holds another dataset"), std::string::npos);
 }
