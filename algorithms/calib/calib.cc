@@ -69,21 +69,24 @@ void DepthCalibration::Add(const Image<float>& measured, const Image<float>& tru
     }
 }
 
-void DepthCalibration::AddSample(int u, int v, double z, double t) {
-  KINSIM_THROW_UNLESS(u >= 0 && v >= 0 && u < width_ && v < height_ && z > 0 && t > 0, "depth calibration: sample (", u,
-                      ", ", v, ") of ", z, " m against ", t, " m on a ", width_, " x ", height_, " sensor");
-  Accumulate(u, v, z, t);
+void DepthCalibration::AddSample(int u, int v, double z, double t, double weight) {
+  KINSIM_THROW_UNLESS(u >= 0 && v >= 0 && u < width_ && v < height_ && z > 0 && t > 0 && weight > 0 && std::isfinite(weight),
+                      "depth calibration: sample (", u, ", ", v, ") of ", z, " m against ", t, " m, weight ", weight,
+                      ", on a ", width_, " x ", height_, " sensor");
+  Accumulate(u, v, z, t, weight);
 }
 
-void DepthCalibration::Accumulate(int u, int v, double z, double t) {
+void DepthCalibration::Accumulate(int u, int v, double z, double t, double w) {
   const double z2 = z * z, e = z - t;
   const auto [by0, by1] = blocks_of_v_[v];
   const auto [bx0, bx1] = blocks_of_u_[u];
   for (int by = by0; by <= by1; ++by)
     for (int bx = bx0; bx <= bx1; ++bx) {
       Sums& s = sums_[static_cast<size_t>(by) * o_.blocks_x + bx];
-      s.ata[0] += z2 * z2, s.ata[1] += z2 * z, s.ata[2] += z2, s.ata[3] += z2, s.ata[4] += z, s.ata[5] += 1;
-      s.atb[0] += z2 * e, s.atb[1] += z * e, s.atb[2] += e;
+      // w = 1 (the wall fits) leaves every sum as it was unweighted: x * 1.0 == x.
+      s.ata[0] += w * (z2 * z2), s.ata[1] += w * (z2 * z), s.ata[2] += w * z2, s.ata[3] += w * z2, s.ata[4] += w * z,
+          s.ata[5] += w;
+      s.atb[0] += w * (z2 * e), s.atb[1] += w * (z * e), s.atb[2] += w * e;
       s.z_min = std::min(s.z_min, z), s.z_max = std::max(s.z_max, z);
       ++s.n;
     }
@@ -176,10 +179,24 @@ std::vector<Eigen::Vector2f> FindBoardCorners(const Image<Rgb8>& rgb, const Chec
   cv::cvtColor(RgbMat(rgb), gray, cv::COLOR_RGB2GRAY);
   std::vector<cv::Point2f> found;
   const cv::Size inner(board.cols - 1, board.rows - 1);
-  if (!cv::findChessboardCorners(gray, inner, found,
-                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK))
-    return {};
-  cv::cornerSubPix(gray, found, {5, 5}, {-1, -1},
+  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE | cv::CALIB_CB_FAST_CHECK;
+  if (!cv::findChessboardCorners(gray, inner, found, flags)) {
+    // A far board's squares are too few pixels for the quad search: look again at twice the
+    // size (pixel centres: x = (x2 - 0.5) / 2), then refine in the image itself.
+    cv::Mat twice;
+    cv::resize(gray, twice, {}, 2.0, 2.0, cv::INTER_LINEAR);
+    if (!cv::findChessboardCorners(twice, inner, found, flags)) return {};
+    for (cv::Point2f& p : found) p = {(p.x - 0.5f) / 2.f, (p.y - 0.5f) / 2.f};
+  }
+  // The refinement window stays inside a square: half its side, up to 5 px.
+  float side = 1e9f;
+  for (int j = 0; j < inner.height; ++j)
+    for (int i = 0; i + 1 < inner.width; ++i) {
+      const cv::Point2f d = found[j * inner.width + i + 1] - found[j * inner.width + i];
+      side = std::min(side, std::sqrt(d.dot(d)));
+    }
+  const int win = std::clamp(static_cast<int>(side / 2) - 1, 2, 5);
+  cv::cornerSubPix(gray, found, {win, win}, {-1, -1},
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
   std::vector<Eigen::Vector2f> out;
   out.reserve(found.size());
@@ -218,11 +235,14 @@ class BlockCalibration final : public DepthCalibrator {
 
 struct BoardCalibOptions : CalibOptions {
   int window_px = 4;
+  bool weighted = true;
 
   BoardCalibOptions() { min_samples = 250, borrow_rings = 3, min_span_m = 2.0; }
   std::vector<ParamField> Fields() {
     std::vector<ParamField> f = CalibOptions::Fields();
     f.push_back({"window_px", &window_px, "half size of the window of depth pixels taken around each corner (px)", In(0, 16)});
+    f.push_back({"weighted", &weighted,
+                 "weight each sample by 1 / sigma_z^2 (Nguyen et al.'s axial noise at its depth): far views are noisier", {}});
     return f;
   }
 };
@@ -275,7 +295,10 @@ class BoardCalibration final : public DepthCalibrator {
           const float z = frame.depth_m(u, v);
           const double along = n.dot(Eigen::Vector3d((u - d.cx) / d.fx, (v - d.cy) / d.fy, 1.0));
           if (z <= 0 || along <= 1e-6) continue;
-          calibration_->AddSample(u, v, z, offset / along);
+          // sigma_z = 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2 (Nguyen et al. 2012), the board's pose
+          // from its corners degrading alike with distance.
+          const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+          calibration_->AddSample(u, v, z, offset / along, o_.weighted ? 1e-6 / (sigma * sigma) : 1.0);
         }
     }
   }

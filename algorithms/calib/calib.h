@@ -42,8 +42,9 @@ class DepthCalibration {
 
   /// Adds one capture: each pixel measured (> 0) where the truth (> 0) is known.
   void Add(const Image<float>& measured, const Image<float>& truth);
-  /// Adds one sample: pixel (u, v) measured `measured` where the truth is `truth` (m, both > 0).
-  void AddSample(int u, int v, double measured, double truth);
+  /// Adds one sample: pixel (u, v) measured `measured` where the truth is `truth` (m, both > 0),
+  /// its squared error weighted by `weight` (> 0) in its blocks' least squares.
+  void AddSample(int u, int v, double measured, double truth, double weight = 1.0);
   /// Solves each block's polynomial; a block whose samples span too few distances for its
   /// degree gets the linear or constant fit its data allow (0 without data). A block with fewer
   /// than min_samples, or whose depths span less than min_span_m, borrows the samples of the
@@ -68,7 +69,7 @@ class DepthCalibration {
     size_t n = 0;
     void operator+=(const Sums& o);
   };
-  void Accumulate(int u, int v, double measured, double truth);  // AddSample, unchecked
+  void Accumulate(int u, int v, double measured, double truth, double weight = 1.0);  // AddSample, unchecked
 
   std::vector<Sums> sums_;
   std::vector<std::array<int, 2>> blocks_of_u_, blocks_of_v_;  // [first, last] block whose (extended) range holds u / v
