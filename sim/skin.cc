@@ -65,10 +65,14 @@ void JointTransforms(const Skin& skin, double t, std::vector<Eigen::Affine3d>* o
   double s = 0;
   double wave = 0;
   if (!skin.key_poses.empty()) {
-    std::vector<double> ts;  // few keys; this allocation is once per frame, not per vertex
-    ts.reserve(skin.key_poses.size());
-    for (const KeyPose& p : skin.key_poses) ts.push_back(p.t);
-    Segment(ts, a, &k, &s);
+    // The keys around `a`, clamped at the ends (a handful of keys: a linear scan).
+    const auto& keys = skin.key_poses;
+    if (keys.size() > 1 && a > keys.front().t && a < keys.back().t) {
+      while (k + 1 < keys.size() && keys[k + 1].t <= a) ++k;
+      s = (a - keys[k].t) / (keys[k + 1].t - keys[k].t);
+    } else if (a >= keys.back().t) {
+      k = keys.size() - 1;
+    }
     const KeyPose& p0 = skin.key_poses[k];
     const KeyPose& p1 = skin.key_poses[std::min(k + 1, skin.key_poses.size() - 1)];
     wave = (1 - s) * p0.wave + s * p1.wave;
