@@ -2,6 +2,7 @@
 """Writes scenarios/calib_checkerboard.yaml: seed 001's calibration capture (Sec. 3.1) - a
 checkerboard held before one Kinect at 0.8-4 m, across the view at each distance, tilted, and
 turned in its plane so that its edges are off the pixel grid; two sweeps, one pose a frame."""
+import math
 import pathlib
 import sys
 
@@ -30,6 +31,14 @@ def poses():
                     pitch = (n * 37) % 11 - 5
                     yaw = (15 if n % 4 < 2 else -15) if (n + sweep) % 2 else 0
                     out.append((x, z, 1.0 + h, roll, pitch, yaw))
+        # Near the sensor a board square-on cannot bring its corners near the image's edges:
+        # turned 35 deg away at the edges (the outer side receding) it reaches further out.
+        for z in (0.8, 1.2, 1.6):
+            t = math.radians(35)
+            rx = (300 / FX - 0.03) * (z + half_w * math.sin(t)) - half_w * math.cos(t)
+            rz = (220 / FX - 0.03) * (z + half_h * math.sin(t)) - half_h * math.cos(t)
+            for sx, sz in ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, -1), (-1, 1), (1, 1)):
+                out.append((sx * rx, z, 1.0 + sz * rz, 90 - 35 * sz, 0, 35 * sx))
     return out
 
 
