@@ -640,7 +640,8 @@ Skin LoadSkinnedInProcess(const std::filesystem::path& file, double scale, const
       JointTrack& tr = skin.joints[joint].track;
       auto time = [&](double ticks, const std::vector<double>& ts) {
         const double t = ticks / tps;
-        KINSIM_THROW_UNLESS(std::isfinite(t) && (ts.empty() || t > ts.back()), "animation channel '",
+        // Repeated times are kept (a step): interpolation only divides across increasing ones.
+        KINSIM_THROW_UNLESS(std::isfinite(t) && (ts.empty() || t >= ts.back()), "animation channel '",
                             ch->mNodeName.C_Str(), "' has keys out of order");
         return t;
       };
