@@ -205,6 +205,9 @@ std::vector<Eigen::Quaterniond> LocalRotations(const Rig& rig, const PoseTargets
   return local;
 }
 
+// What a sitting body rests on: the pelvis and the thighs (the hips' capsules).
+constexpr std::initializer_list<int> kSeatParts = {kPelvis, kLHip, kRHip};
+
 /// The lowest z over the vertices of parts `parts` of `one` (a copy of the human's skin without
 /// its wave) posed by `key` alone.
 double LowestZ(Skin* one, const KeyPose& key, std::initializer_list<int> parts, PosedMesh* posed) {
@@ -227,14 +230,14 @@ KeyPose MakeKeyPose(const Skin& skin, const Rig& rig, const HumanSpec& spec, con
   if (!targets.sit) return out;
   // Sitting: the feet flat on the floor with the shins upright, or the seat at seat_m with the
   // shins tilted forward until the feet clear the floor.
-  const std::initializer_list<int> seat_parts = {kPelvis, kLHip, kRHip}, feet = {kLAnkle, kRAnkle};
+  const std::initializer_list<int> feet = {kLAnkle, kRAnkle};
   Skin one = skin;
   one.wave_joint = -1;
   PosedMesh posed;
   const auto lowest = [&](std::initializer_list<int> parts) { return LowestZ(&one, out, parts, &posed); };
   out.root_position.z() -= lowest(feet);
   if (!spec.seat_m) return out;
-  out.root_position.z() += *spec.seat_m - lowest(seat_parts);
+  out.root_position.z() += *spec.seat_m - lowest(kSeatParts);
   if (lowest(feet) >= 0) return out;  // a higher seat: the feet hang
   double lo = 0, hi = 80 * M_PI / 180;             // the tilt that puts the feet on the floor
   for (int i = 0; i < 40; ++i) {
@@ -244,7 +247,7 @@ KeyPose MakeKeyPose(const Skin& skin, const Rig& rig, const HumanSpec& spec, con
   }
   out.rotation = LocalRotations(rig, NamedPose(key.pose, hi), key.joints_deg);
   // The thighs' vertices by the knees blend with the shins: set the seat once more.
-  out.root_position.z() += *spec.seat_m - lowest(seat_parts);
+  out.root_position.z() += *spec.seat_m - lowest(kSeatParts);
   return out;
 }
 
@@ -339,13 +342,10 @@ double HumanSeatHeight(const HumanSpec& spec) {
   sitting.seat_m.reset();
   sitting.keys = {HumanKey{0.0, "sit", {}}};
   Mesh mesh;
-  const Skin skin = MakeHuman(sitting, &mesh);
-  double lowest = std::numeric_limits<double>::infinity();
-  for (size_t v = 0; v < mesh.parts[0].positions.size(); ++v) {
-    const uint8_t p = skin.vertex_part[0][v];
-    if (p == kPelvis || p == kLHip || p == kRHip) lowest = std::min(lowest, static_cast<double>(mesh.parts[0].positions[v].z()));
-  }
-  return lowest;
+  Skin skin = MakeHuman(sitting, &mesh);
+  const KeyPose sit = skin.key_poses[0];
+  PosedMesh posed;
+  return LowestZ(&skin, sit, kSeatParts, &posed);
 }
 
 }  // namespace kinsim::sim
