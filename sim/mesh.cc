@@ -660,9 +660,11 @@ Skin LoadSkinnedInProcess(const std::filesystem::path& file, double scale, const
         const aiVector3D& v = ch->mScalingKeys[k].mValue;
         tr.scale.emplace_back(v.x, v.y, v.z);
       }
-      KINSIM_THROW_UNLESS(Eigen::Map<const Eigen::VectorXd>(tr.position.empty() ? nullptr : tr.position[0].data(), 3 * tr.position.size()).allFinite() &&
-                              Eigen::Map<const Eigen::VectorXd>(tr.scale.empty() ? nullptr : tr.scale[0].data(), 3 * tr.scale.size()).allFinite(),
-                          "animation channel '", ch->mNodeName.C_Str(), "' has keys that are not finite");
+      bool finite = true;
+      for (const auto& v : tr.position) finite = finite && v.allFinite();
+      for (const auto& q : tr.rotation) finite = finite && q.coeffs().allFinite();
+      for (const auto& v : tr.scale) finite = finite && v.allFinite();
+      KINSIM_THROW_UNLESS(finite, "animation channel '", ch->mNodeName.C_Str(), "' has keys that are not finite");
     }
   }
   PosedMesh posed;
