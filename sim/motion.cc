@@ -1,5 +1,7 @@
 #include "sim/motion.h"
 
+#include "sim/keys.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -45,20 +47,16 @@ namespace {
 
 /// Linear position and slerped rotation between the keyframes around t, clamped at the ends.
 Eigen::Isometry3d KeyframePose(const std::vector<Keyframe>& k, double t) {
+  size_t i;
+  double s;
+  KeySegment(k.size(), t, [&k](size_t j) { return k[j].t; }, &i, &s);
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  if (t <= k.front().t || k.size() == 1) {
-    pose.linear() = k.front().rotation.toRotationMatrix();
-    pose.translation() = k.front().position;
-  } else if (t >= k.back().t) {
-    pose.linear() = k.back().rotation.toRotationMatrix();
-    pose.translation() = k.back().position;
+  if (s == 0) {
+    pose.linear() = k[i].rotation.toRotationMatrix();
+    pose.translation() = k[i].position;
   } else {
-    const auto next = std::upper_bound(k.begin(), k.end(), t, [](double x, const Keyframe& f) { return x < f.t; });
-    const Keyframe& a = *(next - 1);
-    const Keyframe& b = *next;
-    const double s = (t - a.t) / (b.t - a.t);
-    pose.linear() = a.rotation.slerp(s, b.rotation).toRotationMatrix();
-    pose.translation() = (1 - s) * a.position + s * b.position;
+    pose.linear() = k[i].rotation.slerp(s, k[i + 1].rotation).toRotationMatrix();
+    pose.translation() = (1 - s) * k[i].position + s * k[i + 1].position;
   }
   return pose;
 }

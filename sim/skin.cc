@@ -4,25 +4,13 @@
 #include <cmath>
 
 #include "core/check.h"
+#include "sim/keys.h"
 
 namespace kinsim::sim {
 namespace {
 
-/// The segment of sorted times `ts` holding `a`, clamped: i and the fraction s towards i + 1.
 void Segment(const std::vector<double>& ts, double a, size_t* i, double* s) {
-  if (ts.size() == 1 || a <= ts.front()) {
-    *i = 0;
-    *s = 0;
-    return;
-  }
-  if (a >= ts.back()) {
-    *i = ts.size() - 1;
-    *s = 0;
-    return;
-  }
-  const size_t hi = static_cast<size_t>(std::upper_bound(ts.begin(), ts.end(), a) - ts.begin());
-  *i = hi - 1;
-  *s = (a - ts[*i]) / (ts[hi] - ts[*i]);
+  KeySegment(ts.size(), a, [&ts](size_t j) { return ts[j]; }, i, s);
 }
 
 Eigen::Vector3d Lerp(const std::vector<double>& ts, const std::vector<Eigen::Vector3d>& v, double a) {
@@ -61,31 +49,20 @@ void JointTransforms(const Skin& skin, double t, std::vector<Eigen::Affine3d>* o
   const size_t n = skin.joints.size();
   object_from_joint->resize(n);
   // Keyed poses: the two poses around `a`, slerped joint by joint.
+  const auto& keys = skin.key_poses;
   size_t k = 0;
   double s = 0;
-  double wave = 0;
-  if (!skin.key_poses.empty()) {
-    // The keys around `a`, clamped at the ends (a handful of keys: a linear scan).
-    const auto& keys = skin.key_poses;
-    if (keys.size() > 1 && a > keys.front().t && a < keys.back().t) {
-      while (k + 1 < keys.size() && keys[k + 1].t <= a) ++k;
-      s = (a - keys[k].t) / (keys[k + 1].t - keys[k].t);
-    } else if (a >= keys.back().t) {
-      k = keys.size() - 1;
-    }
-    const KeyPose& p0 = skin.key_poses[k];
-    const KeyPose& p1 = skin.key_poses[std::min(k + 1, skin.key_poses.size() - 1)];
-    wave = (1 - s) * p0.wave + s * p1.wave;
-  }
+  if (!keys.empty()) KeySegment(keys.size(), a, [&keys](size_t i) { return keys[i].t; }, &k, &s);
+  const KeyPose* p0 = keys.empty() ? nullptr : &keys[k];
+  const KeyPose* p1 = keys.empty() ? nullptr : &keys[std::min(k + 1, keys.size() - 1)];
+  const double wave = keys.empty() ? 0.0 : (1 - s) * p0->wave + s * p1->wave;
   for (size_t j = 0; j < n; ++j) {
     const Joint& joint = skin.joints[j];
     Eigen::Affine3d local;
-    if (!skin.key_poses.empty()) {
-      const KeyPose& p0 = skin.key_poses[k];
-      const KeyPose& p1 = skin.key_poses[std::min(k + 1, skin.key_poses.size() - 1)];
-      Eigen::Quaterniond r = s == 0 ? p0.rotation[j] : p0.rotation[j].slerp(s, p1.rotation[j]);
+    if (p0 != nullptr) {
+      Eigen::Quaterniond r = s == 0 ? p0->rotation[j] : p0->rotation[j].slerp(s, p1->rotation[j]);
       Eigen::Vector3d position = joint.position;
-      if (j == 0) position = (1 - s) * p0.root_position + s * p1.root_position;
+      if (j == 0) position = (1 - s) * p0->root_position + s * p1->root_position;
       if (static_cast<int>(j) == skin.wave_joint && wave > 0)
         r = r * Eigen::AngleAxisd(wave * skin.wave_amplitude_rad * std::sin(2 * M_PI * skin.wave_hz * a),
                                   skin.wave_axis);
