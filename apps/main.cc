@@ -107,6 +107,9 @@ int Main(int argc, char** argv) {
   regress->add_option("--seeds", regress_options.run.seeds, "seeds per scenario (default 3)");
   regress->add_option("--algorithms", regress_options.run.algorithms, "glob over algorithm names (default *)");
   regress->add_flag("--update", regress_options.update, "rewrite the baseline from this run");
+  regress->add_option("--spread-from", regress_options.spread_from,
+                      "with --update: report.json of the same suite and seeds from another build or instruction set; "
+                      "tolerances it exceeds are widened to cover it (repeatable)");
 
   // merge
   auto* merge = app.add_subcommand("merge", "combine the report directories of a sharded run");

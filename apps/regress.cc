@@ -1,5 +1,6 @@
 #include "apps/regress.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -35,7 +36,7 @@ std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
     KINSIM_THROW_UNLESS(e.is_object(), where, ": expected an object");
     for (const auto& [key, value] : e.items())
       KINSIM_THROW_UNLESS(key == "scenario" || key == "algorithm" || key == "metric" || key == "value" ||
-                              key == "direction" || key == "tolerance" || key == "seeds",
+                              key == "direction" || key == "tolerance" || key == "seeds" || key == "note",
                           where, ": unknown key '", key, "'");
     const auto str = [&](const char* k) {
       KINSIM_THROW_UNLESS(e.contains(k) && e[k].is_string() && !e[k].get<std::string>().empty(), where, ".", k,
@@ -66,6 +67,7 @@ std::vector<BaselineEntry> LoadBaseline(const fs::path& file) {
                           "]: expected a finite number or null");
       b.seeds.push_back(v.is_null() ? kNaN : v.get<double>());
     }
+    if (e.contains("note")) b.note = str("note");
     out.push_back(std::move(b));
   }
   return out;
@@ -83,6 +85,7 @@ std::string BaselineToJson(const std::vector<BaselineEntry>& entries) {
                  {"direction", e.direction == metrics::Direction::kLower ? "lower" : "higher"},
                  {"tolerance", e.tolerance},
                  {"seeds", seeds}});
+    if (!e.note.empty()) j.back()["note"] = e.note;
   }
   return j.dump(1) + "\n";
 }
@@ -143,9 +146,35 @@ std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report) {
     int n = 0;
     const double mean = MeanDefined(seeds, &n);
     if (!m.gated || n == 0) continue;
-    out.push_back({scenario, algorithm, metric, mean, m.direction, DriftTolerance(seeds), seeds});
+    BaselineEntry e{scenario, algorithm, metric, mean, m.direction, DriftTolerance(seeds), seeds, ""};
+    if (!AtItsFloor(e)) out.push_back(std::move(e));  // a value that cannot get worse gates nothing
   }
   return out;
+}
+
+int WidenBySpread(std::vector<BaselineEntry>* entries, const reports::Report& other, const std::string& label) {
+  const SeedValues values = ValuesBySeed(other);
+  int widened = 0;
+  for (BaselineEntry& e : *entries) {
+    KINSIM_THROW_UNLESS(other.seeds == static_cast<int>(e.seeds.size()), label, ": ", other.seeds,
+                        " seeds, the baseline ", e.seeds.size());
+    const auto it = values.find({e.scenario, e.algorithm, e.metric});
+    KINSIM_THROW_UNLESS(it != values.end(), label, ": no ", e.algorithm, " ", e.metric, " on ", e.scenario);
+    double spread = 0;
+    for (size_t k = 0; k < e.seeds.size(); ++k) {
+      const double there = it->second[k];
+      KINSIM_THROW_UNLESS(std::isfinite(there) == std::isfinite(e.seeds[k]), label, ": ", e.scenario, " ", e.algorithm,
+                          " ", e.metric, " seed ", k + 1, " has ", std::isfinite(there) ? "a value" : "no value",
+                          " and here ", std::isfinite(e.seeds[k]) ? "one" : "none",
+                          " (coverage that depends on the build cannot be gated across builds)");
+      if (std::isfinite(there)) spread = std::max(spread, std::abs(there - e.seeds[k]));
+    }
+    if (spread <= e.tolerance) continue;
+    e.tolerance = DriftTolerance(e.seeds) + 2 * spread;
+    e.note = "tolerance: the drift plus twice the spread " + Num(spread) + " measured against " + label;
+    ++widened;
+  }
+  return widened;
 }
 
 std::vector<Verdict> Compare(const std::vector<BaselineEntry>& baseline, const reports::Report& report) {
@@ -217,6 +246,7 @@ const char* KindName(Verdict::Kind k) {
 }  // namespace
 
 int Regress(const RegressOptions& options, const algorithms::Registry& registry) {
+  KINSIM_THROW_UNLESS(options.spread_from.empty() || options.update, "--spread-from is for --update");
   std::vector<BaselineEntry> baseline;
   std::error_code ec;
   if (!options.update) {  // --update rewrites it, whatever it held
@@ -228,17 +258,38 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
                           b.scenario, " ", b.algorithm, " ", b.metric, " has ", b.seeds.size(),
                           " seeds and the run ", options.run.seeds, " (--seeds ", b.seeds.size(), ")");
   }
+  std::vector<std::pair<reports::Report, std::string>> others;  // read before the run: bad input costs nothing
+  for (const fs::path& file : options.spread_from) {
+    KINSIM_THROW_UNLESS(fs::is_regular_file(file, ec), "--spread-from '", file.string(), "': no such file");
+    reports::Report other = reports::FromJson(ReadFile(file), file.string());
+    const std::string label = other.machine.empty() ? file.string() : other.machine;
+    others.emplace_back(std::move(other), label);
+    KINSIM_THROW_UNLESS(others.back().first.seeds == options.run.seeds, file.string(), ": ",
+                        others.back().first.seeds, " seeds, the run ", options.run.seeds);
+  }
   if (options.update) CheckWritableDir(fs::absolute(options.baseline).parent_path(), "--baseline");
   const reports::Report report = RunAndWrite(options.run, registry);
 
   if (options.update) {
-    const auto entries = BaselineFromReport(report);
+    auto entries = BaselineFromReport(report);
+    int widened = 0;
+    for (const auto& [other, label] : others) widened += WidenBySpread(&entries, other, label);
     WriteFileAtomic(options.baseline, BaselineToJson(entries));
     size_t floor = 0;
-    for (const auto& e : entries) floor += AtItsFloor(e);
-    std::printf("baseline %s: %zu entries from %d seed(s); %zu can regress, %zu are at their floor (0, higher is "
-                "better) and can only improve\n",
-                options.baseline.c_str(), entries.size(), report.seeds, entries.size() - floor, floor);
+    std::vector<double> relative;  // tolerance / value, where the value is not ~0
+    for (const auto& e : entries) {
+      floor += AtItsFloor(e);
+      if (std::abs(e.value) > 1e-6) relative.push_back(e.tolerance / std::abs(e.value));
+    }
+    std::sort(relative.begin(), relative.end());
+    const double median = relative.empty() ? kNaN : relative[relative.size() / 2];
+    const double largest = relative.empty() ? kNaN : relative.back();
+    std::printf("baseline %s: %zu entries from %d seed(s), of which %zu can regress (the others are at their floor: "
+                "0, higher is better); metrics at their floor on every seed are left out, since they cannot "
+                "regress; %d tolerances widened by the spread across builds; tolerance / value (|value| > 1e-6): "
+                "median %s, largest %s\n",
+                options.baseline.c_str(), entries.size(), report.seeds, entries.size() - floor, widened,
+                Num(median).c_str(), Num(largest).c_str());
     return 0;
   }
 
@@ -277,7 +328,8 @@ int Regress(const RegressOptions& options, const algorithms::Registry& registry)
   md << "\n" << verdicts.size() << " gated metrics: " << regressions << " regressed, " << improvements
      << " improved beyond tolerance (tighten the baseline with --update), "
      << verdicts.size() - regressions - improvements << " within tolerance. Each seed's value is gated, within "
-     << kRelativeDrift << " of it plus " << kAbsoluteDrift << " (reruns reproduce every number); " << floor
+     << kRelativeDrift << " of it plus " << kAbsoluteDrift << " (reruns reproduce every number), or as its note "
+     << "says where another build's spread was measured wider; " << floor
      << " entries are at their floor (0, higher is better) and can only improve.\n";
   std::fputs(table.str().c_str(), stdout);
   std::printf("%zu gated metrics: %d regressed, %d improved beyond tolerance, %zu within tolerance\n", verdicts.size(),

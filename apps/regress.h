@@ -23,6 +23,8 @@ struct BaselineEntry {
   /// Per seed index; NaN where the metric was not defined (no object found, no success).
   /// Coverage: a seed that had a value must keep one.
   std::vector<double> seeds;
+  /// Why the tolerance is wider than the drift (the spread measured across builds), or empty.
+  std::string note;
 };
 
 /// The tolerance of a value: what reruns on other machines and text round trips may move
@@ -35,9 +37,19 @@ double DriftTolerance(const std::vector<double>& seeds);
 std::vector<BaselineEntry> LoadBaseline(const std::filesystem::path& file);
 std::string BaselineToJson(const std::vector<BaselineEntry>& entries);
 
-/// Baseline entries of every gated metric of the report defined on at least one seed: each
-/// seed's value, their mean, the DriftTolerance.
+/// Baseline entries of every gated metric of the report defined on at least one seed, except
+/// those at their floor (AtItsFloor: they cannot regress): each seed's value, their mean, the
+/// DriftTolerance.
 std::vector<BaselineEntry> BaselineFromReport(const reports::Report& report);
+
+/// Widens each entry's tolerance to cover `other`, a report of the same suite and seeds from
+/// another build or instruction set (e.g. Embree's SSE4.2 kernels and glibc's non-FMA maths,
+/// as on a CPU without AVX2 and FMA): where a seed's value there differs by more than the
+/// tolerance, the tolerance becomes the drift plus twice the largest difference, and the note
+/// says so with `label`. Returns how many entries it widened. Throws InputError if `other`
+/// has another number of seeds, or gives a value on a seed where the entry has none, or none
+/// where it has one (coverage must not depend on the build).
+int WidenBySpread(std::vector<BaselineEntry>* entries, const reports::Report& other, const std::string& label);
 
 /// An entry that can never regress: a higher-is-better metric at its spec's floor (MetricSpec::
 /// floor: 0 for a success rate, none for MOTA). Counted in the summary.
@@ -58,6 +70,9 @@ struct RegressOptions {
   RunOptions run;                   // suite, seeds, out
   std::filesystem::path baseline;   // baseline file
   bool update = false;              // rewrite the baseline from this run
+  /// With update: reports (report.json) of the same suite and seeds from other builds or
+  /// instruction sets, whose spread widens the tolerances it exceeds (WidenBySpread).
+  std::vector<std::filesystem::path> spread_from;
 };
 
 /// Runs, compares, prints the table to stdout, writes the run's reports plus regress.md and a

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <set>
 #include <thread>
@@ -20,6 +23,7 @@
 #include "apps/templates.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
+#include "sim/raycaster.h"
 #include "sim/simulator.h"
 
 #ifndef KINSIM_VERSION
@@ -71,6 +75,28 @@ void CheckWritableDir(const fs::path& dir, const std::string& what) {
   KINSIM_THROW_UNLESS(f != nullptr, what, " '", dir.string(), "': not writable");
   std::fclose(f);
   fs::remove(probe, ec);
+}
+
+/// The CPU's model, Embree's kernels and glibc's tunables (which pick its maths' FMA or
+/// non-FMA versions): what the numbers may depend on beyond the build.
+std::string MachineDescription() {
+  std::string cpu = "unknown cpu";
+  if (FILE* f = std::fopen("/proc/cpuinfo", "r")) {
+    char line[512];
+    while (std::fgets(line, sizeof line, f))
+      if (std::strncmp(line, "model name", 10) == 0 && std::strchr(line, ':')) {
+        cpu = std::strchr(line, ':') + 1;
+        break;
+      }
+    std::fclose(f);
+  }
+  const auto trim = [](std::string s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(s.begin());
+    return s;
+  };
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  return trim(cpu) + "; embree " + sim::EmbreeIsa() + "; GLIBC_TUNABLES=" + (tunables ? tunables : "");
 }
 
 std::string GitSha() {
@@ -251,6 +277,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
   reports::Report report;
   report.kinsim_version = KINSIM_VERSION;
   report.git_sha = GitSha();
+  report.machine = MachineDescription();
   report.suite = options.suite;
   for (const auto& s : scenarios) report.scenarios.push_back(s.name);
   report.seeds = options.seeds;
@@ -463,6 +490,8 @@ reports::Report MergeShards(const std::vector<fs::path>& shard_dirs, const fs::p
                       " shards given; all are needed");
   CheckWritableDir(out, "--out");
   reports::Report merged = first;
+  for (const auto& s : shards)  // shards run on several machines: each once
+    if (merged.machine.find(s.machine) == std::string::npos) merged.machine += " | " + s.machine;
   merged.shard.clear();
   merged.results.clear();
   merged.figures.clear();

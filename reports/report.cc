@@ -181,6 +181,7 @@ std::string ToJson(const Report& report) {
     figures.push_back({{"scenario", f.scenario}, {"caption", f.caption}, {"path", f.path}});
   json j = {{"kinsim_version", report.kinsim_version},
             {"git_sha", report.git_sha},
+            {"machine", report.machine},
             {"suite", report.suite},
             {"scenarios", report.scenarios},
             {"seeds", report.seeds},
@@ -224,6 +225,7 @@ Report FromJson(const std::string& text, const std::string& where) {
   Report r;
   r.kinsim_version = Field(j, "kinsim_version", T::string, where).get<std::string>();
   r.git_sha = Field(j, "git_sha", T::string, where).get<std::string>();
+  if (j.contains("machine")) r.machine = Field(j, "machine", T::string, where).get<std::string>();
   r.suite = Field(j, "suite", T::string, where).get<std::string>();
   for (const auto& s : Field(j, "scenarios", T::array, where)) {
     KINSIM_THROW_UNLESS(s.is_string(), where, ".scenarios: expected strings");

@@ -49,6 +49,9 @@ struct Figure {
 struct Report {
   std::string kinsim_version;
   std::string git_sha;
+  /// What the numbers may depend on beyond the build: the CPU, Embree's kernels, glibc's
+  /// tunables (README, Reliability). Empty in reports from before it was recorded.
+  std::string machine;
   std::string suite;
   std::vector<std::string> scenarios;  // in suite order
   int seeds = 1;

@@ -94,6 +94,12 @@ std::vector<CliCase> CliCases() {
       {"regress_missing_baseline", "regress --suite ci --baseline {dir}/none.json --out {out}", "none.json': no such file"},
       {"regress_malformed_baseline", "regress --suite ci --baseline {dir}/broken.json --out {out}", "broken.json: not valid JSON"},
       {"regress_baseline_wrong_type", "regress --suite ci --baseline {dir}/wrong.json --out {out}", "wrong.json: [0].value: expected a finite number"},
+      {"regress_spread_without_update", "regress --suite ci --spread-from {dir}/bad_shard/report.json --out {out}",
+       "--spread-from is for --update"},
+      {"regress_spread_missing", "regress --suite ci --update --baseline {out}/b.json --spread-from {dir}/none.json --out {out}",
+       "--spread-from '"},
+      {"regress_spread_malformed", "regress --suite ci --update --baseline {out}/b.json --spread-from {dir}/bad_shard/report.json --out {out}",
+       "bad_shard/report.json: not valid JSON"},
       {"merge_missing_shard_dir", "merge {dir}/no_shard --out {out}", "no_shard/report.json"},
       {"merge_malformed_report", "merge {dir}/bad_shard --out {out}", "bad_shard/report.json: not valid JSON"},
   };

@@ -787,6 +787,19 @@ TEST(Regress, AnEntryIsAtItsFloorByItsMetricSpec) {
   EXPECT_FALSE(AtItsFloor(entry("track.meanshift", "mota", 0, Direction::kHigher)));
   EXPECT_FALSE(AtItsFloor(entry("track.meanshift", "rmse_m", 0, Direction::kLower)));
   EXPECT_FALSE(AtItsFloor(entry("nosuch.variant", "success_rate", 0, Direction::kHigher)));
+  // A baseline leaves out what cannot regress: a success rate of 0 on every seed.
+  reports::Report report;
+  report.seeds = 2;
+  for (int k = 0; k < 2; ++k) {
+    reports::Result r;
+    r.scenario = "s", r.algorithm = "register.upright_icp", r.task = "register", r.seed_index = k;
+    r.metrics["success_rate"] = 0.0;
+    r.metrics["template_accuracy"] = k ? 0.0 : 0.5;
+    report.results.push_back(r);
+  }
+  const auto baseline = BaselineFromReport(report);
+  ASSERT_EQ(baseline.size(), 1u);
+  EXPECT_EQ(baseline[0].metric, "template_accuracy");
 }
 
 TEST(Regress, EachSeedIsGatedAndCoverageMustHold) {
@@ -828,6 +841,25 @@ TEST(Regress, EachSeedIsGatedAndCoverageMustHold) {
   const auto partial = BaselineFromReport(report_of({std::numeric_limits<double>::quiet_NaN(), 3.0}));
   EXPECT_EQ(Compare(partial, report_of({std::numeric_limits<double>::quiet_NaN(), 3.0}))[0].kind, Verdict::Kind::kOk);
   EXPECT_EQ(Compare(partial, report_of({5.0, 3.5}))[0].kind, Verdict::Kind::kRegressed);
+
+  // Another build's spread widens the tolerances it exceeds, and says so in the entry's note;
+  // the widened entry still fails a change beyond that spread.
+  std::vector<BaselineEntry> widened = baseline;
+  EXPECT_EQ(WidenBySpread(&widened, report_of({1.0, 3.0 + 1e-7}), "same"), 0);  // within the drift: unchanged
+  EXPECT_EQ(widened[0].tolerance, baseline[0].tolerance);
+  reports::Report sse = report_of({1.0 - 0.01, 3.0});
+  sse.machine = "cpu X; embree sse4.2";
+  EXPECT_EQ(WidenBySpread(&widened, sse, sse.machine), 1);
+  EXPECT_NEAR(widened[0].tolerance, 3e-6 + 1e-9 + 0.02, 1e-12);  // the drift, plus twice 0.01
+  EXPECT_THAT(widened[0].note, ::testing::HasSubstr("0.01 measured against cpu X; embree sse4.2"));
+  WriteText(dir / "w.json", BaselineToJson(widened));
+  EXPECT_EQ(LoadBaseline(dir / "w.json")[0].note, widened[0].note);
+  EXPECT_TRUE(LoadBaseline(dir / "b.json")[0].note.empty());
+  EXPECT_EQ(Compare(widened, report_of({1.015, 3.0}))[0].kind, Verdict::Kind::kOk);
+  EXPECT_EQ(Compare(widened, report_of({1.03, 3.0}))[0].kind, Verdict::Kind::kRegressed);
+  // Coverage that depends on the build, or another number of seeds, cannot be widened over.
+  EXPECT_THROW(WidenBySpread(&widened, report_of({1.0, std::numeric_limits<double>::quiet_NaN()}), "x"), InputError);
+  EXPECT_THROW(WidenBySpread(&widened, report_of({1.0, 3.0, 2.0}), "x"), InputError);
 }
 
 // ------------------------------------------------------------------ report files
