@@ -1,5 +1,6 @@
-// Accuracy of the calibration task against the simulator's truth, over several seeds (a
-// minute: the accuracy label, not the quick set).
+// Accuracy of every variant against the simulator's truth, over several seeds (a minute or two:
+// the accuracy label, not the quick set). Besides the calibration figures, each variant is run
+// on a scene of its own: none is in a suite, and no default was chosen on them.
 #include <cmath>
 #include <map>
 #include <optional>
@@ -8,9 +9,12 @@
 #include <gtest/gtest.h>
 
 #include "algorithms/calib/calib.h"
+#include "algorithms/register/register.h"
 #include "algorithms/registry.h"
 #include "apps/paths.h"
 #include "apps/runner.h"
+#include "apps/templates.h"
+#include "metrics/metrics.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
 
@@ -130,6 +134,152 @@ TEST(Calib, CheckerboardProcedureRemovesMostOfTheBias) {
   EXPECT_GT(rms.at("calib.none"), 10);
   EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 0.5 * rms.at("calib.global_quadratic"));
   EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 2.0 * rms.at("calib.regional_quadratic"));
+}
+
+// ------------------------------------------------------------------ each variant, a scene of its own
+
+/// `glob`'s variants on a bundled scenario over `seeds` seeds (and its first `frames` frames if
+/// given): metrics by variant and seed.
+std::map<std::string, std::vector<std::map<std::string, double>>> RunScene(const TempDir& dir, const std::string& scenario,
+                                                                           const std::string& glob, int seeds,
+                                                                           std::optional<int> frames = {}) {
+  RunOptions options;
+  options.scenarios = {ResolveScenario(scenario)};
+  options.frames = frames;
+  options.suite = "test";
+  options.algorithms = glob;
+  options.out = dir / "out";
+  options.quiet = true;
+  options.images = false;
+  options.seeds = seeds;
+  std::map<std::string, std::vector<std::map<std::string, double>>> by_variant;
+  for (const auto& r : RunSuite(options, algorithms::GlobalRegistry()).results)
+    by_variant[r.algorithm].push_back(r.metrics);
+  return by_variant;
+}
+
+// The scenes below are the held-out suite's (scenarios/suites/heldout.yaml): no default was
+// chosen on them. heldout_study: a crate turned on the floor of a room, and a blue ball (a hue
+// no ci scene has) thrown across in front of the wall, bouncing once.
+
+// Background subtraction finds the ball in every seed. A frame difference marks where the ball
+// was as well as where it is, so it holds about two thirds of the ball's box; the mixture
+// model learns the background and holds most of it.
+TEST(Dynamic, EachDetectorFindsAThrownBall) {
+  TempDir dir;
+  const auto runs = RunScene(dir, "heldout_study", "dynamic.*", 3);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& m : runs.at("dynamic.framediff")) {
+    EXPECT_GT(m.at("iou"), 0.55);
+    EXPECT_GT(m.at("recall"), 0.7);
+  }
+  for (size_t seed = 0; seed < 3; ++seed) {
+    const auto& m = runs.at("dynamic.mog2").at(seed);
+    EXPECT_GT(m.at("iou"), 0.8);
+    EXPECT_GT(m.at("recall"), 0.9);
+    EXPECT_GT(m.at("iou"), runs.at("dynamic.framediff").at(seed).at("iou") + 0.1);
+  }
+}
+
+// Each tracker, started on the ball, follows it through its flight and bounce: never lost,
+// its centre within 3 px of the truth's on average and 2 cm in 3D.
+TEST(Track, EachTrackerFollowsAThrownBall) {
+  TempDir dir;
+  const auto runs = RunScene(dir, "heldout_study", "track.*", 3);
+  ASSERT_EQ(runs.size(), 3u);
+  for (const auto& [variant, seeds] : runs)
+    for (const auto& m : seeds) {
+      SCOPED_TRACE(variant);
+      EXPECT_EQ(m.at("lost_frames"), 0);
+      EXPECT_EQ(m.at("mota"), 1.0);
+      EXPECT_LT(m.at("center_error_px"), 3.0);
+      EXPECT_LT(m.at("rmse_m"), 0.02);
+    }
+}
+
+// Hue and saturation thresholds around the crate's median colour take its lit and its shaded
+// faces alike.
+TEST(Colorseg, HsvSegmentsAGreenCrate) {
+  TempDir dir;
+  const auto runs = RunScene(dir, "heldout_study", "colorseg.hsv", 3, 1);  // scored on the first frame
+  for (const auto& m : runs.at("colorseg.hsv")) {
+    EXPECT_GT(m.at("iou"), 0.95);
+    EXPECT_GT(m.at("precision"), 0.98);
+  }
+}
+
+// Seed 000's whole system on a room with a crate and a thrown ball, from frames alone: both
+// planes, the crate registered (in every seed with our stages; in one of three with the seed's
+// FPFH + SAC-IA, to which a box's flat faces and right angles look alike), and the ball
+// followed by one track (a second track on it would be a false positive in every frame).
+TEST(Pipeline, EnvcapFindsTheRoomRegistersTheCrateAndFollowsTheBall) {
+  TempDir dir;
+  const auto runs = RunScene(dir, "heldout_study", "pipeline.*", 3);
+  ASSERT_EQ(runs.size(), 2u);
+  for (const auto& [variant, seeds] : runs) {
+    SCOPED_TRACE(variant);
+    double registered = 0;
+    for (const auto& m : seeds) {
+      EXPECT_EQ(m.at("hoover_correct"), 2);
+      EXPECT_GT(m.at("iou"), 0.9);
+      EXPECT_GT(m.at("mota"), 0.8);
+      EXPECT_LT(m.at("motp_m"), 0.03);
+      registered += m.at("success_rate") / seeds.size();
+    }
+    EXPECT_GE(registered, variant == "pipeline.envcap.best" ? 1.0 : 0.33);
+  }
+}
+
+// Every registration variant, on one view of its own template at 12 known poses: the chair
+// upright on the floor, turned by 80k degrees, 2.2 m in front of a camera at 1 m height.
+// A pose counts when it is the chair within 2 degrees and 1 cm. The bounds are this
+// commit's failures plus one for the feature variants, whose draws are random:
+// SAC-IA puts 3 of 12 in a wrong basin (89 and 180 degrees off, or 3 cm along the chair's
+// back), and SampleConsensusPrerejective, which keeps the lowest-error hypothesis over a
+// quarter of inliers at the 5 cm alignment distance, 8 of 12 at 90-180 degrees and 2 just
+// outside the bound (2.5 cm, 4 degrees). The upright searches fail on none.
+TEST(Register, EveryVariantRecoversKnownPosesOfItsTemplate) {
+  TempDir dir;
+  const sim::Scenario scenario = LoadNamedScenario("room_ball");
+  const algorithms::TemplateDatabase db = BuildTemplates(scenario, dir / "templates");
+  const algorithms::Template& chair = *db.Find("chair");
+  const std::map<std::string, int> max_failures = {
+      {"register.fpfh_sacia_icp", 4},        {"register.pfh_sacia_icp", 4},  {"register.fpfh_sacia_icp_plane", 4},
+      {"register.fpfh_prerejective_icp", 11}, {"register.upright_icp", 0},   {"register.rest_icp", 0}};
+  ASSERT_EQ(algorithms::GlobalRegistry().Match("register.*").size(), max_failures.size()) << "a variant without a bound";
+  for (const auto& [variant, bound] : max_failures) {
+    SCOPED_TRACE(variant);
+    auto registrar = algorithms::GlobalRegistry().MakeAs<algorithms::Registrar>(variant);
+    registrar->SetTemplates(db);
+    int failures = 0;
+    for (int k = 0; k < 12; ++k) {
+      // Camera x right, y down, z forward.
+      Eigen::Isometry3d camera_from_world = Eigen::Isometry3d::Identity();
+      camera_from_world.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+      camera_from_world.translation() = Eigen::Vector3d(0, 1.0, 0);
+      Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
+      world_from_object.linear() = Eigen::AngleAxisd(80.0 * k * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      world_from_object.translation() = Eigen::Vector3d(0.2 * (k % 4) - 0.3, 2.2, 0);
+      const Eigen::Isometry3d camera_from_object = camera_from_world * world_from_object;
+      std::vector<Eigen::Vector3f> cluster;  // the side facing the camera, as one view sees it
+      for (size_t i = 0; i < chair.points.size(); ++i) {
+        const Eigen::Vector3d p = camera_from_object * chair.points[i].cast<double>();
+        const Eigen::Vector3d n = camera_from_object.linear() * chair.normals[i].cast<double>();
+        if (n.dot(p) < 0) cluster.push_back(p.cast<float>());
+      }
+      const Eigen::Vector3f down = (camera_from_world.linear() * -Eigen::Vector3d::UnitZ()).cast<float>();
+      const algorithms::RegistrationResult r = registrar->Register(cluster, down);
+      ASSERT_TRUE(r.success) << r.message;
+      const double rot = metrics::RotationErrorDeg(r.camera_from_object.linear(), camera_from_object.linear());
+      const double trans = (r.camera_from_object.translation() - camera_from_object.translation()).norm();
+      failures += !(db.templates[r.template_index].name == "chair" && rot < 2.0 && trans < 0.01);
+    }
+    EXPECT_LE(failures, bound) << "of 12 poses";
+    // Too few points is a clear failure, not a crash.
+    const auto none = registrar->Register({Eigen::Vector3f(0, 0, 2)}, Eigen::Vector3f::UnitY());
+    EXPECT_FALSE(none.success);
+    EXPECT_EQ(none.message, "too few points");
+  }
 }
 
 }  // namespace

@@ -584,58 +584,21 @@ TEST(Harness, ParallelJobsGiveTheReportOfOneThread) {
   EXPECT_EQ(three.frames, one.frames);
 }
 
-TEST(Registration, RecoversAKnownRigidTransformOfItsOwnTemplate) {
+// The template database reads back as written. (Each register variant's accuracy at known
+// poses of this template is accuracy_test's Register.EveryVariantRecoversKnownPosesOfItsTemplate.)
+TEST(Templates, TheDatabaseReadsBackAsWritten) {
   TempDir dir;
   const sim::Scenario scenario = LoadNamedScenario("room_ball");
   const algorithms::TemplateDatabase db = BuildTemplates(scenario, dir / "templates");
   ASSERT_EQ(db.templates.size(), 2u);  // chair and lamp
   EXPECT_TRUE(fs::is_regular_file(dir / "templates" / "chair.pcd"));
-  // The database reads back as written.
   const algorithms::TemplateDatabase reread = algorithms::LoadTemplateDatabase(dir / "templates");
   ASSERT_EQ(reread.templates.size(), 2u);
-  EXPECT_EQ(reread.templates[0].points.size(), db.templates[0].points.size());
-  const algorithms::Template& chair = *db.Find("chair");
-  EXPECT_GT(chair.diameter_m, 0.8);
-
-  // At most this many of the 12 poses may fail. SAC-IA's draws put 3 of them in a wrong basin
-  // (89 and 180 degrees off, or 3 cm along the chair's back) with this commit's templates, and
-  // 1 of 4 with the previous ones, whose renders differed on a few pixels; 4 of 12 allows one
-  // more. The upright search fails on none.
-  for (const auto& [variant, max_failures] : {std::pair{"register.fpfh_sacia_icp", 4}, std::pair{"register.upright_icp", 1}}) {
-  SCOPED_TRACE(variant);
-  auto registrar = algorithms::GlobalRegistry().MakeAs<algorithms::Registrar>(variant);
-  registrar->SetTemplates(db);
-  int failures = 0;
-  for (int k = 0; k < 12; ++k) {
-    // The chair upright on the floor, turned by 80k degrees, 2.2 m in front of a camera at
-    // 1 m height looking horizontally (camera x right, y down, z forward).
-    Eigen::Isometry3d camera_from_world = Eigen::Isometry3d::Identity();
-    camera_from_world.linear() << 1, 0, 0, 0, 0, -1, 0, 1, 0;
-    camera_from_world.translation() = Eigen::Vector3d(0, 1.0, 0);
-    Eigen::Isometry3d world_from_object = Eigen::Isometry3d::Identity();
-    world_from_object.linear() = Eigen::AngleAxisd(80.0 * k * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    world_from_object.translation() = Eigen::Vector3d(0.2 * (k % 4) - 0.3, 2.2, 0);
-    const Eigen::Isometry3d camera_from_object = camera_from_world * world_from_object;
-    std::vector<Eigen::Vector3f> cluster;
-    // The side facing the camera, as one view sees it.
-    for (size_t i = 0; i < chair.points.size(); ++i) {
-      const Eigen::Vector3d p = camera_from_object * chair.points[i].cast<double>();
-      const Eigen::Vector3d n = camera_from_object.linear() * chair.normals[i].cast<double>();
-      if (n.dot(p) < 0) cluster.push_back(p.cast<float>());
-    }
-    const Eigen::Vector3f down = (camera_from_world.linear() * -Eigen::Vector3d::UnitZ()).cast<float>();
-    const algorithms::RegistrationResult r = registrar->Register(cluster, down);
-    ASSERT_TRUE(r.success) << r.message;
-    const double rot = metrics::RotationErrorDeg(r.camera_from_object.linear(), camera_from_object.linear());
-    const double trans = (r.camera_from_object.translation() - camera_from_object.translation()).norm();
-    failures += !(db.templates[r.template_index].name == "chair" && rot < 2.0 && trans < 0.01);
+  for (size_t t = 0; t < 2; ++t) {
+    EXPECT_EQ(reread.templates[t].name, db.templates[t].name);
+    EXPECT_EQ(reread.templates[t].points.size(), db.templates[t].points.size());
   }
-  EXPECT_LE(failures, max_failures) << "of 12 poses";
-  // Too few points is a clear failure, not a crash.
-  const auto none = registrar->Register({Eigen::Vector3f(0, 0, 2)}, Eigen::Vector3f::UnitY());
-  EXPECT_FALSE(none.success);
-  EXPECT_EQ(none.message, "too few points");
-  }
+  EXPECT_GT(db.Find("chair")->diameter_m, 0.8);
 }
 
 // ------------------------------------------------------------------ the regression gate

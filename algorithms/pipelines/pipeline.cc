@@ -34,6 +34,9 @@ std::vector<ParamField> EnvCapOptions::Fields() {
           {"trim_edge_px", &trim_edge_px, "a registered object's pixels this near a 3 % farther surface and off its template's silhouette are "
            "the background's (the sensor fattens edges; 0 off)", In(0, 8)},
           {"max_tracks", &max_tracks, "dynamic objects followed at once", AtLeast(1)},
+          {"duplicate_overlap", &duplicate_overlap,
+           "a track whose box overlaps an older track's this much (of the smaller box) follows the same object, and ends",
+           InOpenClosed(0, 1)},
           {"stages", EnumRef{&stages, {{"seed", 0}, {"best", 1}}}, "the seed's stage variants, or the best of ours"}};
 }
 
@@ -473,7 +476,13 @@ class EnvCap final : public ScenePipeline {
     const std::vector<PixelBox> boxes = dynamic_->Detect(frame).boxes;
     for (size_t k = 0; k < live_.size();) {
       live_[k].track.state = live_[k].tracker->Update(frame);
-      if (live_[k].track.state.valid) {
+      // Two detections of one object (the ball where it was and where it is, in a frame
+      // difference) start two tracks that converge on it: the younger one ends.
+      const bool duplicate = live_[k].track.state.valid &&
+                             std::any_of(live_.begin(), live_.begin() + static_cast<long>(k), [&](const Live& older) {
+                               return BoxOverlap(older.track.state.box, live_[k].track.state.box) > o_.duplicate_overlap;
+                             });
+      if (live_[k].track.state.valid && !duplicate) {
         ++k;
       } else {
         live_.erase(live_.begin() + static_cast<long>(k));

@@ -64,6 +64,7 @@ struct EnvCapOptions {
   double group_distance_m = 0.1;
                                      // together (m), >= 0
   int max_tracks = 2;
+  double duplicate_overlap = 0.5;
   int stages = 0;
 
   std::vector<ParamField> Fields();  // each option once: name, doc, range

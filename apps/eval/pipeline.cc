@@ -176,7 +176,8 @@ std::unique_ptr<TaskEvaluator> MakePipeline(const EvaluatorInputs& in) {
 TaskSpec PipelineTask() {
   return {"pipeline", "seed 000's whole system: planes, objects, registration and tracking from frames alone", true,
           [](const sim::Scenario& s) {
-            return AnyObject(s, IsPlanar) && (HasTruthFor("register", s) || HasTruthFor("track", s));
+            // The truth of its parts, whatever the scenario's `tasks` list says of them.
+            return AnyObject(s, IsPlanar) && (TaskSpecOf("register").has_truth(s) || TaskSpecOf("track").has_truth(s));
           },
           MakePipeline,
           {{"hoover_correct", kHigher, "", true, "Hoover correct background planes"},
