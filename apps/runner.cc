@@ -77,6 +77,38 @@ void CheckWritableDir(const fs::path& dir, const std::string& what) {
   fs::remove(probe, ec);
 }
 
+/// What a scenario's algorithms are given, each best case marked as such (README, Honest scores).
+std::vector<std::string> InputsOf(const sim::Scenario& scenario) {
+  std::vector<std::string> in;
+  if (scenario.sensors.empty()) return in;
+  const sim::SensorSpec& s = scenario.sensors[0];
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  in.push_back("depth: " + s.noise + (s.noise == "ideal" ? " (best case)" : " noise"));
+  if (s.noise != "ideal")
+    in.push_back(s.params.bias ? "device depth bias: a smooth per-pixel field quadratic in depth, the form the calib "
+                                 "variants fit (best case for calibration)"
+                               : "device depth bias: none (best case)");
+  in.push_back(s.accelerometer.exact() ? "accelerometer: exact (best case)"
+                                       : "accelerometer: bias " + num(s.accelerometer.bias_deg) + " deg, noise " +
+                                             num(s.accelerometer.noise_deg) + " deg");
+  if (s.pose_error.rotation_deg == 0 && s.pose_error.translation_m == 0)
+    in.push_back("sensor poses: exact (best case)");
+  else
+    in.push_back("sensor poses: off by " + num(s.pose_error.rotation_deg) + " deg, " + num(s.pose_error.translation_m) + " m");
+  const bool templates = std::any_of(scenario.objects.begin(), scenario.objects.end(),
+                                     [](const sim::ObjectSpec& o) { return o.is_template; });
+  if (templates) {
+    in.push_back(scenario.template_capture == "ideal" ? "templates: noise-free renders of the exact mesh (best case)"
+                                                      : "templates: captured through the sensor");
+    in.push_back("pose at 2 and 3 DOF: the true rotation (2 DOF) or tilt and height (3 DOF) given (best cases)");
+  }
+  return in;
+}
+
 /// The CPU's model, Embree's kernels and glibc's tunables (which pick its maths' FMA or
 /// non-FMA versions): what the numbers may depend on beyond the build.
 std::string MachineDescription() {
@@ -279,7 +311,10 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
   report.git_sha = GitSha();
   report.machine = MachineDescription();
   report.suite = options.suite;
-  for (const auto& s : scenarios) report.scenarios.push_back(s.name);
+  for (const auto& s : scenarios) {
+    report.scenarios.push_back(s.name);
+    report.inputs[s.name] = InputsOf(s);
+  }
   report.seeds = options.seeds;
   if (options.shard_count > 1) report.shard = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
 
@@ -490,8 +525,10 @@ reports::Report MergeShards(const std::vector<fs::path>& shard_dirs, const fs::p
                       " shards given; all are needed");
   CheckWritableDir(out, "--out");
   reports::Report merged = first;
-  for (const auto& s : shards)  // shards run on several machines: each once
+  for (const auto& s : shards) {  // shards run on several machines: each once
     if (merged.machine.find(s.machine) == std::string::npos) merged.machine += " | " + s.machine;
+    merged.inputs.insert(s.inputs.begin(), s.inputs.end());
+  }
   merged.shard.clear();
   merged.results.clear();
   merged.figures.clear();

@@ -3,7 +3,9 @@
 #include <cmath>
 
 #include "algorithms/frame.h"
+#include "algorithms/register/register.h"
 #include "core/check.h"
+#include "core/rng.h"
 #include "sim/simulator.h"
 
 namespace kinsim::harness {
@@ -44,6 +46,9 @@ Eigen::Isometry3d LookFrom(const Eigen::Vector3d& eye, const Eigen::Vector3d& ta
   return pose;
 }
 
+/// Captured templates' normals: over 2 cm of the fused 5 mm voxels.
+constexpr double kTemplateNormalRadius = 0.02;
+
 }  // namespace
 
 std::string TemplateOf(const sim::Scenario& scenario, int object_index) {
@@ -56,6 +61,7 @@ std::string TemplateOf(const sim::Scenario& scenario, int object_index) {
 algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const fs::path& dir) {
   fs::create_directories(dir);
   algorithms::TemplateDatabase db;
+  const bool sensor_capture = scenario.template_capture == "sensor" && !scenario.sensors.empty();
   for (const auto& object : scenario.objects) {
     if (!object.is_template) continue;
     const fs::path file = dir / (object.name + ".pcd");
@@ -86,9 +92,15 @@ algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const
       sim::SensorSpec s;
       s.name = "view" + std::to_string(v);
       s.noise = "ideal";
+      if (sensor_capture) {  // the scenario's own sensor, its bias calibrated away
+        s.noise = scenario.sensors[0].noise;
+        s.params = scenario.sensors[0].params;
+        s.params.bias = false;
+        s.params.device_seed = scenario.sensors[0].params.device_seed;
+      }
       s.world_from_depth = LookFrom(eye, centre);
-      s.params.depth_min_m = 0.3;
-      s.params.depth_max_m = distance + 2 * radius + 1;
+      s.params.depth_min_m = std::min(s.params.depth_min_m, 0.3);
+      s.params.depth_max_m = std::max(s.params.depth_max_m, distance + 2 * radius + 1);
       alone.sensors.push_back(s);
     }
     sim::SimOptions options;
@@ -96,21 +108,28 @@ algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const
     sim::Simulator simulator(alone, options);
     sim::FrameTruth truth;
     std::vector<sim::SensorFrame> frames;
-    simulator.Render(0, 0, &truth, &frames);
+    simulator.Render(0, SubSeed(scenario.seed, "templates", static_cast<uint64_t>(&object - scenario.objects.data())),
+                     &truth, &frames);
     algorithms::PixelCloud cloud;
-    std::vector<Eigen::Vector3f> normals;
+    std::vector<Eigen::Vector3f> normals, towards_eye;  // per point: the mesh's normal, the view's direction
     for (size_t v = 0; v < frames.size(); ++v) {
       const auto& ideal = frames[v].ideal;
+      const auto& depth = sensor_capture ? frames[v].noisy.depth_m : ideal.depth_m;
       const auto& k = alone.sensors[v].params.depth;
       const Eigen::Isometry3f world_from_camera = alone.sensors[v].world_from_depth.cast<float>();
-      for (int y = 0; y < ideal.depth_m.height(); ++y)
-        for (int x = 0; x < ideal.depth_m.width(); ++x) {
-          const float z = ideal.depth_m(x, y);
+      for (int y = 0; y < depth.height(); ++y)
+        for (int x = 0; x < depth.width(); ++x) {
+          // The object's pixels, as a user masks the turntable's background out; a noisy
+          // capture keeps those whose depth lies within 2 cm of the object's box.
+          const float z = depth(x, y);
           if (!(z > 0) || ideal.label(x, y) != 1) continue;
           const Eigen::Vector3f p(static_cast<float>((x - k.cx) / k.fx) * z, static_cast<float>((y - k.cy) / k.fy) * z, z);
-          cloud.points.push_back(world_from_camera * p);
+          const Eigen::Vector3f w = world_from_camera * p;
+          if ((w.array() < lo.array() - 0.02f).any() || (w.array() > hi.array() + 0.02f).any()) continue;
+          cloud.points.push_back(w);
           cloud.pixels.push_back(0);
           normals.push_back(world_from_camera.linear() * ideal.normal_camera(x, y));
+          towards_eye.push_back(-(world_from_camera.linear() * p).normalized());
         }
     }
     KINSIM_THROW_UNLESS(cloud.points.size() >= 100, "template '", object.name, "': only ", cloud.points.size(),
@@ -120,8 +139,14 @@ algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const
     t.name = object.name;
     t.points = voxels.centroids;
     t.normals.assign(t.points.size(), Eigen::Vector3f::Zero());
-    for (size_t i = 0; i < normals.size(); ++i) t.normals[voxels.voxel_of_point[i]] += normals[i];
-    for (auto& n : t.normals) n.normalize();
+    if (sensor_capture) {
+      std::vector<Eigen::Vector3f> eye(t.points.size(), Eigen::Vector3f::Zero());
+      for (size_t i = 0; i < towards_eye.size(); ++i) eye[voxels.voxel_of_point[i]] += towards_eye[i];
+      t.normals = algorithms::SurfaceNormals(t.points, eye, kTemplateNormalRadius);
+    } else {
+      for (size_t i = 0; i < normals.size(); ++i) t.normals[voxels.voxel_of_point[i]] += normals[i];
+      for (auto& n : t.normals) n.normalize();
+    }
     t.diameter_m = algorithms::Diameter(t.points);
     algorithms::SavePcd(t, file);
     db.templates.push_back(std::move(t));

@@ -184,6 +184,7 @@ std::string ToJson(const Report& report) {
             {"machine", report.machine},
             {"suite", report.suite},
             {"scenarios", report.scenarios},
+            {"inputs", report.inputs},
             {"seeds", report.seeds},
             {"shard", report.shard},
             {"results", results},
@@ -230,6 +231,15 @@ Report FromJson(const std::string& text, const std::string& where) {
   for (const auto& s : Field(j, "scenarios", T::array, where)) {
     KINSIM_THROW_UNLESS(s.is_string(), where, ".scenarios: expected strings");
     r.scenarios.push_back(s.get<std::string>());
+  }
+  if (j.contains("inputs")) {  // absent in reports from before it was recorded
+    for (const auto& [scenario, list] : Field(j, "inputs", T::object, where).items()) {
+      KINSIM_THROW_UNLESS(list.is_array(), where, ".inputs.", scenario, ": expected a list of strings");
+      for (const auto& v : list) {
+        KINSIM_THROW_UNLESS(v.is_string(), where, ".inputs.", scenario, ": expected a list of strings");
+        r.inputs[scenario].push_back(v.get<std::string>());
+      }
+    }
   }
   r.seeds = Field(j, "seeds", T::number_unsigned, where).get<int>();
   r.shard = Field(j, "shard", T::string, where).get<std::string>();
@@ -287,6 +297,16 @@ std::string ToMarkdown(const Report& report, MetricInfoOf info) {
   md << "kinsim " << report.kinsim_version << ", git " << report.git_sha << ", " << report.seeds << " seed"
      << (report.seeds == 1 ? "" : "s") << " per scenario" << (report.seeds > 1 ? " (mean ± std over seeds)" : "")
      << ", " << report.frames << " frames. Best value per scenario in bold.\n\n";
+  if (!report.inputs.empty()) {
+    md << "## Inputs\n\nWhat each scenario's algorithms were given; a best case is not a measurement of the "
+          "realistic one.\n\n";
+    for (const auto& [scenario, list] : report.inputs) {
+      md << "- **" << scenario << "**:";
+      for (size_t i = 0; i < list.size(); ++i) md << (i ? "; " : " ") << list[i];
+      md << "\n";
+    }
+    md << "\n";
+  }
   const std::vector<Aggregate> aggregates = Aggregates(report);
   for (const auto& t : Tables(aggregates)) {
     md << "## " << t.task << "\n\n| scenario | algorithm |";
@@ -323,6 +343,15 @@ std::string ToHtml(const Report& report, const fs::path& dir, MetricInfoOf info)
        "figure{display:inline-block;margin:6px}img{max-width:420px}</style></head><body>\n";
   h << "<h1>kinsim report: " << Escape(report.suite) << "</h1>\n<p>kinsim " << Escape(report.kinsim_version)
     << ", git " << Escape(report.git_sha) << ", " << report.seeds << " seed(s), " << report.frames << " frames.</p>\n";
+  if (!report.inputs.empty()) {
+    h << "<h2>Inputs</h2>\n<ul>\n";
+    for (const auto& [scenario, list] : report.inputs) {
+      h << "<li><b>" << Escape(scenario) << "</b>:";
+      for (size_t i = 0; i < list.size(); ++i) h << (i ? "; " : " ") << Escape(list[i]);
+      h << "</li>\n";
+    }
+    h << "</ul>\n";
+  }
   const std::vector<Aggregate> aggregates = Aggregates(report);
   for (const auto& t : Tables(aggregates)) {
     h << "<h2>" << Escape(t.task) << "</h2>\n<table><tr><th>scenario</th><th>algorithm</th>";

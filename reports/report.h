@@ -54,6 +54,9 @@ struct Report {
   std::string machine;
   std::string suite;
   std::vector<std::string> scenarios;  // in suite order
+  /// Per scenario, what its algorithms were given, each input's best case marked "(best case)"
+  /// (an exact accelerometer, noise-free templates, ...), so a score says what it measures.
+  std::map<std::string, std::vector<std::string>> inputs;
   int seeds = 1;
   std::string shard;  // "i/N", empty for a whole run
   std::vector<Result> results;  // ordered by scenario (suite order), seed, algorithm

@@ -374,7 +374,7 @@ class Loader {
     Node top(root, "", &file_str_);
     if (!root.IsMap()) top.Fail("a scenario must be a YAML map");
     top.ExpectMap({"name", "description", "seed", "frames", "fps", "sensors", "objects", "lights",
-                   "ambient", "tasks", "random_poses", "depth_calibration", "version"});
+                   "ambient", "tasks", "random_poses", "template_capture", "depth_calibration", "version"});
     Scenario s;
     s.file = file_;
     s.yaml = text;
@@ -396,6 +396,10 @@ class Loader {
       }
     }
     if (auto r = top.Find("random_poses")) s.random_poses = static_cast<int>(r->Integer(0, 1000));
+    if (auto t = top.Find("template_capture")) {
+      s.template_capture = t->String();
+      if (s.template_capture != "sensor" && s.template_capture != "ideal") t->Fail("expected sensor or ideal");
+    }
     if (auto c = top.Find("depth_calibration")) {
       const std::string method = c->String();
       if (method != "none" && method != "global_linear" && method != "global_quadratic" && method != "regional_quadratic")
@@ -452,7 +456,7 @@ class Loader {
   }
 
   SensorSpec ParseSensor(const Node& n) {
-    n.ExpectMap({"name", "model", "noise", "pose", "motion", "pose_error", "params"});
+    n.ExpectMap({"name", "model", "noise", "pose", "motion", "pose_error", "accelerometer", "params"});
     SensorSpec s;
     const Node name = n.Get("name");
     s.name = name.String();
@@ -481,6 +485,16 @@ class Loader {
       e->ExpectMap({"rotation_deg", "translation_m"});
       if (auto r = e->Find("rotation_deg")) s.pose_error.rotation_deg = r->InRange(0, 180);
       if (auto t = e->Find("translation_m")) s.pose_error.translation_m = t->InRange(0, 10);
+    }
+    if (auto a = n.Find("accelerometer")) {
+      if (!a->IsMap()) {
+        if (a->String() != "exact") a->Fail("expected 'exact' or a map {bias_deg, noise_deg}");
+        s.accelerometer = Accelerometer{0, 0};
+      } else {
+        a->ExpectMap({"bias_deg", "noise_deg"});
+        if (auto b = a->Find("bias_deg")) s.accelerometer.bias_deg = b->InRange(0, 30);
+        if (auto z = a->Find("noise_deg")) s.accelerometer.noise_deg = z->InRange(0, 10);
+      }
     }
     s.params = ParseParams(n.Find("params"));
     if (s.params.device_seed == 0) s.params.device_seed = Mix64(HashKey(s.name)) | 1;

@@ -89,6 +89,19 @@ struct PoseError {
   double translation_m = 0;
 };
 
+/// What the accelerometer tells the algorithms of gravity (RgbdFrame::down). A Kinect v1's
+/// reads to about a degree, and a given device is always off the same way (Microsoft, Kinect
+/// for Windows SDK 1.8, "Accelerometer": "a lower limit of 1 degree accuracy", and up to 3
+/// degrees of drift over the operating temperature range, the same for a given sensor): a fixed
+/// tilt of bias_deg about a horizontal axis of the device drawn from its device_seed, and per
+/// frame a tilt about its x and z axes of noise_deg standard deviation each (about two counts of
+/// its 12-bit, 2 g range; our assumption). `accelerometer: exact` (both 0) is the best case.
+struct Accelerometer {
+  double bias_deg = 1.0;
+  double noise_deg = 0.1;
+  bool exact() const { return bias_deg == 0 && noise_deg == 0; }
+};
+
 struct SensorSpec {
   std::string name;
   std::string model = "kinect_v1";
@@ -96,6 +109,7 @@ struct SensorSpec {
   Eigen::Isometry3d world_from_depth = Eigen::Isometry3d::Identity();  // IR camera pose (static)
   Motion motion;  // static, or keyframes (a handheld sensor); the pose of frame i is in FrameTruth
   PoseError pose_error;
+  Accelerometer accelerometer;
   KinectParams params;
 };
 
@@ -118,6 +132,11 @@ struct Scenario {
   std::vector<std::string> tasks;
   /// Registration: new random poses per template object, scored besides the scene's objects.
   int random_poses = 0;
+  /// How seed 000's template database is captured from each `template: true` object: `sensor`
+  /// through the first sensor's noise model and parameters (its bias calibrated away), with
+  /// normals estimated from the captured points, as a user's own captures are; `ideal` renders
+  /// exact depth with the mesh's own normals (the best case).
+  std::string template_capture = "sensor";
   /// How each sensor's depth is corrected before algorithms see it: empty for not at all, else
   /// the `calib` variant (without its prefix: global_linear, global_quadratic,
   /// regional_quadratic) fitted on the device's own wall captures (seed 001, Sec. 3.1).

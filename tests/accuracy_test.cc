@@ -209,24 +209,25 @@ TEST(Colorseg, HsvSegmentsAGreenCrate) {
 }
 
 // Seed 000's whole system on a room with a crate and a thrown ball, from frames alone: both
-// planes, the crate registered (in every seed with our stages; in one of three with the seed's
-// FPFH + SAC-IA, to which a box's flat faces and right angles look alike), and the ball
-// followed by one track (a second track on it would be a false positive in every frame).
+// planes, the crate registered in every seed with our stages, and the ball followed by one
+// track (a second track on it would be a false positive in every frame). The seed's FPFH +
+// SAC-IA registers the crate in none of three seeds against templates captured through the
+// sensor (in one with noise-free templates): a box's flat faces and right angles look alike
+// to FPFH, and the capture's noise blurs what tells them apart. Its rate is the gate's to
+// watch, not a bound here.
 TEST(Pipeline, EnvcapFindsTheRoomRegistersTheCrateAndFollowsTheBall) {
   TempDir dir;
   const auto runs = RunScene(dir, "heldout_study", "pipeline.*", 3);
   ASSERT_EQ(runs.size(), 2u);
   for (const auto& [variant, seeds] : runs) {
     SCOPED_TRACE(variant);
-    double registered = 0;
     for (const auto& m : seeds) {
       EXPECT_EQ(m.at("hoover_correct"), 2);
       EXPECT_GT(m.at("iou"), 0.9);
       EXPECT_GT(m.at("mota"), 0.8);
       EXPECT_LT(m.at("motp_m"), 0.03);
-      registered += m.at("success_rate") / seeds.size();
+      if (variant == "pipeline.envcap.best") EXPECT_EQ(m.at("success_rate"), 1.0);
     }
-    EXPECT_GE(registered, variant == "pipeline.envcap.best" ? 1.0 : 0.33);
   }
 }
 

@@ -23,6 +23,7 @@
 #include "metrics/metrics.h"
 #include "apps/runner.h"
 #include "core/atomic_file.h"
+#include "core/rng.h"
 #include "tests/test_util.h"
 
 namespace kinsim::harness {
@@ -186,7 +187,9 @@ TEST(Rig, ReportedPosesAreOffByThePoseError) {
     const Eigen::Isometry3d error = truth.world_from_depth[0].inverse() * rig.sensors[0].world_from_depth;
     EXPECT_NEAR(Eigen::AngleAxisd(error.linear()).angle() * 180 / M_PI, 2, 1e-9);
     EXPECT_NEAR(error.translation().norm(), 0.05, 1e-12);
-    EXPECT_TRUE(rig.sensors[0].down.isApprox(Eigen::Vector3f(0, 1, 0), 1e-6));  // level, looking along +y
+    // Level, looking along +y: gravity is the camera's +y, read within the accelerometer's
+    // 1 degree bias and 0.1 degree noise.
+    EXPECT_LT(std::acos(std::min(1.f, rig.sensors[0].down.dot(Eigen::Vector3f(0, 1, 0)))) * 180 / M_PI, 1.5);
     reported.push_back(rig.sensors[0].world_from_depth);
   }
   EXPECT_FALSE(reported[0].isApprox(reported[1]));
@@ -206,6 +209,46 @@ TEST(Rig, ReportedPosesAreOffByThePoseError) {
 // The rig: every sensor's frame, with its own extrinsics. Each sensor's floor pixels, moved by
 // its world_from_depth, lie on the world floor (z = 0) within the depth noise, and the depth is
 // the sensor's own (a rig with sensors' images or poses swapped fails).
+// The accelerometer reads gravity tilted by its device's bias, the same on every run and frame,
+// and by a noise that differs from frame to frame with the configured spread; `exact` reads it
+// exactly.
+TEST(Rig, TheAccelerometerReadsGravityOffByItsDevicesBiasAndItsNoise) {
+  auto s = testing::Parse(testing::OneSensorScenario(testing::WallAt(2.0), "    accelerometer: {bias_deg: 1.5, noise_deg: 0}\n"));
+  const sim::SensorSpec& sensor = s.sensors[0];
+  const Eigen::Vector3d truth(0, 1, 0);  // level, looking along +y
+  const auto angle_deg = [&](const Eigen::Vector3f& down) {
+    return std::acos(std::min(1.0, down.cast<double>().normalized().dot(truth))) * 180 / M_PI;
+  };
+  const Eigen::Vector3f biased = AccelerometerDown(sensor, sensor.world_from_depth, 1);
+  EXPECT_NEAR(angle_deg(biased), 1.5, 1e-3);  // atan of the angle
+  EXPECT_NEAR(biased.y(), std::cos(1.5 * M_PI / 180), 1e-6);
+  EXPECT_TRUE(AccelerometerDown(sensor, sensor.world_from_depth, 2).isApprox(biased, 0));  // the device's own
+  sim::SensorSpec other = sensor;
+  other.params.device_seed += 2;
+  EXPECT_NEAR(angle_deg(AccelerometerDown(other, other.world_from_depth, 1)), 1.5, 1e-3);
+  EXPECT_FALSE(AccelerometerDown(other, other.world_from_depth, 1).isApprox(biased, 1e-4));  // another device's
+  // Noise: about the device's x and z axes, zero mean, 0.2 degrees each, over 4000 frames.
+  sim::SensorSpec noisy = sensor;
+  noisy.accelerometer = {0, 0.2};
+  double sx = 0, sz = 0, sxx = 0, szz = 0;
+  const int n = 4000;
+  for (int f = 0; f < n; ++f) {
+    const Eigen::Vector3f d = AccelerometerDown(noisy, noisy.world_from_depth, SubSeed(9, "frame", f));
+    const double ax = std::atan2(d.z(), d.y()) * 180 / M_PI, az = std::atan2(-d.x(), d.y()) * 180 / M_PI;
+    sx += ax, sz += az, sxx += ax * ax, szz += az * az;
+  }
+  EXPECT_NEAR(sx / n, 0, 0.02);
+  EXPECT_NEAR(sz / n, 0, 0.02);
+  EXPECT_NEAR(std::sqrt(sxx / n), 0.2, 0.01);
+  EXPECT_NEAR(std::sqrt(szz / n), 0.2, 0.01);
+  sim::SensorSpec exact = sensor;
+  exact.accelerometer = {0, 0};
+  EXPECT_TRUE(AccelerometerDown(exact, exact.world_from_depth, 1).isApprox(truth.cast<float>(), 1e-7));
+  EXPECT_TRUE(testing::Parse(testing::OneSensorScenario(testing::WallAt(2.0), "    accelerometer: exact\n"))
+                  .sensors[0]
+                  .accelerometer.exact());
+}
+
 TEST(Rig, EverySensorsDepthLandsOnTheWorldFloorThroughItsOwnExtrinsics) {
   const auto s = sim::LoadScenario(ResolveScenario("rig_calibrated"));
   ASSERT_EQ(s.sensors.size(), 3u);
@@ -366,6 +409,20 @@ TEST(Harness, ABoxStoodOnItsEndRegistersAgainstItsLyingTemplate) {
 // shade's front, so they are two clusters, and neither is a registration alone (the shade
 // spans too little of the lamp; the pole fits it at several heights, and the wall shows
 // through where that lamp would be). Registered together, they are the lamp.
+/// A bundled scenario copied into `dir` with the best-case inputs the pipeline's mechanism tests
+/// were written on (an exact accelerometer, noise-free templates): each compares a mechanism
+/// with its ablation, which the realistic inputs' own errors would blur. The gate scores the
+/// realistic case.
+fs::path BestCaseCopy(const TempDir& dir, const std::string& name) {
+  std::string yaml = ReadFile(ResolveScenario(name));
+  const std::string noise = "    noise: statistical\n";
+  yaml.insert(yaml.find(noise) + noise.size(), "    accelerometer: exact\n");
+  yaml += "template_capture: ideal\n";
+  fs::copy(fs::path(KINSIM_SOURCE_DIR) / "scenarios/meshes", dir / "meshes", fs::copy_options::recursive);
+  WriteText(dir / (name + ".yaml"), yaml);
+  return dir / (name + ".yaml");
+}
+
 TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
   TempDir dir;
   algorithms::Registry registry = algorithms::GlobalRegistry();
@@ -381,7 +438,7 @@ TEST(Harness, ALampSeenAsShadeAndPoleIsOneRegisteredObject) {
                    [](const algorithms::Params&) {
                      return algorithms::GlobalRegistry().Make("pipeline.envcap.best", {{"align_px", 0.0}});
                    });
-  RunOptions o = Options({ResolveScenario("room_ball")}, dir / "out", "");
+  RunOptions o = Options({BestCaseCopy(dir, "room_ball")}, dir / "out", "");
   o.frames = 1;
   o.images = false;
   const auto report = RunEach(o, {"pipeline.envcap.best", "pipeline.u*"}, registry);
@@ -445,8 +502,10 @@ TEST(Harness, ALampInFullViewIsNotCutByAPlaneThroughTheCamera) {
   TempDir dir;
   fs::copy(fs::path(KINSIM_SOURCE_DIR) / "scenarios/meshes", dir / "meshes", fs::copy_options::recursive);
   WriteText(dir / "lamp.yaml",
-            "name: lamp\nseed: 7\nframes: 1\ntasks: [planes, objects, register, pipeline]\nsensors:\n"
-            "  - name: k0\n    noise: statistical\n    pose: {position: [0, -0.5, 1.0], look_at: [0, 3, 0.8]}\n"
+            "name: lamp\nseed: 7\nframes: 1\ntasks: [planes, objects, register, pipeline]\n"
+            "template_capture: ideal\nsensors:\n"  // the best case, as BestCaseCopy's
+            "  - name: k0\n    noise: statistical\n    accelerometer: exact\n"
+            "    pose: {position: [0, -0.5, 1.0], look_at: [0, 3, 0.8]}\n"
             "objects:\n"
             "  - {name: floor, class: background, shape: {plane: {size: [6, 8]}}, pose: {position: [0, 1.5, 0]}}\n"
             "  - {name: wall, class: background, shape: {box: {size: [5, 0.1, 3]}}, pose: {position: [0, 3.5, 1.5]}}\n"
@@ -599,6 +658,49 @@ TEST(Templates, TheDatabaseReadsBackAsWritten) {
     EXPECT_EQ(reread.templates[t].points.size(), db.templates[t].points.size());
   }
   EXPECT_GT(db.Find("chair")->diameter_m, 0.8);
+}
+
+// A template captured through the scenario's sensor (the default) is noisy but on the object's
+// surface, its normals estimated from the points; `template_capture: ideal` is exact.
+TEST(Templates, ACapturedTemplateIsNoisyButOnTheSurface) {
+  const Eigen::Vector3f half(0.25f, 0.25f, 0.3f);  // the corner scene's crate, 0.5 x 0.5 x 0.6 m
+  const auto score = [&](const algorithms::Template& t, double* mean_distance, double* normals_right) {
+    double sum = 0;
+    int right = 0;
+    for (size_t i = 0; i < t.points.size(); ++i) {
+      const Eigen::Vector3f excess = t.points[i].cwiseAbs() - half;  // > 0 outside along that axis
+      const bool outside = (excess.array() > 0).any();
+      sum += outside ? excess.cwiseMax(0).norm() : -excess.maxCoeff();
+      int axis = 0;
+      excess.maxCoeff(&axis);
+      const Eigen::Vector3f face = Eigen::Vector3f::Unit(axis) * (t.points[i][axis] < 0 ? -1.f : 1.f);
+      right += t.normals[i].dot(face) > std::cos(25 * M_PI / 180);
+    }
+    *mean_distance = sum / t.points.size();
+    *normals_right = static_cast<double>(right) / t.points.size();
+  };
+  for (const std::string capture : {"sensor", "ideal"}) {
+    SCOPED_TRACE(capture);
+    TempDir dir;
+    std::string yaml = CornerScenario("corner", "statistical", 1);
+    yaml.insert(yaml.find("0.3]}}\n", yaml.find("name: crate")) + 5, ", template: true");
+    if (capture == "ideal") yaml += "template_capture: ideal\n";
+    WriteText(dir / "corner.yaml", yaml);
+    const sim::Scenario scenario = sim::LoadScenario(dir / "corner.yaml");
+    const algorithms::TemplateDatabase db = BuildTemplates(scenario, dir / "templates");
+    ASSERT_EQ(db.templates.size(), 1u);
+    const algorithms::Template& t = db.templates[0];
+    double distance = 0, right = 0;
+    score(t, &distance, &right);
+    if (capture == "ideal") {
+      EXPECT_LT(distance, 0.0005);  // the 5 mm voxels' centroids on the faces
+      EXPECT_GT(right, 0.98);
+    } else {
+      EXPECT_LT(distance, 0.006);  // the sensor's axial noise at 1.3-2 m is 2-6 mm (measured: 3.5 mm)
+      EXPECT_GT(distance, 0.001);
+      EXPECT_GT(right, 0.9);       // estimated over 2 cm: near the edges they are blended (measured: 0.95)
+    }
+  }
 }
 
 // ------------------------------------------------------------------ the regression gate
@@ -950,6 +1052,14 @@ TEST(Reports, JsonFollowsItsSchemaJunitParsesAndHtmlLinksExist) {
     EXPECT_TRUE(fs::is_regular_file(dir / "out" / (*it)[1].str())) << (*it)[1];
   EXPECT_GE(images, 3 + 3);  // RGB, depth, error map and one overlay per variant
   EXPECT_THAT(ReadFile(dir / "out" / "report.md"), ::testing::HasSubstr("| corner | planes.ransac |"));
+  // What the algorithms were given, the best cases marked: here the exact sensor poses and the
+  // device bias of the fitted form; the accelerometer is the realistic default.
+  const auto inputs = doc["inputs"]["corner"].get<std::vector<std::string>>();
+  EXPECT_THAT(inputs, ::testing::Contains("accelerometer: bias 1 deg, noise 0.1 deg"));
+  EXPECT_THAT(inputs, ::testing::Contains("sensor poses: exact (best case)"));
+  EXPECT_EQ(reports::FromJson(ReadFile(dir / "out" / "report.json"), "report.json").inputs, report.inputs);
+  EXPECT_THAT(ReadFile(dir / "out" / "report.md"), ::testing::HasSubstr("- **corner**: depth: statistical noise;"));
+  EXPECT_THAT(html, ::testing::HasSubstr("<li><b>corner</b>: depth: statistical noise;"));
 }
 
 }  // namespace

@@ -974,4 +974,23 @@ void RegisterRegistration(Registry& registry) {
       registry, "register.fpfh_sacia_icp_plane", "FPFH, SAC-IA, point-to-plane ICP", plane);
 }
 
+std::vector<Eigen::Vector3f> SurfaceNormals(const std::vector<Eigen::Vector3f>& points,
+                                            const std::vector<Eigen::Vector3f>& towards, double radius) {
+  KINSIM_DEMAND(towards.size() == points.size());
+  auto cloud = std::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  for (const auto& p : points) cloud->push_back({p.x(), p.y(), p.z()});
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(cloud);
+  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<pcl::PointXYZ>>());
+  ne.setRadiusSearch(radius);
+  pcl::PointCloud<pcl::Normal> found;
+  ne.compute(found);
+  std::vector<Eigen::Vector3f> normals(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f n = found[i].getNormalVector3fMap();
+    normals[i] = !n.allFinite() ? towards[i].normalized() : n.dot(towards[i]) < 0 ? Eigen::Vector3f(-n) : n;
+  }
+  return normals;
+}
+
 }  // namespace kinsim::algorithms

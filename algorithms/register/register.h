@@ -84,4 +84,10 @@ struct UprightOptions {
 
 void RegisterRegistration(Registry& registry);
 
+/// Least-squares normals of a point set over `radius` (PCL's NormalEstimation), each turned to
+/// the side `towards[i]` points to (a view direction; where a point has too few neighbours for
+/// a plane, that direction itself): a captured template's normals.
+std::vector<Eigen::Vector3f> SurfaceNormals(const std::vector<Eigen::Vector3f>& points,
+                                            const std::vector<Eigen::Vector3f>& towards, double radius);
+
 }  // namespace kinsim::algorithms

@@ -11,13 +11,41 @@
 
 namespace kinsim::harness {
 
+Eigen::Vector3f AccelerometerDown(const sim::SensorSpec& sensor, const Eigen::Isometry3d& world_from_depth,
+                                  uint64_t frame_seed) {
+  const Eigen::Vector3d down = world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ();
+  const sim::Accelerometer& a = sensor.accelerometer;
+  if (a.exact()) return down.cast<float>();
+  // Only +, *, / and sqrt, which every x86-64 CPU rounds alike (glibc's sin, cos and log do
+  // not: their FMA and non-FMA versions differ in the last bit). A tilt by the small angle t
+  // (rad) about a unit axis is down + t (axis x down), normalised: atan(t), within 2e-6 rad
+  // of t at a degree.
+  const auto uniform = [](uint64_t& state) {  // in [0, 1)
+    state = Mix64(state + 0x9e3779b97f4a7c15ull);
+    return static_cast<double>(state >> 11) * 0x1p-53;
+  };
+  uint64_t device = sensor.params.device_seed ^ 0xacce1e7ull;
+  Eigen::Vector3d bias_axis;  // horizontal in the device: its x-z plane, fixed by its seed
+  do bias_axis = Eigen::Vector3d(2 * uniform(device) - 1, 0, 2 * uniform(device) - 1);
+  while (bias_axis.squaredNorm() > 1 || bias_axis.squaredNorm() < 1e-6);
+  bias_axis.normalize();
+  uint64_t frame = frame_seed;
+  const auto normal = [&] {  // Irwin-Hall: the sum of 12 uniforms, less 6 (unit variance)
+    double sum = -6;
+    for (int i = 0; i < 12; ++i) sum += uniform(frame);
+    return sum;
+  };
+  const double deg = M_PI / 180;
+  const Eigen::Vector3d tilt = a.bias_deg * deg * bias_axis + a.noise_deg * deg * Eigen::Vector3d(normal(), 0, normal());
+  return (down + tilt.cross(down)).normalized().cast<float>();
+}
+
 algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor) {
   algorithms::RgbdFrame input;
   input.depth_camera = sensor.params.depth;
   input.rgb_camera = sensor.params.rgb;
   input.rgb_from_depth = sensor.params.WorldFromRgb(sensor.world_from_depth).inverse() * sensor.world_from_depth;
-  // The accelerometer, exactly (a Kinect's reads to about a degree).
-  input.down = (sensor.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
+  input.down = AccelerometerDown(sensor, sensor.world_from_depth, Mix64(sensor.params.device_seed));
   input.world_from_depth = sensor.world_from_depth;
   return input;
 }
@@ -59,7 +87,8 @@ void TakeFrames(const sim::Scenario& scenario, const sim::FrameTruth& truth, uin
     in.index = truth.index;
     in.time_s = truth.time_s;
     const Eigen::Isometry3d& world_from_depth = truth.world_from_depth[k];
-    in.down = (world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
+    in.down = AccelerometerDown(sensor, world_from_depth,
+                                SubSeed(seed, "accelerometer", static_cast<uint64_t>(k) << 32 | static_cast<uint32_t>(truth.index)));
     in.world_from_depth = Reported(world_from_depth, sensor.pose_error,
                                    SubSeed(seed, "pose_error", static_cast<uint64_t>(k) << 32 | static_cast<uint32_t>(truth.index)));
     std::swap(in.depth_m, (*frames)[k].noisy.depth_m);

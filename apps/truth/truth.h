@@ -21,8 +21,15 @@
 
 namespace kinsim::harness {
 
+/// What `sensor`'s accelerometer reads of gravity at `world_from_depth`, in its depth camera's
+/// frame (sim::Accelerometer): the true down tilted by the device's fixed bias and by the
+/// frame's noise, drawn from `frame_seed`. Exact when the sensor's accelerometer is.
+Eigen::Vector3f AccelerometerDown(const sim::SensorSpec& sensor, const Eigen::Isometry3d& world_from_depth,
+                                  uint64_t frame_seed);
+
 /// The calibration of an algorithm's input from `sensor`: both intrinsics and
-/// rgb_from_depth; the images are left empty.
+/// rgb_from_depth, and its accelerometer's reading at its static pose; the images are left
+/// empty.
 algorithms::RgbdFrame InputFrameOf(const sim::SensorSpec& sensor);
 /// The rig of a scenario's first `sensors` sensors (all of them by default), calibrated, its
 /// images empty.
