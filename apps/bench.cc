@@ -23,6 +23,7 @@
 #include "apps/templates.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
+#include "core/stats.h"
 #include "sim/noise.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_renderer.h"
@@ -66,8 +67,7 @@ class Interleaved {
     for (const auto& c : cases_)
       if (c.name == name) {
         std::vector<double> ms = c.ms;
-        std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
-        return ms[ms.size() / 2];
+        return MedianInPlace(ms);
       }
     KINSIM_DEMAND(false);
     return 0;

@@ -11,6 +11,7 @@
 
 #include "core/check.h"
 #include "core/rng.h"
+#include "core/stats.h"
 
 namespace kinsim::algorithms {
 
@@ -706,10 +707,7 @@ void MeasureRim(const std::vector<Eigen::Vector3f>& points, float width, int max
     const float gap = (*rays)[i].x() - (*rays)[i - 1].x();
     if (gap > 1e-5f) gaps.push_back(gap);
   }
-  if (!gaps.empty()) {
-    std::nth_element(gaps.begin(), gaps.begin() + gaps.size() / 2, gaps.end());
-    rim->inset = gaps[gaps.size() / 2] / 2;
-  }
+  if (!gaps.empty()) rim->inset = MedianInPlace(gaps) / 2;
   polygon->Set(*hull);
   auto& out = rim->points;
   for (const auto& p : points)

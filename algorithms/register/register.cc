@@ -24,6 +24,7 @@
 #include "algorithms/frame.h"
 #include "algorithms/register/register.h"
 #include "core/rng.h"
+#include "core/stats.h"
 
 namespace kinsim::algorithms {
 
@@ -882,10 +883,7 @@ class UprightRegistrar final : public Registrar {
   }
 
   static float Percentile(std::vector<float> v, double q) {
-    if (v.empty()) return 0;
-    const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * v.size()));
-    std::nth_element(v.begin(), v.begin() + i, v.end());
-    return v[i];
+    return v.empty() ? 0 : QuantileInPlace(v, q);
   }
 
   static std::vector<Eigen::Vector3f> Subsample(const Cloud& cloud, int max_points) {

@@ -9,6 +9,7 @@
 
 #include "algorithms/opencv_cpu.h"
 #include "algorithms/track/kalman.h"
+#include "core/stats.h"
 
 namespace kinsim::algorithms {
 
@@ -148,8 +149,7 @@ class HueTracker final : public Tracker {
     // Points near the median depth: a stray background pixel of the same hue is not the target.
     zs_.resize(points_.size());
     for (size_t i = 0; i < points_.size(); ++i) zs_[i] = points_[i].z();
-    std::nth_element(zs_.begin(), zs_.begin() + zs_.size() / 2, zs_.end());
-    const float median = zs_[zs_.size() / 2];
+    const float median = MedianInPlace(zs_);
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     int n = 0;
     for (const auto& p : points_)

@@ -11,6 +11,7 @@
 
 #include "algorithms/colorseg/colorseg.h"
 #include "apps/eval/scoring.h"
+#include "core/stats.h"
 #include "metrics/metrics.h"
 
 namespace kinsim::harness {
@@ -37,11 +38,7 @@ class ColorSegEvaluator final : public TaskEvaluator {
         if (rgb_label.data()[i] == o + 1)
           r.push_back(input.rgb.data()[i].r), g.push_back(input.rgb.data()[i].g), b.push_back(input.rgb.data()[i].b);
       if (r.size() < 30) continue;
-      const auto median = [](std::vector<uint8_t>& v) {
-        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-        return v[v.size() / 2];
-      };
-      const Rgb8 reference{median(r), median(g), median(b)};
+      const Rgb8 reference{MedianInPlace(r), MedianInPlace(g), MedianInPlace(b)};
       algorithms::ColorSegResult found;
       frame_ms_.push_back(TimeMs([&] { found = algorithm_->Segment(input, reference); }));
       std::vector<int> gt(ideal.label.size(), 0), mine(ideal.label.size(), 0);

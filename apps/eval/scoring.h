@@ -14,6 +14,7 @@
 
 #include "algorithms/frame.h"
 #include "apps/tasks.h"
+#include "core/stats.h"
 #include "metrics/metrics.h"
 #include "sim/scenario.h"
 
@@ -85,9 +86,7 @@ inline double Mean(const std::vector<double>& v) {
 /// The median of the finite values (the upper one of an even count); NaN when there are none.
 inline double Median(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return kNaN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  return v.empty() ? kNaN : MedianInPlace(v);
 }
 
 inline metrics::Box ToBox(const algorithms::PixelBox& b) {
