@@ -96,7 +96,6 @@ algorithms::TemplateDatabase BuildTemplates(const sim::Scenario& scenario, const
         s.noise = scenario.sensors[0].noise;
         s.params = scenario.sensors[0].params;
         s.params.bias = false;
-        s.params.device_seed = scenario.sensors[0].params.device_seed;
       }
       s.world_from_depth = LookFrom(eye, centre);
       s.params.depth_min_m = std::min(s.params.depth_min_m, 0.3);
