@@ -233,12 +233,14 @@ TEST(Pipeline, EnvcapFindsTheRoomRegistersTheCrateAndFollowsTheBall) {
 
 // Every registration variant, on one view of its own template at 12 known poses: the chair
 // upright on the floor, turned by 80k degrees, 2.2 m in front of a camera at 1 m height.
-// A pose counts when it is the chair within 2 degrees and 1 cm. The bounds are this
-// commit's failures plus one for the feature variants, whose draws are random:
-// SAC-IA puts 3 of 12 in a wrong basin (89 and 180 degrees off, or 3 cm along the chair's
-// back), and SampleConsensusPrerejective, which keeps the lowest-error hypothesis over a
-// quarter of inliers at the 5 cm alignment distance, 8 of 12 at 90-180 degrees and 2 just
-// outside the bound (2.5 cm, 4 degrees). The upright searches fail on none.
+// A pose counts when it is the chair within 2 degrees and 1 cm. The template is captured
+// through the scene's sensor, the view is its own points, and gravity is given exactly. The
+// bounds are the failures measured with noise-free or captured templates, whichever is more,
+// plus one for the feature variants, whose draws are random: SAC-IA puts 3 of 12 in a wrong
+// basin (89 and 180 degrees off, or 3 cm along the chair's back; 2 with point-to-plane ICP,
+// 3 or none with PFH), and SampleConsensusPrerejective, which keeps the lowest-error
+// hypothesis over a quarter of inliers at the 5 cm alignment distance, fails 10 (most at 90-180
+// degrees, two just outside the bound). The upright searches fail on none.
 TEST(Register, EveryVariantRecoversKnownPosesOfItsTemplate) {
   TempDir dir;
   const sim::Scenario scenario = LoadNamedScenario("room_ball");
