@@ -23,18 +23,25 @@ namespace {
 
 using kinsim::testing::TempDir;
 
-/// Every calib variant on a bundled scenario, over `seeds` seeds (and `frames` frames if given).
-reports::Report RunCalib(const TempDir& dir, const std::string& scenario, int seeds, std::optional<int> frames = {}) {
+/// `glob`'s variants on a bundled scenario, over `seeds` seeds (and its first `frames` frames
+/// if given).
+reports::Report RunBundled(const TempDir& dir, const std::string& scenario, const std::string& glob, int seeds,
+                           std::optional<int> frames = {}) {
   RunOptions options;
   options.scenarios = {ResolveScenario(scenario)};
   options.suite = "test";
-  options.algorithms = "calib.*";
+  options.algorithms = glob;
   options.out = dir / "out";
   options.quiet = true;
   options.images = false;
   options.seeds = seeds;
   options.frames = frames;
   return RunSuite(options, algorithms::GlobalRegistry());
+}
+
+/// Every calib variant on a bundled scenario.
+reports::Report RunCalib(const TempDir& dir, const std::string& scenario, int seeds, std::optional<int> frames = {}) {
+  return RunBundled(dir, scenario, "calib.*", seeds, frames);
 }
 
 // Seed 001's Fig. 7 on held-out walls, for every device of a three-Kinect rig and three seeds:
@@ -138,23 +145,12 @@ TEST(Calib, CheckerboardProcedureRemovesMostOfTheBias) {
 
 // ------------------------------------------------------------------ each variant, a scene of its own
 
-/// `glob`'s variants on a bundled scenario over `seeds` seeds (and its first `frames` frames if
-/// given): metrics by variant and seed.
+/// RunBundled's metrics by variant, one map per seed.
 std::map<std::string, std::vector<std::map<std::string, double>>> RunScene(const TempDir& dir, const std::string& scenario,
                                                                            const std::string& glob, int seeds,
                                                                            std::optional<int> frames = {}) {
-  RunOptions options;
-  options.scenarios = {ResolveScenario(scenario)};
-  options.frames = frames;
-  options.suite = "test";
-  options.algorithms = glob;
-  options.out = dir / "out";
-  options.quiet = true;
-  options.images = false;
-  options.seeds = seeds;
   std::map<std::string, std::vector<std::map<std::string, double>>> by_variant;
-  for (const auto& r : RunSuite(options, algorithms::GlobalRegistry()).results)
-    by_variant[r.algorithm].push_back(r.metrics);
+  for (const auto& r : RunBundled(dir, scenario, glob, seeds, frames).results) by_variant[r.algorithm].push_back(r.metrics);
   return by_variant;
 }
 

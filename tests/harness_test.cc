@@ -416,7 +416,9 @@ TEST(Harness, ABoxStoodOnItsEndRegistersAgainstItsLyingTemplate) {
 fs::path BestCaseCopy(const TempDir& dir, const std::string& name) {
   std::string yaml = ReadFile(ResolveScenario(name));
   const std::string noise = "    noise: statistical\n";
-  yaml.insert(yaml.find(noise) + noise.size(), "    accelerometer: exact\n");
+  const size_t at = yaml.find(noise);
+  if (at == std::string::npos) throw std::runtime_error(name + ": no statistical sensor to make exact");
+  yaml.insert(at + noise.size(), "    accelerometer: exact\n");
   yaml += "template_capture: ideal\n";
   fs::copy(fs::path(KINSIM_SOURCE_DIR) / "scenarios/meshes", dir / "meshes", fs::copy_options::recursive);
   WriteText(dir / (name + ".yaml"), yaml);
