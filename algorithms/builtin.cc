@@ -1,9 +1,11 @@
 #include "algorithms/calib/calib.h"
 #include "algorithms/colorseg/colorseg.h"
 #include "algorithms/dynamic/dynamic.h"
+#include "algorithms/fusion/fusion.h"
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
 #include "algorithms/planes/planes.h"
+#include "algorithms/prescan/prescan.h"
 #include "algorithms/pose/pose.h"
 #include "algorithms/register/register.h"
 #include "algorithms/registry.h"
@@ -23,6 +25,8 @@ Registry& GlobalRegistry() {
     RegisterColorSeg(*r);
     RegisterPipeline(*r);
     RegisterCalib(*r);
+    RegisterFusion(*r);
+    RegisterPrescan(*r);
     return r;
   }();
   return *registry;

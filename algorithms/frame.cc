@@ -50,4 +50,29 @@ VoxelCloud VoxelGridFilter(const PixelCloud& cloud, float voxel_size_m) {
   return out;
 }
 
+void RegisterColor(const RgbdFrame& frame, Image<Rgb8>* out) {
+  const Image<float>& depth = frame.depth_m;
+  if (out->width() != depth.width() || out->height() != depth.height()) *out = Image<Rgb8>(depth.width(), depth.height());
+  const PinholeCamera& dc = frame.depth_camera;
+  const PinholeCamera& rc = frame.rgb_camera;
+  const Eigen::Matrix3f r = frame.rgb_from_depth.linear().cast<float>();
+  const Eigen::Vector3f t = frame.rgb_from_depth.translation().cast<float>();
+  const float fx = static_cast<float>(rc.fx), fy = static_cast<float>(rc.fy);
+  const float cx = static_cast<float>(rc.cx), cy = static_cast<float>(rc.cy);
+  const int w = frame.rgb.width(), h = frame.rgb.height();
+  for (int v = 0; v < depth.height(); ++v) {
+    const float* row = depth.row(v);
+    Rgb8* o = out->row(v);
+    for (int u = 0; u < depth.width(); ++u) {
+      o[u] = Rgb8{0, 0, 0};
+      if (!(row[u] > 0.f)) continue;
+      const Eigen::Vector3f q = r * dc.Unproject(u, v, row[u]) + t;
+      if (!(q.z() > 0.f)) continue;
+      const float x = fx * q.x() / q.z() + cx + 0.5f, y = fy * q.y() / q.z() + cy + 0.5f;  // nearest pixel: floor(. + 0.5)
+      if (!(x >= 0.f && y >= 0.f && x < w && y < h)) continue;
+      o[u] = frame.rgb(static_cast<int>(x), static_cast<int>(y));
+    }
+  }
+}
+
 }  // namespace kinsim::algorithms

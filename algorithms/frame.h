@@ -60,4 +60,10 @@ struct VoxelCloud {
 };
 VoxelCloud VoxelGridFilter(const PixelCloud& cloud, float voxel_size_m);
 
+/// The colour of each depth pixel, as the Kinect's registration gives it: the pixel's point
+/// seen by the RGB camera through rgb_from_depth (the nearest colour pixel), with no occlusion
+/// test; black where the depth has no return or the point falls outside the colour image.
+/// `out` is resized to the depth image (its buffer reused).
+void RegisterColor(const RgbdFrame& frame, Image<Rgb8>* out);
+
 }  // namespace kinsim::algorithms

@@ -12,6 +12,7 @@
 
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/tsdf.h"
+#include "apps/open3d_reference.h"
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
 #include "algorithms/planes/planes.h"
@@ -298,21 +299,44 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
     for (size_t s = 0; s < views.size(); ++s) rig_volume.Integrate(views[s].depth_m, rig.sensors[s].params.depth, rig.sensors[s].world_from_depth);
   });
   timer.Add("fusion.mesh", [&](int) { sink += meshed.ExtractMesh().triangles.size(); });
+  // Open3D's ScalableTSDFVolume on the same frames and settings, when it is built in: the
+  // references of integration and meshing (its frames converted to its images beforehand).
+  const algorithms::TsdfOptions o;
+  const bool open3d = Open3dTsdf::Available();
+  std::unique_ptr<Open3dTsdf> o3d_volume, o3d_meshed;
+  std::vector<std::shared_ptr<const Open3dTsdf::Frame>> o3d_frames;
+  if (open3d) {
+    o3d_volume = std::make_unique<Open3dTsdf>(o.voxel_m, o.truncation_m, o.depth_max_m);
+    o3d_meshed = std::make_unique<Open3dTsdf>(o.voxel_m, o.truncation_m, o.depth_max_m);
+    for (const auto& f : frames) o3d_frames.push_back(o3d_volume->Convert(f.depth_m));
+    for (const auto& f : o3d_frames) o3d_meshed->Integrate(*f, sensor.params.depth, sensor.world_from_depth);
+    timer.Add("fusion.open3d_integrate", [&](int f) {
+      o3d_volume->Integrate(*o3d_frames[f % kFrames], sensor.params.depth, sensor.world_from_depth);
+    });
+    timer.Add("fusion.open3d_mesh", [&](int) { sink += o3d_meshed->MeshTriangles(); });
+  }
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: warning: an empty mesh\n");
-  const algorithms::TsdfOptions o;
   char setup[160];
   std::snprintf(setup, sizeof setup, "%.0f mm voxels, %.0f mm truncation", 1000 * o.voxel_m, 1000 * o.truncation_m);
-  return {
+  const std::string mesh_note = "marching cubes over room_ball's volume after " + std::to_string(kFrames) + " frames";
+  std::vector<BenchResult> out = {
       Result(timer, "fusion.render_frame", "", "render.ideal again: room_ball's ideal 640x480 depth frame, the input fused (the reference)"),
-      Result(timer, "fusion.integrate", "fusion.render_frame",
+      Result(timer, "fusion.integrate", open3d ? "fusion.open3d_integrate" : "fusion.render_frame",
              std::string("room_ball: one ideal 640x480 depth map into the running volume, ") + setup),
       Result(timer, "fusion.integrate_rig10", "fusion.integrate",
              "room_10k: the " + std::to_string(rig.sensors.size()) + " Kinects' ideal depth maps of one rig-frame, nothing masked"),
-      Result(timer, "fusion.mesh", "fusion.integrate",
-             "marching cubes over room_ball's volume after " + std::to_string(kFrames) + " frames (" +
-                 std::to_string(meshed.BlockCount()) + " blocks), single-threaded"),
+      Result(timer, "fusion.mesh", open3d ? "fusion.open3d_mesh" : "fusion.integrate",
+             mesh_note + " (" + std::to_string(meshed.BlockCount()) + " blocks)"),
   };
+  if (open3d) {
+    out.push_back(Result(timer, "fusion.open3d_integrate", "fusion.render_frame",
+                         std::string("Open3D 0.16 ScalableTSDFVolume, no colour, the same frames, ") + setup));
+    out.push_back(Result(timer, "fusion.open3d_mesh", "fusion.render_frame", "Open3D's " + mesh_note));
+  } else {
+    std::fprintf(stderr, "bench: Open3D is not built in (libopen3d-dev): no fusion.open3d_* references\n");
+  }
+  return out;
 }
 
 std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {

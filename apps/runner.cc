@@ -416,7 +416,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
       out.render_ms += std::chrono::duration<double, std::milli>(Clock::now() - r0).count();
       TakeFrames(scenario, truth, seed, calibrations, &frames, &rig);
       sim::SensorFrame& f = frames[0];
-      TruthFrame truth_frame(scenario, truth, f, input, seed);
+      TruthFrame truth_frame(scenario, truth, f, input, seed, &frames);
       // The variants of a frame are independent of one another (each has its own algorithm
       // instance and draws; the truth they share is derived once): they run on every core,
       // and the long pole of a run (one job's first frame, with its random poses) is shared.

@@ -6,8 +6,12 @@
 #include <map>
 #include <set>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "algorithms/buckets.h"
 #include "core/check.h"
+#include "core/vertex_normals.h"
 
 namespace kinsim::metrics {
 
@@ -397,50 +401,151 @@ MotResult ScoreMot(const std::vector<MotFrame>& frames, double max_distance_m) {
 
 namespace {
 
-/// For each of `from`, the distance to the nearest of `to` (exact, by buckets).
-std::vector<double> NearestDistances(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to, double tau) {
+/// A grid over `to` for nearest-neighbour queries: cells of tau, but no more than about 200
+/// along the longest side (a room at 1 cm would need 1e8 cells); and the squared reach within
+/// which every query from `from` finds its nearest (the diagonal of both clouds' bounds).
+float BuildGrid(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to, double tau,
+                algorithms::BucketGrid* grid) {
   Eigen::Vector3f lo = to[0], hi = to[0];
   for (const auto& p : to) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  // Cells of tau, but no more than about 200 along the longest side (a room at 1 cm would
-  // need 1e8 cells).
   const float cell = std::max(static_cast<float>(tau), (hi - lo).maxCoeff() / 200.f);
-  algorithms::BucketGrid grid;
-  grid.Build(to, std::max(cell, 1e-6f));
-  // Every nearest neighbour is within the diagonal of both clouds' bounds.
+  grid->Build(to, std::max(cell, 1e-6f));
   for (const auto& p : from) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const float reach2 = 1.01f * (hi - lo).squaredNorm() + 1e-6f;
-  std::vector<double> out(from.size());
-  for (size_t i = 0; i < from.size(); ++i) {
-    const int j = grid.Nearest(from[i], reach2);
-    out[i] = j < 0 ? std::numeric_limits<double>::quiet_NaN() : (from[i] - to[j]).cast<double>().norm();
-  }
+  return 1.01f * (hi - lo).squaredNorm() + 1e-6f;
+}
+
+/// For each of `from`, the index of the nearest of `to` (exact, by buckets; in parallel).
+std::vector<int> NearestIndices(const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to, double cell) {
+  algorithms::BucketGrid grid;
+  const float reach2 = BuildGrid(from, to, cell, &grid);
+  std::vector<int> out(from.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, from.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) out[i] = grid.Nearest(from[i], reach2);
+  });
   return out;
+}
+
+/// The closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3f ClosestOnTriangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                                  const Eigen::Vector3f& c) {
+  const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const float denom = 1.f / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
 }  // namespace
 
-SurfaceResult ScoreSurface(const std::vector<Eigen::Vector3f>& reconstructed, const std::vector<Eigen::Vector3f>& truth,
-                           double tau) {
+SurfaceResult ScoreDistances(const SurfaceDistances& d, double tau) {
   KINSIM_THROW_UNLESS(std::isfinite(tau) && tau > 0, "surface score: tau must be a positive number (got ", tau, ")");
   SurfaceResult r;
-  if (reconstructed.empty() || truth.empty()) {
-    r.accuracy_m = r.completeness_m = r.chamfer_l1_m = std::numeric_limits<double>::quiet_NaN();
+  if (d.to_truth.empty() || d.to_reconstruction.empty()) {
+    r.accuracy_m = r.completeness_m = r.chamfer_l1_m = kNaN;
     return r;
   }
-  const std::vector<double> to_truth = NearestDistances(reconstructed, truth, tau);
-  const std::vector<double> to_reconstruction = NearestDistances(truth, reconstructed, tau);
   double sum = 0;
   size_t within = 0;
-  for (const double d : to_truth) sum += d, within += d <= tau;
-  r.accuracy_m = sum / to_truth.size();
-  r.precision = static_cast<double>(within) / to_truth.size();
+  for (const double x : d.to_truth) sum += x, within += x <= tau;
+  r.accuracy_m = sum / d.to_truth.size();
+  r.precision = static_cast<double>(within) / d.to_truth.size();
   sum = 0, within = 0;
-  for (const double d : to_reconstruction) sum += d, within += d <= tau;
-  r.completeness_m = sum / to_reconstruction.size();
-  r.recall = static_cast<double>(within) / to_reconstruction.size();
+  for (const double x : d.to_reconstruction) sum += x, within += x <= tau;
+  r.completeness_m = sum / d.to_reconstruction.size();
+  r.recall = static_cast<double>(within) / d.to_reconstruction.size();
   r.chamfer_l1_m = 0.5 * (r.accuracy_m + r.completeness_m);
   r.fscore = r.precision + r.recall > 0 ? 2 * r.precision * r.recall / (r.precision + r.recall) : 0;
   return r;
+}
+
+SurfaceResult ScoreSurface(const std::vector<Eigen::Vector3f>& reconstructed, const std::vector<Eigen::Vector3f>& truth,
+                           double tau) {
+  KINSIM_THROW_UNLESS(std::isfinite(tau) && tau > 0, "surface score: tau must be a positive number (got ", tau, ")");
+  SurfaceDistances d;
+  if (!reconstructed.empty() && !truth.empty()) {
+    const auto distances = [&](const std::vector<Eigen::Vector3f>& from, const std::vector<Eigen::Vector3f>& to) {
+      const std::vector<int> nearest = NearestIndices(from, to, tau);
+      std::vector<double> out(from.size());
+      for (size_t i = 0; i < from.size(); ++i) out[i] = (from[i] - to[nearest[i]]).cast<double>().norm();
+      return out;
+    };
+    d.to_truth = distances(reconstructed, truth);
+    d.to_reconstruction = distances(truth, reconstructed);
+  }
+  return ScoreDistances(d, tau);
+}
+
+SurfaceDistances MeshDistances(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                               const SurfaceSamples& truth) {
+  KINSIM_THROW_UNLESS(truth.normals.size() == truth.points.size(), "surface score: ", truth.points.size(), " samples with ",
+                      truth.normals.size(), " normals");
+  KINSIM_THROW_UNLESS(std::isfinite(truth.spacing) && truth.spacing > 0, "surface score: the samples' spacing must be positive");
+  SurfaceDistances d;
+  if (vertices.empty() || truth.points.empty()) return d;
+  const size_t nv = vertices.size();
+  // Each vertex's triangles (CSR) and its area-weighted normal.
+  std::vector<int> start(nv + 1, 0), around(3 * triangles.size());
+  for (const Eigen::Vector3i& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      KINSIM_THROW_UNLESS(t[k] >= 0 && static_cast<size_t>(t[k]) < nv, "surface score: a triangle's vertex ", t[k], " of ", nv);
+      ++start[t[k] + 1];
+    }
+  for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < triangles.size(); ++i)
+      for (int k = 0; k < 3; ++k) around[fill[triangles[i][k]]++] = static_cast<int>(i);
+  }
+  const std::vector<Eigen::Vector3f> normal = VertexNormals(vertices, triangles);
+
+  const float r = truth.spacing;
+  d.nearest_truth = NearestIndices(vertices, truth.points, 4 * r);
+  d.to_truth.resize(nv);
+  std::vector<double> cos_v(nv);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      const int j = d.nearest_truth[i];
+      const Eigen::Vector3f diff = vertices[i] - truth.points[j];
+      const float plane = std::abs(truth.normals[j].dot(diff));
+      const float beyond = std::max(0.f, std::sqrt(std::max(0.f, diff.squaredNorm() - plane * plane)) - r);
+      d.to_truth[i] = std::sqrt(static_cast<double>(plane) * plane + static_cast<double>(beyond) * beyond);
+      cos_v[i] = std::abs(normal[i].dot(truth.normals[j]));
+    }
+  });
+  const std::vector<int> nearest_vertex = NearestIndices(truth.points, vertices, 4 * r);
+  const size_t nt = truth.points.size();
+  d.to_reconstruction.resize(nt);
+  std::vector<double> cos_t(nt);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nt, 4096), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      const Eigen::Vector3f& p = truth.points[i];
+      const int v = nearest_vertex[i];
+      float best2 = (p - vertices[v]).squaredNorm();
+      for (int k = start[v]; k < start[v + 1]; ++k) {
+        const Eigen::Vector3i& t = triangles[around[k]];
+        best2 = std::min(best2, (p - ClosestOnTriangle(p, vertices[t[0]], vertices[t[1]], vertices[t[2]])).squaredNorm());
+      }
+      d.to_reconstruction[i] = std::sqrt(static_cast<double>(best2));
+      cos_t[i] = std::abs(normal[v].dot(truth.normals[i]));
+    }
+  });
+  double sum = 0;
+  for (const double c : cos_v) sum += c;
+  for (const double c : cos_t) sum += c;
+  d.normal_consistency = sum / (nv + nt);
+  return d;
 }
 
 }  // namespace kinsim::metrics

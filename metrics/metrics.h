@@ -2,6 +2,7 @@
 /// Scoring functions of METRICS.md: results against ground truth, nothing else. Keys and
 /// directions of every metric the reports use are in MetricDirection().
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -112,19 +113,48 @@ std::vector<int> AssignMinCost(const std::vector<std::vector<double>>& cost);
 // ---------------------------------------------------------------- surfaces (seed 001)
 
 struct SurfaceResult {
-  double accuracy_m = 0;      // mean distance from a reconstructed point to the nearest true point
-  double completeness_m = 0;  // mean distance from a true point to the nearest reconstructed point
+  double accuracy_m = 0;      // mean distance from a reconstructed point to the true surface
+  double completeness_m = 0;  // mean distance from a true point to the reconstruction
   double chamfer_l1_m = 0;    // (accuracy + completeness) / 2
-  double precision = 0;       // share of reconstructed points within tau of a true point
-  double recall = 0;          // share of true points within tau of a reconstructed point
+  double precision = 0;       // share of reconstructed points within tau of the true surface
+  double recall = 0;          // share of true points within tau of the reconstruction
   double fscore = 0;          // 2 P R / (P + R), 0 when both are 0 (Tanks and Temples)
 };
 
+/// Each side's distances to the other: what SurfaceResult summarises at a threshold.
+struct SurfaceDistances {
+  std::vector<double> to_truth;           // per reconstructed point (a mesh's vertices)
+  std::vector<double> to_reconstruction;  // per true point
+  std::vector<int> nearest_truth;         // per reconstructed point: its nearest true point
+  /// Mean |cos| between a point's normal and its nearest counterpart's, over both sides' points
+  /// (1 = every normal agrees; NaN without normals or with a side empty).
+  double normal_consistency = std::numeric_limits<double>::quiet_NaN();
+};
+
+/// The summary at distance threshold tau (m, > 0). With either side empty: distances NaN, rates 0.
+SurfaceResult ScoreDistances(const SurfaceDistances& distances, double tau);
+
 /// A reconstruction against the true surface, both as points sampled on them (the truth
-/// restricted to what the sensors could see), at distance threshold tau (m, > 0). Distances
-/// are exact nearest neighbours. With either side empty: distances NaN, rates 0.
+/// restricted to what the sensors could see), at distance threshold tau (m, > 0): distances to
+/// the exact nearest point.
 SurfaceResult ScoreSurface(const std::vector<Eigen::Vector3f>& reconstructed, const std::vector<Eigen::Vector3f>& truth,
                            double tau);
+
+/// The true surface as oriented samples (the ideal depth pixels the sensors saw, thinned to one
+/// per cell of `spacing`): each stands for a disk of that radius in its tangent plane.
+struct SurfaceSamples {
+  std::vector<Eigen::Vector3f> points, normals;  // normals unit
+  float spacing = 0.005f;
+};
+
+/// A triangle mesh against the true surface. A vertex's distance is to the nearest sample's
+/// disk: its distance to the sample's tangent plane, plus how far it lies beyond the disk's rim
+/// along it (exact for flat parts however sparse the samples; a point-to-point distance would
+/// add up to the spacing). A sample's distance is to the mesh: the nearest of the triangles
+/// around its nearest vertex. Normals: the samples', and the mesh's area-weighted vertex
+/// normals. A vertex no triangle uses is scored by its distance alone.
+SurfaceDistances MeshDistances(const std::vector<Eigen::Vector3f>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                               const SurfaceSamples& truth);
 
 // ---------------------------------------------------------------- keys
 

@@ -68,6 +68,7 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
       rgb_->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
                    truth->world_from_object, &f.rgb, sensor.params.rgb_supersample);
       CountLabels(f.rgb.label, nullptr, &f.visible_pixels_rgb);
+      f.rgb_ideal = f.rgb.rgb;
       noise_[s]->ApplyRgb(rng, &f.rgb.rgb);
     }
   }

@@ -24,6 +24,7 @@ struct SensorFrame {
   DepthRender ideal;      // noise-free depth, labels, normals (IR camera)
   NoisyDepth noisy;       // the noise model's depth (m, 0 = no return), IR camera, and its masks
   RgbRender rgb;          // colour, labels and z-buffer depth, RGB camera (when rendered)
+  Image<Rgb8> rgb_ideal;  // the colour before the noise model's (when rendered)
   std::vector<int> visible_pixels;      // per object: valid ideal-depth pixels with its label
   std::vector<int> visible_pixels_rgb;  // per object: RGB pixels with its label
 };

@@ -13,10 +13,12 @@
 #include "algorithms/calib/calib.h"
 #include "algorithms/colorseg/colorseg.h"
 #include "algorithms/dynamic/dynamic.h"
+#include "algorithms/fusion/fusion.h"
 #include "algorithms/track/kalman.h"
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
 #include "algorithms/planes/planes.h"
+#include "algorithms/prescan/prescan.h"
 #include "algorithms/pose/pose.h"
 #include "algorithms/register/register.h"
 #include "algorithms/registry.h"
@@ -236,6 +238,36 @@ const std::map<std::string, TaskDriver>& Drivers() {
           return out.str();
         },
         "0 0;0 0;"}},  // no depth: nothing to correct
+      {"fusion",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // Every frame fused where its camera is; the mesh's size and centroid.
+          auto out = DigestStream();
+          auto a = r.MakeAs<Fusion>(info.name);
+          for (const auto& f : frames) a->Integrate(f);
+          const ColoredMesh mesh = a->Mesh();
+          out << mesh.vertices.size() << ' ' << mesh.triangles.size();
+          if (!mesh.vertices.empty()) {
+            Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+            for (const auto& v : mesh.vertices) sum += v.cast<double>();
+            out << ' ' << (sum / mesh.vertices.size()).transpose();
+          }
+          out << ';';
+          return out.str();
+        },
+        "0 0;"}},  // nothing to fuse in blank frames
+      {"prescan",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // Every frame as the pre-scan; the room's planes, the components and the mesh's size.
+          auto out = DigestStream();
+          auto a = r.MakeAs<RoomScanner>(info.name);
+          for (const auto& f : frames) a->AddFrame(f);
+          const RoomModel m = a->Finish();
+          out << m.mesh.vertices.size() << ' ' << m.components << ' ' << m.planes.size();
+          for (const auto& p : m.planes) out << ' ' << p.transpose();
+          out << ';';
+          return out.str();
+        },
+        "0 0 0;"}},  // nothing fused in blank frames
       {"pipeline",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           // The whole system with the crate as its database: planes, objects, tracks per frame.

@@ -11,7 +11,10 @@
 #include <utility>
 #include <vector>
 
+#include "algorithms/fusion/fusion.h"
 #include "algorithms/fusion/tsdf.h"
+#include "algorithms/prescan/prescan.h"
+#include "algorithms/registry.h"
 #include "core/check.h"
 #include "core/look.h"
 #include "sim/scenario.h"
@@ -234,5 +237,126 @@ TEST(Tsdf, NoiseAveragesDownAsOneOverRootN) {
   const double one = spread(1), many = spread(64);
   EXPECT_NEAR(one / many, 8.0, 1.6) << 1e3 * one << " mm from one frame, " << 1e3 * many << " mm from 64";  // 7.7 measured
 }
+// The task's variant: a frame whose colour camera is its depth camera gets its own colours
+// (the registration is the identity); a static model of the left half of a wall leaves only
+// the right half fused, up to the skip distance.
+TEST(FusionTask, RegisteredColourAndTheStaticModelLeftOut) {
+  algorithms::RgbdFrame frame;
+  frame.depth_camera = frame.rgb_camera = PinholeCamera();
+  const PinholeCamera& k = frame.depth_camera;
+  frame.depth_m = Image<float>(k.width, k.height);
+  frame.depth_m.Fill(2.f);
+  frame.rgb = Image<Rgb8>(k.width, k.height);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) frame.rgb(u, v) = u < k.width / 2 ? Rgb8{255, 0, 0} : Rgb8{0, 0, 255};
+  Image<Rgb8> registered;
+  algorithms::RegisterColor(frame, &registered);
+  for (int v = 0; v < k.height; v += 7)
+    for (int u = 0; u < k.width; u += 5) ASSERT_EQ(registered(u, v).r, frame.rgb(u, v).r) << u << " " << v;
+
+  const algorithms::Registry& registry = algorithms::GlobalRegistry();
+  auto all = registry.MakeAs<algorithms::Fusion>("fusion.tsdf");
+  all->Integrate(frame);
+  const ColoredMesh whole = all->Mesh();
+  auto part = registry.MakeAs<algorithms::Fusion>("fusion.tsdf", {{"static_skip_m", 0.03}});
+  std::vector<Eigen::Vector3f> left;  // the wall's left half (x < 0), every 5 mm
+  for (float x = -2.f; x < 0.f; x += 0.005f)
+    for (float y = -1.7f; y < 1.7f; y += 0.005f) left.emplace_back(x, y, 2.f);
+  part->SetStaticModel(left);
+  part->Integrate(frame);
+  const ColoredMesh right = part->Mesh();
+  ASSERT_GT(whole.vertices.size(), 1000u);
+  ASSERT_GT(right.vertices.size(), 1000u);
+  float min_x = 1e9f;
+  for (const auto& p : right.vertices) min_x = std::min(min_x, p.x());
+  EXPECT_GE(min_x, 0.025f);  // 3 cm from the model, less the half voxel a surface reaches
+  EXPECT_NEAR(static_cast<double>(right.vertices.size()) / whole.vertices.size(), 0.5, 0.05);
+  for (size_t i = 0; i < whole.vertices.size(); ++i) {
+    const float x = whole.vertices[i].x();
+    if (std::abs(x) < 0.05f) continue;  // the colour edge blurs over a voxel
+    ASSERT_NEAR(whole.colors[i].x(), x < 0 ? 1.f : 0.f, 1e-5) << whole.vertices[i].transpose();
+    ASSERT_NEAR(whole.colors[i].z(), x < 0 ? 0.f : 1.f, 1e-5);
+  }
+}
+
+/// The inside of a 4 x 5 x 3 m room turned by `yaw` about z, with a 1 x 1 x 1 m crate on its
+/// floor, as views from the room's middle would fuse them (ideal depth from six directions).
+algorithms::RoomModel ScanBoxRoom(double yaw_deg) {
+  algorithms::RoomScanOptions o;
+  auto scanner = algorithms::GlobalRegistry().MakeAs<algorithms::RoomScanner>("prescan.room");
+  const PinholeCamera k;
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d eye(0, -1.2, 1.6);
+  // Exact depth of the room's inside (walls at x = +-2, y = +-2.5, floor 0, ceiling 3, turned)
+  // and of the crate's outside ([0.3, 1.3] x [0.5, 1.5] x [0, 1]).
+  const auto render = [&](const Eigen::Isometry3d& pose) {
+    Image<float> depth(k.width, k.height);
+    for (int v = 0; v < k.height; ++v)
+      for (int u = 0; u < k.width; ++u) {
+        const Eigen::Vector3d ray = pose.linear() * k.Unproject3d(u, v, 1.0);
+        const Eigen::Vector3d o_room = turn.transpose() * pose.translation(), d = turn.transpose() * ray;
+        double t = 1e9;
+        const double lo[3] = {-2, -2.5, 0}, hi[3] = {2, 2.5, 3};
+        for (int a = 0; a < 3; ++a)
+          if (std::abs(d[a]) > 1e-12) t = std::min(t, ((d[a] > 0 ? hi[a] : lo[a]) - o_room[a]) / d[a]);
+        const double clo[3] = {0.3, 0.5, 0}, chi[3] = {1.3, 1.5, 1};
+        double t0 = 0, t1 = 1e9;
+        for (int a = 0; a < 3; ++a) {
+          if (std::abs(d[a]) < 1e-12) {
+            if (o_room[a] < clo[a] || o_room[a] > chi[a]) t0 = 1e9;
+            continue;
+          }
+          double ta = (clo[a] - o_room[a]) / d[a], tb = (chi[a] - o_room[a]) / d[a];
+          if (ta > tb) std::swap(ta, tb);
+          t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+        }
+        if (t0 <= t1 && t0 > 0) t = std::min(t, t0);
+        depth(u, v) = static_cast<float>(t);  // z = t, the ray's z being 1 in the camera
+      }
+    return depth;
+  };
+  for (int view = 0; view < 8; ++view) {
+    const double a = 2 * M_PI * view / 8;
+    const Eigen::Vector3d target = eye + Eigen::Vector3d(std::cos(a), std::sin(a), view % 2 ? 0.5 : -0.6);
+    algorithms::RgbdFrame frame;
+    frame.depth_camera = frame.rgb_camera = k;
+    frame.world_from_depth = LookFrom(turn * eye, turn * target);
+    frame.down = (frame.world_from_depth.linear().transpose() * -Eigen::Vector3d::UnitZ()).cast<float>();
+    frame.depth_m = render(frame.world_from_depth);
+    scanner->AddFrame(frame);
+  }
+  return scanner->Finish();
+}
+
+// A room seen from its middle: its six planes within 0.1 degree and 5 mm, whatever its yaw;
+// the crate on the floor is the one piece of furniture, its vertices off the room's planes.
+TEST(Prescan, FindsTheSixPlanesOfARoomAndTheCrateOnItsFloor) {
+  for (const double yaw : {0.0, 27.0}) {
+    const algorithms::RoomModel m = ScanBoxRoom(yaw);
+    ASSERT_EQ(m.planes.size(), 6u) << "yaw " << yaw;
+    const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    // Expected (normal into the room, distance from the origin) in the room's own axes.
+    const std::vector<std::pair<Eigen::Vector3d, double>> expected = {
+        {Eigen::Vector3d::UnitZ(), 0}, {-Eigen::Vector3d::UnitZ(), 3}, {-Eigen::Vector3d::UnitX(), 2},
+        {Eigen::Vector3d::UnitX(), 2}, {-Eigen::Vector3d::UnitY(), 2.5}, {Eigen::Vector3d::UnitY(), 2.5}};
+    for (const auto& [normal, distance] : expected) {
+      const Eigen::Vector3d n = turn * normal;
+      bool found = false;
+      for (const Eigen::Vector4d& p : m.planes)
+        if (p.head<3>().dot(n) > std::cos(0.1 * M_PI / 180) && std::abs(p[3] - distance) < 0.005) found = true;
+      EXPECT_TRUE(found) << "yaw " << yaw << ": no plane " << normal.transpose() << " at " << distance;
+    }
+    ASSERT_EQ(m.components, 1) << "yaw " << yaw;
+    int crate = 0;
+    for (size_t i = 0; i < m.part.size(); ++i) {
+      if (m.part[i] != 1) continue;
+      ++crate;
+      const Eigen::Vector3d p = turn.transpose() * m.mesh.vertices[i].cast<double>();
+      ASSERT_TRUE(p.x() > 0.25 && p.x() < 1.35 && p.y() > 0.45 && p.y() < 1.55 && p.z() < 1.05) << p.transpose();
+    }
+    EXPECT_GT(crate, 10000);  // 1 m^2 of top and 4 sides of 1 m^2, less what the views miss, at 1 cm
+  }
+}
+
 }  // namespace
 }  // namespace kinsim

@@ -305,5 +305,70 @@ TEST(SurfaceScore, EmptySidesAndBadTau) {
   EXPECT_THROW(metrics::ScoreSurface(truth, truth, 0.0), InputError);
 }
 
+/// A square of side `n` cm in the plane z = `z` from (0, 0), two triangles per 1 cm cell,
+/// counter-clockwise seen from +z.
+void SquareMesh(int n, float z, std::vector<Eigen::Vector3f>* v, std::vector<Eigen::Vector3i>* t) {
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) v->emplace_back(0.01f * i, 0.01f * j, z);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      t->emplace_back(a, b, d), t->emplace_back(a, d, c);
+    }
+}
+
+/// Samples of the plane z = 0 every `step` m over [x0, x1) x [0, 0.5], normals `normal`.
+metrics::SurfaceSamples PlaneSamples(float x0, float x1, float step, const Eigen::Vector3f& normal) {
+  metrics::SurfaceSamples s;
+  s.spacing = step;
+  for (float x = x0; x < x1 - 1e-6f; x += step)
+    for (float y = 0; y < 0.5f + step / 2; y += step) s.points.emplace_back(x, y, 0.f), s.normals.push_back(normal);
+  return s;
+}
+
+// A mesh 5 mm above sparse samples of its plane: every vertex is 5 mm from the samples' disks
+// (a point-to-point distance would add the spacing), every sample 5 mm from the triangles
+// (though the vertices are 1 cm apart), normals agree.
+TEST(MeshScore, AMeshFiveMillimetresAboveSparseSamples) {
+  std::vector<Eigen::Vector3f> v;
+  std::vector<Eigen::Vector3i> t;
+  SquareMesh(50, 0.005f, &v, &t);
+  metrics::SurfaceSamples truth = PlaneSamples(0.0035f, 0.5f, 0.007f, Eigen::Vector3f::UnitZ());
+  truth.spacing = 0.008f;  // disks reaching the mesh's corners (7.2 mm from the nearest sample)
+  const metrics::SurfaceDistances d = metrics::MeshDistances(v, t, truth);
+  ASSERT_EQ(d.to_truth.size(), v.size());
+  ASSERT_EQ(d.to_reconstruction.size(), truth.points.size());
+  for (const double x : d.to_truth) ASSERT_NEAR(x, 0.005, 1e-6);
+  for (const double x : d.to_reconstruction) ASSERT_NEAR(x, 0.005, 1e-6);
+  EXPECT_NEAR(d.normal_consistency, 1.0, 1e-6);
+  const metrics::SurfaceResult r = metrics::ScoreDistances(d, 0.01);
+  EXPECT_NEAR(r.accuracy_m, 0.005, 1e-6);
+  EXPECT_EQ(r.fscore, 1.0);
+  EXPECT_EQ(metrics::ScoreDistances(d, 0.004).fscore, 0.0);
+}
+
+// Samples reaching 10 cm beyond the mesh's edge: a sample k mm past it is k mm from the mesh
+// (its nearest vertex's triangles); vertices over the samples score 0, and a sample's normal
+// turned 60 degrees halves its consistency.
+TEST(MeshScore, SamplesBeyondTheEdgeAndTurnedNormals) {
+  std::vector<Eigen::Vector3f> v;
+  std::vector<Eigen::Vector3i> t;
+  SquareMesh(50, 0.f, &v, &t);  // x in [0, 0.5]
+  const metrics::SurfaceSamples truth = PlaneSamples(0.4f, 0.6f, 0.005f, Eigen::Vector3f::UnitZ());
+  const metrics::SurfaceDistances d = metrics::MeshDistances(v, t, truth);
+  for (size_t i = 0; i < truth.points.size(); ++i)
+    ASSERT_NEAR(d.to_reconstruction[i], std::max(0.f, truth.points[i].x() - 0.5f), 1e-6) << truth.points[i].transpose();
+  // Vertices at x <= 0.4 lie beyond the samples' first column (x = 0.4, disks of 5 mm): a
+  // vertex at x = 0.4 - k cm is k cm - 5 mm off.
+  for (size_t i = 0; i < v.size(); ++i)
+    ASSERT_NEAR(d.to_truth[i], std::max(0.f, 0.4f - v[i].x() - 0.005f), 1e-5) << v[i].transpose();
+  const Eigen::Vector3f turned(std::sin(M_PI / 3), 0, std::cos(M_PI / 3));
+  const metrics::SurfaceSamples tilted = PlaneSamples(0.4f, 0.6f, 0.005f, turned);
+  const metrics::SurfaceDistances e = metrics::MeshDistances(v, t, tilted);
+  EXPECT_NEAR(e.normal_consistency, 0.5, 1e-6);
+  EXPECT_THROW(metrics::MeshDistances(v, {{0, 1, static_cast<int>(v.size())}}, truth), InputError);
+  EXPECT_TRUE(std::isnan(metrics::MeshDistances({}, {}, truth).normal_consistency));
+}
+
 }  // namespace
 }  // namespace kinsim

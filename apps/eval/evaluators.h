@@ -16,5 +16,7 @@ TaskSpec PoseTask();
 TaskSpec ColorSegTask();
 TaskSpec PipelineTask();
 TaskSpec CalibTask();
+TaskSpec FusionTask();
+TaskSpec PrescanTask();
 
 }  // namespace kinsim::harness

@@ -98,8 +98,17 @@ void TakeFrames(const sim::Scenario& scenario, const sim::FrameTruth& truth, uin
 }
 
 TruthFrame::TruthFrame(const sim::Scenario& scenario, const sim::FrameTruth& truth, const sim::SensorFrame& frame,
-                       const algorithms::RgbdFrame& input, uint64_t seed)
-    : scenario_(scenario), truth_(truth), frame_(frame), input_(input), seed_(seed) {}
+                       const algorithms::RgbdFrame& input, uint64_t seed, const std::vector<sim::SensorFrame>* rig_frames)
+    : scenario_(scenario), truth_(truth), frame_(frame), input_(input), seed_(seed), rig_frames_(rig_frames) {}
+
+const sim::SensorFrame& TruthFrame::sensor_frame(size_t k) const {
+  if (rig_frames_) {
+    KINSIM_DEMAND(k < rig_frames_->size());
+    return (*rig_frames_)[k];
+  }
+  KINSIM_DEMAND(k == 0);
+  return frame_;
+}
 
 namespace {
 

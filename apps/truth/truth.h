@@ -10,12 +10,14 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "algorithms/calib/calib.h"
 #include "algorithms/frame.h"
+#include "metrics/metrics.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
 
@@ -66,6 +68,34 @@ struct CalibrationSession {
 /// empty method (a scenario's depth_calibration).
 algorithms::DepthCalibration CalibrateDepth(const sim::SensorSpec& sensor, const std::string& method);
 
+/// The true surface the sensors saw (seed 001's reconstruction scores), gathered frame by
+/// frame: each sensor's ideal depth pixels as world points at its true pose, with their normals
+/// and noise-free colour (where the RGB camera sees the same point, within 1 cm), thinned to
+/// the first sample per cell of `spacing` (pixel order, sensor order, frame order). Shadowed
+/// pixels return no ideal depth, so the truth holds only what a sensor could measure. A sensor
+/// adds its view when it or some object moved since it last did (a static rig: once).
+class SurfaceTruth {
+ public:
+  explicit SurfaceTruth(float spacing = 0.005f);
+  /// The view of every sensor of `rig` in this frame (each sensor's colour camera as `rig`
+  /// calibrates it).
+  void Add(const class TruthFrame& frame, const algorithms::RigFrame& rig);
+  const metrics::SurfaceSamples& samples() const { return samples_; }
+  /// Per sample: its colour in [0, 1], or -1 in each channel where no colour camera saw it.
+  const std::vector<Eigen::Vector3f>& colors() const { return colors_; }
+  /// Per sample: the object it lies on (objects[i] is i + 1).
+  const std::vector<uint16_t>& labels() const { return labels_; }
+
+ private:
+  metrics::SurfaceSamples samples_;
+  std::vector<Eigen::Vector3f> colors_;
+  std::vector<uint16_t> labels_;
+  std::unordered_map<uint64_t, uint32_t> cells_;
+  std::vector<Eigen::Isometry3d> last_pose_;            // per sensor, when it last added its view
+  std::vector<Eigen::Isometry3d> last_objects_;         // the objects' poses then
+  std::vector<int> added_;                              // per sensor: views added
+};
+
 /// Background planes visible in a frame: a region id per depth pixel (0 = none) and each
 /// region's plane (n, d) in the depth camera frame, d > 0.
 struct PlaneTruth {
@@ -107,11 +137,13 @@ class TruthFrame {
  public:
   /// `seed` is the seed the frame was rendered with (evaluators draw their own randomness
   /// from it, so that every seed of a run tests something new).
+  /// `rig_frames`, when given, are every sensor's rendered frames (the first is `frame`).
   TruthFrame(const sim::Scenario& scenario,
              const sim::FrameTruth& truth,
              const sim::SensorFrame& frame,
              const algorithms::RgbdFrame& input,
-             uint64_t seed = 0);
+             uint64_t seed = 0,
+             const std::vector<sim::SensorFrame>* rig_frames = nullptr);
 
   /// The truths below are derived when an evaluator first asks, once per frame; evaluators
   /// of one frame may ask from several threads.
@@ -128,6 +160,9 @@ class TruthFrame {
   /// seed, made once, shared by every evaluator of the frame.
   const CalibrationSession& Calibration(int sensor);
   const sim::SensorFrame& frame() const { return frame_; }
+  /// Sensor k's rendered frame (its ideal depth and colour; the noisy images are the
+  /// algorithms'): std::logic_error beyond the first without the rig's frames.
+  const sim::SensorFrame& sensor_frame(size_t k) const;
   const sim::FrameTruth& truth() const { return truth_; }
   uint64_t seed() const { return seed_; }
   const sim::Scenario& scenario() const { return scenario_; }
@@ -138,6 +173,7 @@ class TruthFrame {
   const sim::SensorFrame& frame_;
   const algorithms::RgbdFrame& input_;
   uint64_t seed_;
+  const std::vector<sim::SensorFrame>* rig_frames_;
   PlaneTruth MakePlanes() const;
   ObjectTruth MakeObjects() const;
   std::vector<MovingTruth> MakeMoving() const;

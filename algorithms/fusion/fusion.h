@@ -1,0 +1,45 @@
+#pragma once
+/// Task `fusion` (seed 001, Sec. 2.1 and 2.3): a sequence of frames, each with its depth, its
+/// colour and where its sensor is (world_from_depth: p_world = world_from_depth * p_depth),
+/// fused into one surface of the scene. `fusion.tsdf` fuses them into a TsdfVolume (tsdf.h,
+/// where the conventions and thresholds are documented) and meshes it by marching cubes.
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "algorithms/frame.h"
+#include "algorithms/fusion/tsdf.h"
+#include "algorithms/registry.h"
+
+namespace kinsim::algorithms {
+
+class Fusion : public Algorithm {
+ public:
+  static constexpr const char* kTask = "fusion";
+  /// Surfaces to leave out (seed 001 fuses only what is not the pre-scanned room): depth
+  /// pixels whose point lies within the variant's skip distance of one of `points` (world
+  /// frame) are not fused. Empty: everything is fused.
+  virtual void SetStaticModel(const std::vector<Eigen::Vector3f>& points) = 0;
+  /// Fuses one frame: its depth at its world_from_depth, with its colour; a frame without a
+  /// depth image adds nothing.
+  virtual void Integrate(const RgbdFrame& frame) = 0;
+  /// The surface fused so far, with its colour.
+  virtual ColoredMesh Mesh() const = 0;
+};
+
+/// The volume's options as a variant lists them (fusion.tsdf's, prescan.room's).
+std::vector<ParamField> VolumeFields(TsdfOptions& volume);
+
+/// The options of `fusion.tsdf`: the volume's, and the distance to the static model within
+/// which a pixel is left out.
+struct TsdfFusionOptions {
+  TsdfOptions volume;
+  double static_skip_m = 0.03;  // > 0 (m)
+  std::vector<ParamField> Fields();
+  void Check() const { volume.Check(); }
+};
+
+void RegisterFusion(Registry& registry);
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,223 @@
+#include "algorithms/prescan/prescan.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+
+#include <Eigen/Eigenvalues>
+
+#include "algorithms/buckets.h"
+#include "algorithms/fusion/fusion.h"
+#include "core/vertex_normals.h"
+
+namespace kinsim::algorithms {
+
+std::vector<ParamField> RoomScanOptions::Fields() {
+  std::vector<ParamField> f = VolumeFields(volume);
+  f.push_back({"max_tilt_deg", &max_tilt_deg, "a floor's or wall's normal may be this far off up or level (deg)", InOpen(0, 45)});
+  f.push_back({"plane_bin_m", &plane_bin_m, "bin of the histograms of heights and wall positions (m)", Above(0)});
+  f.push_back({"min_plane_share", &min_plane_share, "a room plane's bin holds this share of the fullest bin at least", InOpenClosed(0, 1)});
+  f.push_back({"room_distance_m", &room_distance_m, "vertices this close to a room plane, or beyond it, are the room frame (m)", Above(0)});
+  f.push_back({"min_component_vertices", &min_component_vertices, "smaller components are fragments, not furniture", AtLeast(1)});
+  f.push_back({"merge_distance_m", &merge_distance_m, "a fragment this close to a piece of furniture joins it, else it is dropped (m)", Above(0)});
+  return f;
+}
+
+namespace {
+
+/// The plane (n, d) fitted by least squares to `points`, n turned towards `towards`.
+Eigen::Vector4d FitPlane(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& towards) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& p : points) c += p;
+  c /= static_cast<double>(points.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - c) * (p - c).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  if (n.dot(towards) < 0) n = -n;
+  return {n.x(), n.y(), n.z(), -n.dot(c)};
+}
+
+/// Among `values`, the bin of `bin` holding the extreme (the highest when `highest`) with at
+/// least `share` of the fullest bin's count; its centre, or NaN without values.
+double ExtremeBin(const std::vector<double>& values, double bin, double share, bool highest) {
+  if (values.empty()) return std::nan("");
+  const auto [lo_it, hi_it] = std::minmax_element(values.begin(), values.end());
+  const double lo = *lo_it;
+  const size_t bins = std::min<size_t>(1000000, static_cast<size_t>((*hi_it - lo) / bin) + 1);
+  std::vector<int> count(bins, 0);
+  for (const double x : values) ++count[std::min(bins - 1, static_cast<size_t>((x - lo) / bin))];
+  const int need = std::max(1, static_cast<int>(std::ceil(share * *std::max_element(count.begin(), count.end()))));
+  for (size_t k = 0; k < bins; ++k) {
+    const size_t b = highest ? bins - 1 - k : k;
+    if (count[b] >= need) return lo + (b + 0.5) * bin;
+  }
+  return std::nan("");
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector4d> FindRoomPlanes(const std::vector<Eigen::Vector3f>& vertices,
+                                            const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& up_in,
+                                            const RoomScanOptions& o) {
+  const Eigen::Vector3d up = up_in.normalized();
+  const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180), sin_tilt = std::sin(o.max_tilt_deg * M_PI / 180);
+  // One room plane: the extreme bin along `axis` of the vertices whose normal is within the
+  // tilt of `facing`, then the plane through the vertices of that bin and its neighbours.
+  std::vector<Eigen::Vector4d> planes;
+  const auto find = [&](const Eigen::Vector3d& axis, const Eigen::Vector3d& facing, bool highest) {
+    std::vector<double> along;
+    for (size_t i = 0; i < vertices.size(); ++i)
+      if (normals[i].cast<double>().dot(facing) > cos_tilt) along.push_back(vertices[i].cast<double>().dot(axis));
+    const double at = ExtremeBin(along, o.plane_bin_m, o.min_plane_share, highest);
+    if (std::isnan(at)) return;
+    std::vector<Eigen::Vector3d> near;
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      const Eigen::Vector3d p = vertices[i].cast<double>();
+      if (normals[i].cast<double>().dot(facing) > cos_tilt && std::abs(p.dot(axis) - at) <= 1.5 * o.plane_bin_m) near.push_back(p);
+    }
+    if (near.size() < 3) return;
+    Eigen::Vector4d plane = FitPlane(near, facing);
+    // Once more on the vertices within half the room distance of that plane.
+    near.clear();
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      const Eigen::Vector3d p = vertices[i].cast<double>();
+      if (normals[i].cast<double>().dot(facing) > cos_tilt && std::abs(plane.head<3>().dot(p) + plane[3]) <= o.room_distance_m / 2)
+        near.push_back(p);
+    }
+    if (near.size() >= 3) plane = FitPlane(near, facing);
+    planes.push_back(plane);
+  };
+  find(up, up, false);   // the floor: the lowest surface facing up
+  find(up, -up, true);   // the ceiling: the highest facing down
+  // The walls' directions: the fullest angle of the level normals, modulo 90 degrees.
+  const Eigen::Vector3d e1 = (std::abs(up.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(up).normalized();
+  const Eigen::Vector3d e2 = up.cross(e1);
+  constexpr int kAngleBins = 90;
+  std::vector<int> count(kAngleBins, 0);
+  std::vector<double> angle;
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    const Eigen::Vector3d n = normals[i].cast<double>();
+    if (n.squaredNorm() == 0 || std::abs(n.dot(up)) > sin_tilt) continue;
+    double a = std::atan2(n.dot(e2), n.dot(e1)) * 180 / M_PI;
+    a = std::fmod(a + 360, 90.0);
+    angle.push_back(a);
+    ++count[std::min(kAngleBins - 1, static_cast<int>(a))];
+  }
+  if (angle.empty()) return planes;
+  const int peak = static_cast<int>(std::max_element(count.begin(), count.end()) - count.begin());
+  // The mean angle within 3 degrees of the peak (on the circle of 90 degrees).
+  double sum = 0;
+  int n = 0;
+  for (double a : angle) {
+    double d = std::remainder(a - (peak + 0.5), 90.0);
+    if (std::abs(d) <= 3) sum += d, ++n;
+  }
+  const double theta = (peak + 0.5 + sum / n) * M_PI / 180;
+  const Eigen::Vector3d a = std::cos(theta) * e1 + std::sin(theta) * e2, b = up.cross(a);
+  for (const Eigen::Vector3d& axis : {a, b}) {
+    find(axis, -axis, true);  // the wall on the + side faces back into the room
+    find(axis, axis, false);
+  }
+  return planes;
+}
+
+namespace {
+
+class RoomScan final : public RoomScanner {
+ public:
+  explicit RoomScan(const RoomScanOptions& o) : o_(o), volume_(o.volume) {}
+
+  void AddFrame(const RgbdFrame& frame) override {
+    if (frame.depth_m.empty()) return;
+    up_ -= frame.world_from_depth.linear() * frame.down.cast<double>();
+    const bool colour = !frame.rgb.empty();
+    if (colour) RegisterColor(frame, &color_);
+    volume_.Integrate(frame.depth_m, frame.depth_camera, frame.world_from_depth, colour ? &color_ : nullptr);
+  }
+
+  RoomModel Finish() override {
+    RoomModel m;
+    m.mesh = volume_.ExtractMesh();
+    const size_t nv = m.mesh.vertices.size();
+    m.part.assign(nv, RoomModel::kDroppedPart);
+    if (nv == 0) return m;
+    const std::vector<Eigen::Vector3f> normals = VertexNormals(m.mesh.vertices, m.mesh.triangles);
+    m.planes = FindRoomPlanes(m.mesh.vertices, normals, up_.squaredNorm() > 0 ? up_ : Eigen::Vector3d::UnitZ(), o_);
+    // The room frame: near a plane, or beyond it.
+    std::vector<char> room(nv, 0);
+    for (size_t i = 0; i < nv; ++i) {
+      const Eigen::Vector3d p = m.mesh.vertices[i].cast<double>();
+      for (const Eigen::Vector4d& plane : m.planes)
+        if (plane.head<3>().dot(p) + plane[3] < o_.room_distance_m) room[i] = 1;
+      if (room[i]) m.part[i] = RoomModel::kRoomPart;
+    }
+    // Components of the rest, through the triangles whose vertices are all not the room.
+    std::vector<int> parent(nv);
+    std::iota(parent.begin(), parent.end(), 0);
+    const auto root = [&](int x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    for (const Eigen::Vector3i& t : m.mesh.triangles) {
+      if (room[t[0]] || room[t[1]] || room[t[2]]) continue;
+      for (int k = 1; k < 3; ++k) {
+        const int ra = root(t[0]), rb = root(t[k]);
+        if (ra != rb) parent[std::max(ra, rb)] = std::min(ra, rb);
+      }
+    }
+    std::vector<int> size(nv, 0), id(nv, 0);
+    for (size_t i = 0; i < nv; ++i)
+      if (!room[i]) ++size[root(static_cast<int>(i))];
+    for (size_t i = 0; i < nv; ++i) {  // the furniture, numbered by their first vertex
+      if (room[i]) continue;
+      const int r = root(static_cast<int>(i));
+      if (size[r] < o_.min_component_vertices) continue;
+      if (id[r] == 0) id[r] = ++m.components;
+      m.part[i] = id[r];
+    }
+    // A fragment joins the piece of furniture within merge_distance_m of it (a thin part the
+    // noise broke off: a lamp's pole, a table's leg); else it is dropped.
+    std::vector<Eigen::Vector3f> furniture;
+    std::vector<int> part_of;
+    for (size_t i = 0; i < nv; ++i)
+      if (m.part[i] > 0) furniture.push_back(m.mesh.vertices[i]), part_of.push_back(m.part[i]);
+    if (furniture.empty()) return m;
+    BucketGrid grid;
+    grid.Build(furniture, static_cast<float>(o_.merge_distance_m));
+    const float reach2 = static_cast<float>(o_.merge_distance_m * o_.merge_distance_m);
+    std::vector<int> joins(nv, 0);  // per fragment root: the part it joins (0: none yet, -1: none)
+    for (size_t i = 0; i < nv; ++i) {
+      if (room[i] || m.part[i] > 0) continue;
+      const int r = root(static_cast<int>(i));
+      if (joins[r] > 0) continue;
+      const int j = grid.Nearest(m.mesh.vertices[i], reach2);
+      if (j >= 0) joins[r] = part_of[j];
+    }
+    for (size_t i = 0; i < nv; ++i)
+      if (!room[i] && m.part[i] == RoomModel::kDroppedPart) {
+        const int to = joins[root(static_cast<int>(i))];
+        if (to > 0) m.part[i] = to;
+      }
+    return m;
+  }
+
+ private:
+  RoomScanOptions o_;
+  TsdfVolume volume_;
+  Eigen::Vector3d up_ = Eigen::Vector3d::Zero();  // the sum of the frames' accelerometer up, world frame
+  Image<Rgb8> color_;
+};
+
+}  // namespace
+
+void RegisterPrescan(Registry& registry) {
+  AddVariant<RoomScanner, RoomScan>(
+      registry, "prescan.room",
+      "the pre-scan fused by fusion.tsdf's volume and meshed; the room frame as a box's six planes from histograms of "
+      "the level and upright surfaces; the rest split into connected components (seed 001, Sec. 2.3 step 1)",
+      RoomScanOptions{});
+}
+
+}  // namespace kinsim::algorithms
