@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "algorithms/dynamic/dynamic.h"
+#include "algorithms/fusion/fusion.h"
 #include "algorithms/fusion/tsdf.h"
 #include "apps/open3d_reference.h"
 #include "algorithms/objects/objects.h"
@@ -299,6 +300,33 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
     for (size_t s = 0; s < views.size(); ++s) rig_volume.Integrate(views[s].depth_m, rig.sensors[s].params.depth, rig.sensors[s].world_from_depth);
   });
   timer.Add("fusion.mesh", [&](int) { sink += meshed.ExtractMesh().triangles.size(); });
+  // The rig with the static room left out (seed 001's observed volume): the model is the rig's
+  // own view of the background objects, as a pre-scan gives it.
+  std::vector<Eigen::Vector3f> room_points;
+  for (size_t s = 0; s < rig.sensors.size(); ++s) {
+    const sim::DepthRender& d = rig_frames[0][s];
+    const PinholeCamera& k = rig.sensors[s].params.depth;
+    for (int v = 0; v < k.height; v += 2)
+      for (int u = 0; u < k.width; u += 2) {
+        const int label = d.label(u, v);
+        if (d.depth_m(u, v) > 0 && label > 0 && rig.objects[label - 1].object_class == sim::ObjectClass::kBackground)
+          room_points.push_back((rig.sensors[s].world_from_depth * k.Unproject3d(u, v, d.depth_m(u, v))).cast<float>());
+      }
+  }
+  auto masked = algorithms::GlobalRegistry().MakeAs<algorithms::Fusion>("fusion.tsdf");
+  masked->SetStaticModel(room_points);
+  std::vector<std::vector<algorithms::RgbdFrame>> rig_inputs(rig_frames.size());
+  for (size_t f = 0; f < rig_frames.size(); ++f)
+    for (size_t s = 0; s < rig.sensors.size(); ++s) {
+      algorithms::RgbdFrame in;
+      in.depth_m = rig_frames[f][s].depth_m;
+      in.depth_camera = rig.sensors[s].params.depth;
+      in.world_from_depth = rig.sensors[s].world_from_depth;
+      rig_inputs[f].push_back(std::move(in));
+    }
+  timer.Add("fusion.integrate_rig10_masked", [&](int f) {
+    for (const auto& in : rig_inputs[f % rig_inputs.size()]) masked->Integrate(in);
+  });
   // Open3D's ScalableTSDFVolume on the same frames and settings, when it is built in: the
   // references of integration and meshing (its frames converted to its images beforehand).
   const algorithms::TsdfOptions o;
@@ -326,6 +354,9 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
              std::string("room_ball: one ideal 640x480 depth map into the running volume, ") + setup),
       Result(timer, "fusion.integrate_rig10", "fusion.integrate",
              "room_10k: the " + std::to_string(rig.sensors.size()) + " Kinects' ideal depth maps of one rig-frame, nothing masked"),
+      Result(timer, "fusion.integrate_rig10_masked", "fusion.integrate_rig10",
+             "fusion.tsdf on the same rig-frame with the room (its background objects, " + std::to_string(room_points.size()) +
+                 " points) left out within 3 cm: the furniture and the ball"),
       Result(timer, "fusion.mesh", open3d ? "fusion.open3d_mesh" : "fusion.integrate",
              mesh_note + " (" + std::to_string(meshed.BlockCount()) + " blocks)"),
   };

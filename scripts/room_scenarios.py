@@ -89,7 +89,7 @@ def main():
 
     empty = ["# Written by scripts/room_scenarios.py.",
              "name: room_10k_empty",
-             "description: Seed 001's ten-Kinect rig on its empty 4 x 5 x 3 m room (room_10k without furniture): what the "
+             "description: Seed 001's ten-Kinect rig on its empty 4 x 5 x 3 m room (room_10k without furniture) - what the "
              "rig's fusion makes of the room frame alone. Depth calibrated by the regional quadratic.",
              "tasks: [fusion]",
              "seed: 32",

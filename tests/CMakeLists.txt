@@ -23,7 +23,7 @@ add_dependencies(dataset_test kinsim)
 # The TSDF volume against analytic surfaces.
 kinsim_add_test(fusion_test
   SRCS fusion_test.cc
-  LINK_LIBS kinsim_fusion kinsim_algorithms kinsim_sim TBB::tbb
+  LINK_LIBS kinsim_fusion kinsim_prescan kinsim_sim TBB::tbb
   LABELS quick)
 
 # KINECT.md's checks of the noise models (statistics over seeds): the accuracy label.

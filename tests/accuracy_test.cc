@@ -104,11 +104,15 @@ TEST(Calib, ADeviceWithoutBiasScoresNoBiasThoughItsFramesAreNoisy) {
   }
 }
 
-// Seed 001's pre-scan fused against the true surface the handheld Kinect saw (issue 19's
-// targets): with ideal depth, vertices within 1.5 mm of it on average (0.42 mm measured) and
-// F-score at 1 cm of at least 0.98 (0.994); with the device's noise and its depth calibration,
-// F-score at 2 cm of at least 0.90 (0.921). The colour is the noise-free render's within 0.02
-// per channel (0.005 ideal, 0.007 noisy).
+// Seed 001's pre-scan against the true surface the handheld Kinect saw (issue 19's targets).
+// Fusion with ideal depth: vertices within 1.5 mm of it on average and F-score at 1 cm of at
+// least 0.98; with the device's noise and its depth calibration, F-score at 2 cm of at least
+// 0.90 (0.915 measured). Colour within 0.02 per channel of the noise-free render (0.006). The
+// room model (the issue asks planes within 0.5 degrees and 1 cm, furniture PQ 0.9): all six
+// room planes found, within 0.5 degrees (0.25 measured) and 1 cm (1.6 mm; fitted on vertices
+// of 3 observations or more: on all of them 1.15 cm, the far walls' single noisy views); the
+// furniture's PQ above 0.6 (0.72: short of 0.9, since the lamp's 3 cm pole breaks up in the
+// noise and the noisy fringe around each piece counts against its IoU).
 TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   TempDir dir;
   std::ifstream in(ResolveScenario("room_10k_prescan"));
@@ -128,27 +132,19 @@ TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   EXPECT_LT(m.at("accuracy_m"), 0.0015);
   EXPECT_GE(m.at("fscore_1cm"), 0.98);
   EXPECT_LT(m.at("color_error"), 0.02);
-  const auto noisy = RunBundled(dir, "room_10k_prescan", "fusion.tsdf", 1);
-  ASSERT_EQ(noisy.results.size(), 1u);
-  EXPECT_GE(noisy.results[0].metrics.at("fscore_2cm"), 0.90);
-  EXPECT_LT(noisy.results[0].metrics.at("color_error"), 0.02);
-}
-
-// The pre-scan's room model (issue 19 asks planes within 0.5 degrees and 1 cm, furniture PQ
-// 0.9): all six room planes found, their normals within 0.5 degrees (0.22 measured) and within
-// 2 cm (1.15 cm measured: the far walls' residual depth bias); the furniture's PQ above 0.6
-// (0.72 measured: the lamp's 3 cm pole breaks up in the noise, and noisy surfaces around each
-// piece count against its IoU).
-TEST(Prescan, TheRoomModelFindsTheRoomsPlanesAndItsFurniture) {
-  TempDir dir;
-  const auto report = RunBundled(dir, "room_10k_prescan", "prescan.room", 1);
-  ASSERT_EQ(report.results.size(), 1u);
-  const auto& m = report.results[0].metrics;
-  EXPECT_EQ(m.at("planes_found"), 6);
-  EXPECT_LT(m.at("plane_normal_error_deg"), 0.5);
-  EXPECT_LT(m.at("plane_offset_error_m"), 0.02);
-  EXPECT_GT(m.at("pq"), 0.6);
-  EXPECT_GT(m.at("room_iou"), 0.8);
+  // The shipped scenario: fusion and the room model in one run.
+  const auto noisy = RunBundled(dir, "room_10k_prescan", "*", 1);
+  std::map<std::string, const reports::Result*> by;
+  for (const auto& r : noisy.results) by[r.algorithm] = &r;
+  ASSERT_TRUE(by.count("fusion.tsdf") && by.count("prescan.room"));
+  EXPECT_GE(by["fusion.tsdf"]->metrics.at("fscore_2cm"), 0.90);
+  EXPECT_LT(by["fusion.tsdf"]->metrics.at("color_error"), 0.02);
+  const auto& room = by["prescan.room"]->metrics;
+  EXPECT_EQ(room.at("planes_found"), 6);
+  EXPECT_LT(room.at("plane_normal_error_deg"), 0.5);
+  EXPECT_LT(room.at("plane_offset_error_m"), 0.01);
+  EXPECT_GT(room.at("pq"), 0.6);
+  EXPECT_GT(room.at("room_iou"), 0.8);
 }
 
 // Seed 001's procedure finds the board: OpenCV finds every inner corner of at least 95 % of

@@ -237,6 +237,18 @@ TEST(Tsdf, NoiseAveragesDownAsOneOverRootN) {
   const double one = spread(1), many = spread(64);
   EXPECT_NEAR(one / many, 8.0, 1.6) << 1e3 * one << " mm from one frame, " << 1e3 * many << " mm from 64";  // 7.7 measured
 }
+/// The fusion and pre-scan variants alone (not the global registry, whose PCL families the
+/// sanitizer build of this test would have to instrument).
+const algorithms::Registry& FusionRegistry() {
+  static const algorithms::Registry r = [] {
+    algorithms::Registry registry;
+    algorithms::RegisterFusion(registry);
+    algorithms::RegisterPrescan(registry);
+    return registry;
+  }();
+  return r;
+}
+
 // The task's variant: a frame whose colour camera is its depth camera gets its own colours
 // (the registration is the identity); a static model of the left half of a wall leaves only
 // the right half fused, up to the skip distance.
@@ -254,7 +266,7 @@ TEST(FusionTask, RegisteredColourAndTheStaticModelLeftOut) {
   for (int v = 0; v < k.height; v += 7)
     for (int u = 0; u < k.width; u += 5) ASSERT_EQ(registered(u, v).r, frame.rgb(u, v).r) << u << " " << v;
 
-  const algorithms::Registry& registry = algorithms::GlobalRegistry();
+  const algorithms::Registry& registry = FusionRegistry();
   auto all = registry.MakeAs<algorithms::Fusion>("fusion.tsdf");
   all->Integrate(frame);
   const ColoredMesh whole = all->Mesh();
@@ -283,7 +295,10 @@ TEST(FusionTask, RegisteredColourAndTheStaticModelLeftOut) {
 /// floor, as views from the room's middle would fuse them (ideal depth from six directions).
 algorithms::RoomModel ScanBoxRoom(double yaw_deg) {
   algorithms::RoomScanOptions o;
-  auto scanner = algorithms::GlobalRegistry().MakeAs<algorithms::RoomScanner>("prescan.room");
+  // 2 cm voxels: the planes' fits need no more, and the test stays quick under the sanitizers.
+  auto scanner = FusionRegistry().MakeAs<algorithms::RoomScanner>(
+      "prescan.room",
+      {{"voxel_m", 0.02}, {"truncation_m", 0.06}, {"min_component_vertices", 300.0}, {"plane_min_weight", 0.0}});  // a wall is seen once or twice
   const PinholeCamera k;
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d eye(0, -1.2, 1.6);
@@ -354,7 +369,7 @@ TEST(Prescan, FindsTheSixPlanesOfARoomAndTheCrateOnItsFloor) {
       const Eigen::Vector3d p = turn.transpose() * m.mesh.vertices[i].cast<double>();
       ASSERT_TRUE(p.x() > 0.25 && p.x() < 1.35 && p.y() > 0.45 && p.y() < 1.55 && p.z() < 1.05) << p.transpose();
     }
-    EXPECT_GT(crate, 10000);  // 1 m^2 of top and 4 sides of 1 m^2, less what the views miss, at 1 cm
+    EXPECT_GT(crate, 2500);  // 1 m^2 of top and 4 sides of 1 m^2, less what the views miss, at 2 cm
   }
 }
 

@@ -1,11 +1,13 @@
 #include "algorithms/fusion/fusion.h"
 
+#include <algorithm>
+#include <cstdint>
 #include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include "algorithms/buckets.h"
+#include "core/check.h"
 
 namespace kinsim::algorithms {
 
@@ -28,28 +30,87 @@ std::vector<ParamField> TsdfFusionOptions::Fields() {
 
 namespace {
 
+/// The cells of a grid (a third of `skip` wide) within `skip` of a model's points along each
+/// axis (a cube about each point, to a cell): occupied cells dilated by three cells, so that a
+/// pixel's test is one lookup.
+class NearModel {
+ public:
+  void Build(const std::vector<Eigen::Vector3f>& points, float skip) {
+    near_.clear();
+    if (points.empty()) return;
+    constexpr int kR = 3;
+    const float cell = skip / kR;
+    Eigen::Vector3f lo = points[0], hi = points[0];
+    for (const auto& p : points) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    origin_ = lo - Eigen::Vector3f::Constant(skip + cell);
+    inv_cell_ = 1.f / cell;
+    const Eigen::Vector3f extent = (hi + Eigen::Vector3f::Constant(skip + cell) - origin_) * inv_cell_;
+    KINSIM_THROW_UNLESS(extent.maxCoeff() < 1e5f && extent.prod() < 5e8f, "fusion: a static model ", (hi - lo).transpose(),
+                        " m across needs too many cells of ", cell, " m; raise static_skip_m");
+    dims_ = extent.array().ceil().cast<int>();
+    near_.assign(static_cast<size_t>(dims_.prod()), 0);
+    for (const auto& p : points) near_[Index(Cell(p))] = 1;
+    // Dilate along each axis by kR cells: a cell is near when its window of 2 kR + 1 holds one.
+    for (int axis = 0; axis < 3; ++axis) {
+      const int n = dims_[axis];
+      const size_t stride = axis == 0 ? 1 : axis == 1 ? static_cast<size_t>(dims_.x()) : static_cast<size_t>(dims_.x()) * dims_.y();
+      const size_t lines = near_.size() / n;
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, lines, 256), [&](const tbb::blocked_range<size_t>& range) {
+        std::vector<uint8_t> line(n);
+        for (size_t l = range.begin(); l < range.end(); ++l) {
+          // The line's first cell: l enumerates the other two axes.
+          const size_t start = axis == 0 ? l * n : axis == 1 ? (l / dims_.x()) * dims_.x() * dims_.y() + l % dims_.x() : l;
+          for (int i = 0; i < n; ++i) line[i] = near_[start + i * stride];
+          int count = 0;
+          for (int i = 0; i < std::min(n, kR); ++i) count += line[i];
+          for (int i = 0; i < n; ++i) {
+            if (i + kR < n) count += line[i + kR];
+            if (i - kR - 1 >= 0) count -= line[i - kR - 1];
+            near_[start + i * stride] = count > 0;
+          }
+        }
+      });
+    }
+  }
+  bool empty() const { return near_.empty(); }
+  bool Near(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3i c = Cell(p);
+    if ((c.array() < 0).any() || (c.array() >= dims_.array()).any()) return false;
+    return near_[Index(c)] != 0;
+  }
+
+ private:
+  Eigen::Vector3i Cell(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3f c = ((p - origin_) * inv_cell_).array().floor();
+    return c.cwiseMax(-1.f).cwiseMin(1e5f).cast<int>();
+  }
+  size_t Index(const Eigen::Vector3i& c) const { return (static_cast<size_t>(c.z()) * dims_.y() + c.y()) * dims_.x() + c.x(); }
+  Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
+  float inv_cell_ = 1;
+  Eigen::Vector3i dims_ = Eigen::Vector3i::Zero();
+  std::vector<uint8_t> near_;
+};
+
 class TsdfFusion final : public Fusion {
  public:
   explicit TsdfFusion(const TsdfFusionOptions& o) : o_(o), volume_(o.volume) {}
 
   void SetStaticModel(const std::vector<Eigen::Vector3f>& points) override {
-    has_static_ = !points.empty();
-    if (has_static_) static_.Build(points, static_cast<float>(o_.static_skip_m));
+    static_.Build(points, static_cast<float>(o_.static_skip_m));
   }
 
   void Integrate(const RgbdFrame& frame) override {
     if (frame.depth_m.empty()) return;  // no image: nothing to fuse
     const Image<float>* depth = &frame.depth_m;
-    if (has_static_) {
+    if (!static_.empty()) {
       masked_ = frame.depth_m;
       const Eigen::Matrix3f r = frame.world_from_depth.linear().cast<float>();
       const Eigen::Vector3f t = frame.world_from_depth.translation().cast<float>();
-      const float skip2 = static_cast<float>(o_.static_skip_m * o_.static_skip_m);
       tbb::parallel_for(tbb::blocked_range<int>(0, masked_.height(), 8), [&](const tbb::blocked_range<int>& rows) {
         for (int v = rows.begin(); v < rows.end(); ++v) {
           float* row = masked_.row(v);
           for (int u = 0; u < masked_.width(); ++u)
-            if (row[u] > 0.f && static_.Nearest(r * frame.depth_camera.Unproject(u, v, row[u]) + t, skip2) >= 0) row[u] = 0.f;
+            if (row[u] > 0.f && static_.Near(r * frame.depth_camera.Unproject(u, v, row[u]) + t)) row[u] = 0.f;
         }
       });
       depth = &masked_;
@@ -64,8 +125,7 @@ class TsdfFusion final : public Fusion {
  private:
   TsdfFusionOptions o_;
   TsdfVolume volume_;
-  BucketGrid static_;
-  bool has_static_ = false;
+  NearModel static_;
   Image<float> masked_;   // the depth with the static model's pixels left out (reused)
   Image<Rgb8> color_;     // the colour registered to the depth (reused)
 };

@@ -19,7 +19,8 @@ class Fusion : public Algorithm {
   static constexpr const char* kTask = "fusion";
   /// Surfaces to leave out (seed 001 fuses only what is not the pre-scanned room): depth
   /// pixels whose point lies within the variant's skip distance of one of `points` (world
-  /// frame) are not fused. Empty: everything is fused.
+  /// frame) are not fused. Empty: everything is fused. InputError when the model is too large
+  /// for the skip distance.
   virtual void SetStaticModel(const std::vector<Eigen::Vector3f>& points) = 0;
   /// Fuses one frame: its depth at its world_from_depth, with its colour; a frame without a
   /// depth image adds nothing.
@@ -35,7 +36,8 @@ std::vector<ParamField> VolumeFields(TsdfOptions& volume);
 /// which a pixel is left out.
 struct TsdfFusionOptions {
   TsdfOptions volume;
-  double static_skip_m = 0.03;  // > 0 (m)
+  /// Pixels within this of the static model along every axis (to a third of it) are left out (m).
+  double static_skip_m = 0.03;
   std::vector<ParamField> Fields();
   void Check() const { volume.Check(); }
 };

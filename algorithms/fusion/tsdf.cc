@@ -381,6 +381,7 @@ ColoredMesh TsdfVolume::ExtractMesh() const {
                 mesh.vertices.push_back(p);
                 mesh.colors.emplace_back((1 - s) * rgb[a][0] + s * rgb[b][0], (1 - s) * rgb[a][1] + s * rgb[b][1],
                                          (1 - s) * rgb[a][2] + s * rgb[b][2]);
+                mesh.weights.push_back((1 - s) * weight[a] + s * weight[b]);
               }
               out[j] = it->second;
             }

@@ -51,6 +51,9 @@ struct TsdfOptions {
 struct ColoredMesh {
   std::vector<Eigen::Vector3f> vertices;
   std::vector<Eigen::Vector3f> colors;
+  /// Per vertex: the weight of its edge's two voxels interpolated like the position (how many
+  /// observations it rests on); empty where a mesh does not come from a volume.
+  std::vector<float> weights;
   std::vector<Eigen::Vector3i> triangles;  // counter-clockwise seen from the front (+distance side)
 };
 

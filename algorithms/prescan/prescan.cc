@@ -18,6 +18,7 @@ std::vector<ParamField> RoomScanOptions::Fields() {
   f.push_back({"max_tilt_deg", &max_tilt_deg, "a floor's or wall's normal may be this far off up or level (deg)", InOpen(0, 45)});
   f.push_back({"plane_bin_m", &plane_bin_m, "bin of the histograms of heights and wall positions (m)", Above(0)});
   f.push_back({"min_plane_share", &min_plane_share, "a room plane's bin holds this share of the fullest bin at least", InOpenClosed(0, 1)});
+  f.push_back({"plane_min_weight", &plane_min_weight, "the room's planes are found on vertices of this weight at least (frames)", AtLeast(0)});
   f.push_back({"room_distance_m", &room_distance_m, "vertices this close to a room plane, or beyond it, are the room frame (m)", Above(0)});
   f.push_back({"min_component_vertices", &min_component_vertices, "smaller components are fragments, not furniture", AtLeast(1)});
   f.push_back({"merge_distance_m", &merge_distance_m, "a fragment this close to a piece of furniture joins it, else it is dropped (m)", Above(0)});
@@ -144,7 +145,12 @@ class RoomScan final : public RoomScanner {
     m.part.assign(nv, RoomModel::kDroppedPart);
     if (nv == 0) return m;
     const std::vector<Eigen::Vector3f> normals = VertexNormals(m.mesh.vertices, m.mesh.triangles);
-    m.planes = FindRoomPlanes(m.mesh.vertices, normals, up_.squaredNorm() > 0 ? up_ : Eigen::Vector3d::UnitZ(), o_);
+    {
+      std::vector<Eigen::Vector3f> v, n;  // the vertices resting on enough observations
+      for (size_t i = 0; i < nv; ++i)
+        if (m.mesh.weights[i] >= o_.plane_min_weight) v.push_back(m.mesh.vertices[i]), n.push_back(normals[i]);
+      m.planes = FindRoomPlanes(v, n, up_.squaredNorm() > 0 ? up_ : Eigen::Vector3d::UnitZ(), o_);
+    }
     // The room frame: near a plane, or beyond it.
     std::vector<char> room(nv, 0);
     for (size_t i = 0; i < nv; ++i) {

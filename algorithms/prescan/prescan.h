@@ -44,6 +44,9 @@ struct RoomScanOptions {
   double max_tilt_deg = 10;           // a horizontal or vertical surface's normal, off up or level (deg)
   double plane_bin_m = 0.02;          // the histograms of heights and wall positions (m)
   double min_plane_share = 0.2;       // a room plane's bin holds at least this share of the fullest one's
+  /// The planes are found on the vertices resting on this much weight (frames): where the
+  /// noise averaged down, not the fringe of single far views.
+  double plane_min_weight = 3;
   double room_distance_m = 0.04;      // vertices this close to a room plane (or beyond it) are the room frame (m)
   int min_component_vertices = 1000;  // smaller components are fragments (0.1 m^2 at 1 cm voxels)
   double merge_distance_m = 0.05;     // a fragment this close to a piece of furniture joins it, else is dropped

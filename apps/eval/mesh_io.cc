@@ -36,6 +36,7 @@ algorithms::ColoredMesh SubMesh(const algorithms::ColoredMesh& mesh, const std::
       index[i] = static_cast<int>(out.vertices.size());
       out.vertices.push_back(mesh.vertices[i]);
       out.colors.push_back(mesh.colors[i]);
+      if (!mesh.weights.empty()) out.weights.push_back(mesh.weights[i]);
     }
   for (const Eigen::Vector3i& t : mesh.triangles)
     if (keep[t[0]] && keep[t[1]] && keep[t[2]]) out.triangles.emplace_back(index[t[0]], index[t[1]], index[t[2]]);
