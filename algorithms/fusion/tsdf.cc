@@ -186,6 +186,15 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
   const Eigen::Vector3f t = world_from_depth.translation().cast<float>();
   const int w = depth.width(), h = depth.height();
 
+  // Each column's and row's ray slope, as PinholeCamera::Unproject computes it (the same
+  // floats: two divisions per point saved, not a bit changed).
+  ray_x_.resize(w), ray_y_.resize(h);
+  for (int u = 0; u < w; ++u) ray_x_[u] = static_cast<float>((u - camera.cx) / camera.fx);
+  for (int v = 0; v < h; ++v) ray_y_[v] = static_cast<float>((v - camera.cy) / camera.fy);
+  const float* ray_x = ray_x_.data();
+  const float* ray_y = ray_y_.data();
+  const auto unproject = [ray_x, ray_y](int u, int v, float z) { return Eigen::Vector3f(ray_x[u] * z, ray_y[v] * z, z); };
+
   // Steep pixels: the normal from the points kStep px away each way (central differences,
   // one-sided at a hole or a jump beyond the truncation; none without a neighbour either way:
   // kept). Two pixels, so that a quantized depth's steps do not tilt every normal.
@@ -208,14 +217,14 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
           };
           const bool plus = near(u + du, v + dv), minus = near(u - du, v - dv);
           if (!plus && !minus) return false;
-          const Eigen::Vector3f a = plus ? camera.Unproject(u + du, v + dv, depth(u + du, v + dv)) : camera.Unproject(u, v, z);
-          const Eigen::Vector3f b = minus ? camera.Unproject(u - du, v - dv, depth(u - du, v - dv)) : camera.Unproject(u, v, z);
+          const Eigen::Vector3f a = plus ? unproject(u + du, v + dv, depth(u + du, v + dv)) : unproject(u, v, z);
+          const Eigen::Vector3f b = minus ? unproject(u - du, v - dv, depth(u - du, v - dv)) : unproject(u, v, z);
           *diff = a - b;
           return true;
         };
         Eigen::Vector3f du, dv;
         if (!along(kStep, 0, &du) || !along(0, kStep, &dv)) continue;
-        const Eigen::Vector3f n = du.cross(dv), ray = camera.Unproject(u, v, 1.f);
+        const Eigen::Vector3f n = du.cross(dv), ray = unproject(u, v, 1.f);
         steep[u] = std::abs(n.dot(ray)) < cos_max * n.norm() * ray.norm();
       }
     }
@@ -241,7 +250,7 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
       for (int u = 0; u < w; ++u) {
         const float z = row[u];
         if (!(z > 0.f) || z > depth_max) continue;
-        const Eigen::Vector3f ray = camera.Unproject(u, v, 1.f);
+        const Eigen::Vector3f ray = unproject(u, v, 1.f);
         const Eigen::Vector3f p = r * (ray * z) + t;
         const float reach = trunc * ray.norm();
         const Eigen::Vector3i lo = ((p.array() - reach) / block_m).floor().cast<int>();

@@ -97,6 +97,7 @@ class TsdfVolume {
   std::vector<Key> keys_;  // keys_[i] is blocks_[i]'s
   std::unordered_map<Key, uint32_t> index_;
   Image<uint8_t> steep_;  // the last frame's pixels beyond max_incidence_deg (reused)
+  std::vector<float> ray_x_, ray_y_;  // each column's and row's ray slope (reused)
 };
 
 }  // namespace kinsim::algorithms
