@@ -299,18 +299,26 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
         for (int y = 0; y < kB; ++y) {
           const Eigen::Vector3f row_start =
               rd * Eigen::Vector3f((bc.x() + 0.5f) * vs, (bc.y() + y + 0.5f) * vs, (bc.z() + z + 0.5f) * vs) + td;
+          // The row's eight centres projected at once (a loop the compiler vectorizes; the
+          // same operations per voxel as one at a time), then each against its pixel.
+          float pz[kB], ufs[kB], vfs[kB];
           for (int x = 0; x < kB; ++x) {
-            const Eigen::Vector3f p = row_start + static_cast<float>(x) * step;
-            if (p.z() <= 0.f) continue;
-            const float iz = 1.f / p.z();
-            const float uf = fx * p.x() * iz + cx, vf = fy * p.y() * iz + cy;
+            const float fxv = static_cast<float>(x);
+            const float px = row_start.x() + fxv * step.x(), py = row_start.y() + fxv * step.y();
+            pz[x] = row_start.z() + fxv * step.z();
+            const float iz = 1.f / pz[x];
+            ufs[x] = fx * px * iz + cx, vfs[x] = fy * py * iz + cy;
+          }
+          for (int x = 0; x < kB; ++x) {
+            if (pz[x] <= 0.f) continue;
+            const float uf = ufs[x], vf = vfs[x];
             // Truncation rounds as floor from -0.5 up (std::floor is a libm call on baseline x86-64).
             if (!(uf >= -0.5f && vf >= -0.5f && uf < w - 0.5f && vf < h - 0.5f)) continue;
             const int u = static_cast<int>(uf + 0.5f), v = static_cast<int>(vf + 0.5f);
             float d = depth(u, v);
             if (!(d > 0.f) || d > depth_max) continue;
             d = Bilinear(depth, uf, vf, d, trunc);
-            const float sdf = d - p.z();
+            const float sdf = d - pz[x];
             if (sdf < -trunc) continue;
             const int k = VoxelIndex(x, y, z);
             const float wt = b.weight[k], add = steep_(u, v) ? steep_weight : 1.f, sum = wt + add;
