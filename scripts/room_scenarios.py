@@ -1,14 +1,14 @@
 #!/usr/bin/env python3
 """Writes seed 001's room scenarios from scenarios/room_10k.yaml (its room and furniture):
 room_10k_prescan.yaml, a handheld Kinect walked once around the furnished room at head height
-looking at its middle (Sec. 2.3, step 1: the pre-scan), and room_10k_empty.yaml, the ten-Kinect
-rig on the room without its furniture."""
+looking at its middle (Sec. 2.3, step 1: the pre-scan), in 24 frames (ci); the same walk in 96
+frames, room_10k_prescan_long.yaml (full); and room_10k_empty.yaml, the ten-Kinect rig on the
+room without its furniture."""
 import math
 import pathlib
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent / "scenarios"
-FRAMES = 24          # one loop, a frame every 15 degrees
-FPS = 2              # a keyframe-rate capture: the walk takes 12 s
+WALK_S = 12          # one loop of the room takes 12 s
 
 
 def look_quaternion(position, target):
@@ -54,23 +54,24 @@ def room_parts():
     return room, furniture, lights, sensors
 
 
-def main():
-    room, furniture, lights, sensors = room_parts()
+def prescan(name, frames, seed, room, furniture, lights):
+    """The walk in `frames` frames (every fourth looking up), as scenario `name`."""
+    fps = frames / WALK_S
     out = ["# Written by scripts/room_scenarios.py.",
-           "name: room_10k_prescan",
+           f"name: {name}",
            "description: Seed 001's pre-scan (Sec. 2.3, step 1) - one handheld Kinect walked once around room_10k's "
-           "furnished room at head height, looking at its middle, a frame every 15 degrees; its frames are fused "
+           "furnished room at head height, looking at its middle, a frame every " + f"{360 / frames:g}" + " degrees; its frames are fused "
            "at the poses it reports, every fourth frame looking up at the ceiling. Depth calibrated by the regional quadratic.",
            "tasks: [fusion, prescan]",
-           "seed: 31",
-           f"frames: {FRAMES}",
-           f"fps: {FPS}",
+           f"seed: {seed}",
+           f"frames: {frames}",
+           f"fps: {fps:g}",
            "depth_calibration: regional_quadratic",
            "sensors:",
            "  - name: handheld",
            "    noise: statistical"]
-    for i in range(FRAMES + 1):
-        a = 2 * math.pi * i / FRAMES
+    for i in range(frames + 1):
+        a = 2 * math.pi * i / frames
         # An ellipse inside the 4 x 5 m room, clear of the furniture below head height, the
         # height bobbing as a walker's does; the gaze sweeps about the room's middle.
         p = [1.25 * math.cos(a), 1.55 * math.sin(a), 1.55 + 0.05 * math.sin(3 * a)]
@@ -82,10 +83,16 @@ def main():
             out += [f"    pose: {{position: [{p[0]:.4f}, {p[1]:.4f}, {p[2]:.4f}], "
                     f"quaternion: [{q[0]:.6f}, {q[1]:.6f}, {q[2]:.6f}, {q[3]:.6f}]}}",
                     "    motion:", "      keyframes:"]
-        out.append(f"        - {{t: {i / FPS:g}, position: [{p[0]:.4f}, {p[1]:.4f}, {p[2]:.4f}], "
+        out.append(f"        - {{t: {i / fps:g}, position: [{p[0]:.4f}, {p[1]:.4f}, {p[2]:.4f}], "
                    f"quaternion: [{q[0]:.6f}, {q[1]:.6f}, {q[2]:.6f}, {q[3]:.6f}]}}")
     out += ["objects:"] + room + furniture + lights
-    (ROOT / "room_10k_prescan.yaml").write_text("\n".join(out) + "\n")
+    (ROOT / f"{name}.yaml").write_text("\n".join(out) + "\n")
+
+
+def main():
+    room, furniture, lights, sensors = room_parts()
+    prescan("room_10k_prescan", 24, 31, room, furniture, lights)
+    prescan("room_10k_prescan_long", 96, 34, room, furniture, lights)
 
     empty = ["# Written by scripts/room_scenarios.py.",
              "name: room_10k_empty",

@@ -987,6 +987,24 @@ bool WellFormedXml(const std::string& xml, std::string* error) {
   return true;
 }
 
+// Every bundled scenario loads and is named after its file, and every suite names bundled
+// scenarios (a description with ": " in it once broke one that no test loaded).
+TEST(Bundled, EveryScenarioLoadsAndEverySuiteResolves) {
+  const auto files = ListScenarioFiles();
+  ASSERT_GT(files.size(), 10u);
+  for (const auto& f : files) {
+    sim::Scenario s;
+    ASSERT_NO_THROW(s = sim::LoadScenario(f.string())) << f;
+    EXPECT_EQ(s.name, f.stem().string()) << f;
+  }
+  for (const std::string suite : {"ci", "full", "heldout"}) {
+    std::vector<std::filesystem::path> listed;
+    ASSERT_NO_THROW(listed = SuiteScenarios(suite)) << suite;
+    EXPECT_FALSE(listed.empty()) << suite;
+    for (const auto& p : listed) EXPECT_TRUE(std::filesystem::exists(p)) << suite << ": " << p;
+  }
+}
+
 TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
   // A scene with ground truth for every task: planes, a template crate (objects, register,
   // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
