@@ -327,6 +327,10 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
   timer.Add("fusion.integrate_rig10_masked", [&](int f) {
     for (const auto& in : rig_inputs[f % rig_inputs.size()]) masked->Integrate(in);
   });
+  // Seed 001's per-frame mesh of the observed, non-static volume: its marching cubes.
+  for (const auto& frame : rig_inputs)
+    for (const auto& in : frame) masked->Integrate(in);
+  timer.Add("fusion.mesh_observed", [&](int) { sink += masked->Mesh().triangles.size(); });
   // Open3D's ScalableTSDFVolume on the same frames and settings, when it is built in: the
   // references of integration and meshing (its frames converted to its images beforehand).
   const algorithms::TsdfOptions o;
@@ -357,6 +361,9 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
       Result(timer, "fusion.integrate_rig10_masked", "fusion.integrate_rig10",
              "fusion.tsdf on the same rig-frame with the room (its background objects, " + std::to_string(room_points.size()) +
                  " points) left out within 3 cm: the furniture and the ball"),
+      Result(timer, "fusion.mesh_observed", "fusion.mesh",
+             "marching cubes over the masked rig volume (the furniture and the ball, each bigger than a person): seed "
+             "001's per-frame observed mesh"),
       Result(timer, "fusion.mesh", open3d ? "fusion.open3d_mesh" : "fusion.integrate",
              mesh_note + " (" + std::to_string(meshed.BlockCount()) + " blocks)"),
   };
