@@ -9,6 +9,7 @@
 #include "algorithms/fusion/fusion.h"
 #include "apps/eval/mesh_io.h"
 #include "apps/eval/scoring.h"
+#include "apps/eval/surface_sequence.h"
 #include "core/atomic_file.h"
 
 namespace kinsim::harness {
@@ -21,26 +22,11 @@ constexpr double kTau1 = 0.01, kTau2 = 0.02;
 /// the pose the sensor reports; after the last frame the mesh is scored against the true
 /// surface the sensors saw (SurfaceTruth: their ideal depth, at their true poses). A frame's
 /// time is the fusion of all its sensors' depth maps; extracting the mesh is `mesh_ms`.
-class FusionEvaluator final : public TaskEvaluator {
+class FusionEvaluator final : public SurfaceSequenceEvaluator {
  public:
   FusionEvaluator(const algorithms::Registry& registry, const std::string& variant)
       : fusion_(registry.MakeAs<algorithms::Fusion>(variant)) {}
 
-  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
-    algorithms::RigFrame rig;
-    rig.sensors.push_back(input);
-    FrameOfRig(rig, truth);
-  }
-
-  void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
-    frame_ms_.push_back(TimeMs([&] {
-      for (const algorithms::RgbdFrame& sensor : rig.sensors) fusion_->Integrate(sensor);
-    }));
-    truth_.Add(truth, rig);
-  }
-
-  void Draw(cv::Mat* canvas) const override {}
-  bool DrawsOnDepth() const override { return true; }
 
   void Finish(reports::Result* r) const override {
     Score();
@@ -77,6 +63,8 @@ class FusionEvaluator final : public TaskEvaluator {
   }
 
  private:
+  void Feed(const algorithms::RgbdFrame& frame) override { fusion_->Integrate(frame); }
+
   /// The mesh and its distances, once (Finish and WriteOutputs both want them).
   void Score() const {
     if (scored_) return;
@@ -86,7 +74,6 @@ class FusionEvaluator final : public TaskEvaluator {
   }
 
   std::unique_ptr<algorithms::Fusion> fusion_;
-  SurfaceTruth truth_;
   mutable bool scored_ = false;
   mutable algorithms::ColoredMesh mesh_;
   mutable double mesh_ms_ = 0;

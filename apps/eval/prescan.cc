@@ -13,6 +13,7 @@
 #include "algorithms/prescan/prescan.h"
 #include "apps/eval/mesh_io.h"
 #include "apps/eval/scoring.h"
+#include "apps/eval/surface_sequence.h"
 #include "core/atomic_file.h"
 
 namespace kinsim::harness {
@@ -32,26 +33,11 @@ constexpr double kPlaneMatchDeg = 10, kPlaneMatchM = 0.1;
 /// room frame by its IoU with the vertices on background objects. Each component is then
 /// labelled static or semi-static from the class of the object it overlaps most (the paper's
 /// manual step): background static, the rest semi-static.
-class PrescanEvaluator final : public TaskEvaluator {
+class PrescanEvaluator final : public SurfaceSequenceEvaluator {
  public:
   PrescanEvaluator(const algorithms::Registry& registry, const std::string& variant, const sim::Scenario& scenario)
       : scanner_(registry.MakeAs<algorithms::RoomScanner>(variant)), scenario_(scenario) {}
 
-  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
-    algorithms::RigFrame rig;
-    rig.sensors.push_back(input);
-    FrameOfRig(rig, truth);
-  }
-
-  void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
-    frame_ms_.push_back(TimeMs([&] {
-      for (const algorithms::RgbdFrame& sensor : rig.sensors) scanner_->AddFrame(sensor);
-    }));
-    truth_.Add(truth, rig);
-  }
-
-  void Draw(cv::Mat* canvas) const override {}
-  bool DrawsOnDepth() const override { return true; }
 
   void Finish(reports::Result* r) const override {
     Score();
@@ -98,6 +84,8 @@ class PrescanEvaluator final : public TaskEvaluator {
   }
 
  private:
+  void Feed(const algorithms::RgbdFrame& frame) override { scanner_->AddFrame(frame); }
+
   void Score() const {
     if (scored_) return;
     scored_ = true;
@@ -166,7 +154,6 @@ class PrescanEvaluator final : public TaskEvaluator {
 
   std::unique_ptr<algorithms::RoomScanner> scanner_;
   const sim::Scenario& scenario_;
-  SurfaceTruth truth_;
   mutable bool scored_ = false;
   mutable algorithms::RoomModel model_;
   mutable double finish_ms_ = 0, plane_normal_deg_ = 0, plane_offset_m_ = 0, room_iou_ = 0;
