@@ -111,8 +111,8 @@ TEST(Calib, ADeviceWithoutBiasScoresNoBiasThoughItsFramesAreNoisy) {
 // room model (the issue asks planes within 0.5 degrees and 1 cm, furniture PQ 0.9): all six
 // room planes found, within 0.5 degrees (0.25 measured) and 1 cm (1.6 mm; fitted on vertices
 // of 3 observations or more: on all of them 1.15 cm, the far walls' single noisy views); the
-// furniture's PQ above 0.6 (0.72: short of 0.9, since the lamp's 3 cm pole breaks up in the
-// noise and the noisy fringe around each piece counts against its IoU).
+// furniture's PQ at least 0.9 (0.94 measured on seeds 31-33, 0.93 on the 96-frame walk) and
+// the room frame's IoU above 0.99 (0.998).
 TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   TempDir dir;
   std::ifstream in(ResolveScenario("room_10k_prescan"));
@@ -143,8 +143,8 @@ TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   EXPECT_EQ(room.at("planes_found"), 6);
   EXPECT_LT(room.at("plane_normal_error_deg"), 0.5);
   EXPECT_LT(room.at("plane_offset_error_m"), 0.01);
-  EXPECT_GT(room.at("pq"), 0.6);
-  EXPECT_GT(room.at("room_iou"), 0.8);
+  EXPECT_GE(room.at("pq"), 0.9);
+  EXPECT_GT(room.at("room_iou"), 0.99);
 }
 
 // Seed 001's procedure finds the board: OpenCV finds every inner corner of at least 95 % of

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -341,6 +342,81 @@ algorithms::RoomModel ScanBoxRoom(double yaw_deg) {
     scanner->AddFrame(frame);
   }
   return scanner->Finish();
+}
+
+// The surface of the axis-aligned box [lo, hi] (cm, integers) as a grid of 1 cm, its vertices
+// shared with what `mesh` already holds at the same points (`index`: by cm coordinates).
+void AddBoxSurface(const Eigen::Vector3i& lo, const Eigen::Vector3i& hi, std::map<std::tuple<int, int, int>, int>* index,
+                   ColoredMesh* mesh) {
+  const auto vertex = [&](int x, int y, int z) {
+    const auto [it, added] = index->try_emplace({x, y, z}, static_cast<int>(mesh->vertices.size()));
+    if (added) mesh->vertices.push_back(Eigen::Vector3f(x, y, z) * 0.01f);
+    return it->second;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (const int side : {lo[axis], hi[axis]}) {
+      const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+      for (int i = lo[a]; i < hi[a]; ++i)
+        for (int j = lo[b]; j < hi[b]; ++j) {
+          int q[4];
+          for (int c = 0; c < 4; ++c) {
+            Eigen::Vector3i p;
+            p[axis] = side, p[a] = i + (c == 1 || c == 2), p[b] = j + (c >= 2);
+            q[c] = vertex(p.x(), p.y(), p.z());
+          }
+          mesh->triangles.emplace_back(q[0], q[1], q[2]);
+          mesh->triangles.emplace_back(q[0], q[2], q[3]);
+        }
+    }
+}
+
+// The room's split on an exact mesh (the floor z = 0 its one plane, 1 cm triangles): a lamp
+// whose 3 cm base and pole are apart by 3 cm gaps (the holes noise leaves in a thin part) is
+// one piece with its base; a 5 cm mat on the floor is the room's; two crates 10 cm apart are
+// two; the lamp's and crate's feet below room_core_m are the room's.
+TEST(Prescan, SplitsTheRoomWithHysteresisAndJoinsAcrossNarrowGaps) {
+  algorithms::RoomModel m;
+  std::map<std::tuple<int, int, int>, int> index;
+  AddBoxSurface({-200, -200, -1}, {200, 200, 0}, &index, &m.mesh);    // the floor's slab
+  AddBoxSurface({30, 50, 0}, {130, 150, 100}, &index, &m.mesh);       // crate
+  AddBoxSurface({140, 50, 0}, {180, 90, 50}, &index, &m.mesh);        // crate 10 cm from it
+  AddBoxSurface({-120, 80, 0}, {-90, 110, 3}, &index, &m.mesh);       // lamp: base,
+  AddBoxSurface({-108, 92, 6}, {-102, 98, 50}, &index, &m.mesh);      // pole, 3 cm above it,
+  AddBoxSurface({-108, 92, 53}, {-102, 98, 120}, &index, &m.mesh);    // pole, 3 cm above that
+  AddBoxSurface({-100, -150, 0}, {0, -90, 5}, &index, &m.mesh);       // mat
+  m.planes = {{0, 0, 1, 0}};
+  algorithms::RoomScanOptions o;
+  o.min_component_vertices = 500;
+  algorithms::SplitRoom(o, &m);
+  ASSERT_EQ(m.part.size(), m.mesh.vertices.size());
+  EXPECT_EQ(m.components, 3);
+  // Each box's part by a vertex of it off the floor.
+  const auto part_at = [&](int x, int y, int z) { return m.part[index.at({x, y, z})]; };
+  const int crate = part_at(30, 50, 100), crate2 = part_at(140, 50, 50), lamp = part_at(-120, 80, 3);
+  EXPECT_GT(crate, 0);
+  EXPECT_GT(crate2, 0);
+  EXPECT_NE(crate, crate2);
+  EXPECT_GT(lamp, 0);
+  EXPECT_NE(lamp, crate);
+  EXPECT_EQ(part_at(-108, 92, 6), lamp);
+  EXPECT_EQ(part_at(-108, 92, 50), lamp);
+  EXPECT_EQ(part_at(-108, 92, 120), lamp);
+  EXPECT_EQ(part_at(-100, -150, 5), algorithms::RoomModel::kRoomPart);  // the mat's top
+  EXPECT_EQ(part_at(-50, -120, 5), algorithms::RoomModel::kRoomPart);
+  EXPECT_EQ(part_at(30, 50, 1), algorithms::RoomModel::kRoomPart);      // the crate's foot
+  EXPECT_EQ(part_at(30, 50, 2), crate);
+  EXPECT_EQ(part_at(0, 0, 0), algorithms::RoomModel::kRoomPart);
+  // A wider gap parts the lamp; a narrower band leaves the mat furniture.
+  o.join_distance_m = 0.025;
+  algorithms::SplitRoom(o, &m);
+  EXPECT_NE(part_at(-108, 92, 50), part_at(-108, 92, 120));
+  EXPECT_EQ(part_at(-120, 80, 3), algorithms::RoomModel::kRoomPart);  // the base, alone in the band
+  o = algorithms::RoomScanOptions{};
+  o.min_component_vertices = 500;
+  o.room_distance_m = 0.04;
+  algorithms::SplitRoom(o, &m);
+  EXPECT_GT(part_at(-100, -150, 5), 0);
+  EXPECT_EQ(m.components, 4);
 }
 
 // A room seen from its middle: its six planes within 0.1 degree and 5 mm, whatever its yaw;

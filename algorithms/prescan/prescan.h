@@ -2,9 +2,12 @@
 /// Task `prescan` (seed 001, Sec. 2.3, step 1): the pre-scanned model of the room. A moving
 /// Kinect's frames are fused (fusion.tsdf's volume) and meshed; the room frame is found as the
 /// six planes of a box (floor, ceiling, four walls) and the vertices near them are labelled
-/// room; the rest splits into connected components, the furniture (the large ones; a fragment
-/// near one joins it, one near none is dropped). Labelling each component
-/// static or semi-static is the paper's manual step: the harness does it from the scenario.
+/// room; the rest splits into connected components, the furniture. A component that stays
+/// within room_distance_m of the planes is the room's noise, unless it lies within
+/// join_distance_m of one that leaves (hysteresis); those that leave join across such gaps;
+/// the large ones are the furniture, a fragment near one joins it, one near none is dropped.
+/// Labelling each component static or semi-static is the paper's manual step: the harness
+/// does it from the scenario.
 
 #include <vector>
 
@@ -47,11 +50,20 @@ struct RoomScanOptions {
   /// The planes are found on the vertices resting on this much weight (frames): where the
   /// noise averaged down, not the fringe of single far views.
   double plane_min_weight = 3;
-  double room_distance_m = 0.04;      // vertices this close to a room plane (or beyond it) are the room frame (m)
+  /// Vertices this close to a room plane (or beyond it) are the room frame (m), whatever they
+  /// touch; those out to room_distance_m are the room frame unless a piece of furniture
+  /// reaches them through the mesh (a lamp's base, a chair's feet): hysteresis on the distance.
+  /// The outer band takes in the far walls' noise (per frame sigma 4.6 cm at 4 m), and with it
+  /// anything flatter than 10 cm on the floor or a wall.
+  double room_core_m = 0.015;
+  double room_distance_m = 0.1;
   int min_component_vertices = 1000;  // smaller components are fragments (0.1 m^2 at 1 cm voxels)
+  /// Pieces this close are one: a thin part the fusion broke, where noise wider than the part
+  /// left a hole (a lamp's pole); the truncation.
+  double join_distance_m = 0.04;
   double merge_distance_m = 0.05;     // a fragment this close to a piece of furniture joins it, else is dropped
   std::vector<ParamField> Fields();
-  void Check() const { volume.Check(); }
+  void Check() const;  // throws InputError naming the option out of range
 };
 
 /// The room's planes (RoomModel::planes' order and orientation) in a mesh with vertex normals:
@@ -63,6 +75,10 @@ struct RoomScanOptions {
 std::vector<Eigen::Vector4d> FindRoomPlanes(const std::vector<Eigen::Vector3f>& vertices,
                                             const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3d& up,
                                             const RoomScanOptions& options);
+
+/// The room frame and the furniture of `m`'s mesh given its planes: sets `m->part` and
+/// `m->components` (the header's rules, with `options`' distances and sizes).
+void SplitRoom(const RoomScanOptions& options, RoomModel* m);
 
 void RegisterPrescan(Registry& registry);
 
