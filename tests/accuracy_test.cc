@@ -106,13 +106,14 @@ TEST(Calib, ADeviceWithoutBiasScoresNoBiasThoughItsFramesAreNoisy) {
 
 // Seed 001's pre-scan against the true surface the handheld Kinect saw (issue 19's targets).
 // Fusion with ideal depth: vertices within 1.5 mm of it on average and F-score at 1 cm of at
-// least 0.98; with the device's noise and its depth calibration, F-score at 2 cm of at least
-// 0.90 (0.915 measured). Colour within 0.02 per channel of the noise-free render (0.006). The
-// room model (the issue asks planes within 0.5 degrees and 1 cm, furniture PQ 0.9): all six
-// room planes found, within 0.5 degrees (0.25 measured) and 1 cm (1.6 mm; fitted on vertices
-// of 3 observations or more: on all of them 1.15 cm, the far walls' single noisy views); the
-// furniture's PQ at least 0.9 (0.94 measured on seeds 31-33, 0.93 on the 96-frame walk) and
-// the room frame's IoU above 0.99 (0.998).
+// least 0.98 (0.25 mm and 0.9969 measured; Open3D's ScalableTSDFVolume on the same frames
+// 0.69 mm and 0.9968); with the device's noise and its depth calibration, F-score at 2 cm of
+// at least 0.90 (0.914; Open3D 0.9135). Colour within 0.02 per channel of the noise-free
+// render (0.006). The room model (the issue asks planes within 0.5 degrees and 1 cm,
+// furniture PQ 0.9): all six room planes found, within 0.5 degrees (0.19-0.29 measured) and
+// 1 cm (2.6-5.8 mm; fitted on vertices of 3 observations or more, not the far walls' single
+// noisy views); the furniture's PQ at least 0.9 (0.94 measured on seeds 31-33, 0.93 on the
+// 96-frame walk) and the room frame's IoU above 0.99 (0.998).
 TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   TempDir dir;
   std::ifstream in(ResolveScenario("room_10k_prescan"));

@@ -301,13 +301,14 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
               rd * Eigen::Vector3f((bc.x() + 0.5f) * vs, (bc.y() + y + 0.5f) * vs, (bc.z() + z + 0.5f) * vs) + td;
           // The row's eight centres projected at once (a loop the compiler vectorizes; the
           // same operations per voxel as one at a time), then each against its pixel.
-          float pz[kB], ufs[kB], vfs[kB];
+          float pz[kB], ufs[kB], vfs[kB], ray[kB];
           for (int x = 0; x < kB; ++x) {
             const float fxv = static_cast<float>(x);
             const float px = row_start.x() + fxv * step.x(), py = row_start.y() + fxv * step.y();
             pz[x] = row_start.z() + fxv * step.z();
             const float iz = 1.f / pz[x];
             ufs[x] = fx * px * iz + cx, vfs[x] = fy * py * iz + cy;
+            ray[x] = std::sqrt(px * px + py * py + pz[x] * pz[x]) * iz;  // the line of sight per unit of depth
           }
           for (int x = 0; x < kB; ++x) {
             if (pz[x] <= 0.f) continue;
@@ -318,7 +319,7 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
             float d = depth(u, v);
             if (!(d > 0.f) || d > depth_max) continue;
             d = Bilinear(depth, uf, vf, d, trunc);
-            const float sdf = d - pz[x];
+            const float sdf = (d - pz[x]) * ray[x];
             if (sdf < -trunc) continue;
             const int k = VoxelIndex(x, y, z);
             const float wt = b.weight[k], add = steep_(u, v) ? steep_weight : 1.f, sum = wt + add;

@@ -7,11 +7,14 @@
 /// - A depth map is integrated with `world_from_depth`, the pose that maps a point in the depth
 ///   camera's frame (OpenCV: x right, y down, z forward, m) to the world; its inverse is
 ///   Open3D's `extrinsic`. Depth is in metres along the optical axis, 0 = no return.
-/// - A voxel's signed distance is projective: the measured depth at the pixel its centre
-///   projects to (nearest pixel) minus the centre's depth, positive in front of the surface,
-///   divided by the truncation and clipped to [-1, 1]; voxels more than the truncation behind
-///   the surface are left alone. Each update has weight 1; a voxel's weight stops growing at
-///   `max_weight` (a running average of the last ~max_weight frames after that).
+/// - A voxel's signed distance is projective, along the line of sight (Curless and Levoy's;
+///   Open3D's and KinectFusion's too): the measured depth where its centre projects (the four
+///   pixels around it interpolated when they lie within the truncation of each other, else the
+///   nearest) minus the centre's depth, times the ray's length per unit of depth; positive in
+///   front of the surface, divided by the truncation and clipped to [-1, 1]; voxels more than
+///   the truncation behind the surface are left alone. Each update has weight 1; a voxel's
+///   weight stops growing at `max_weight` (a running average of the last ~max_weight frames
+///   after that).
 /// - A pixel whose surface (the depth map's own normal, from the pixels 2 px away) is more than
 ///   `max_incidence_deg` from its ray counts `steep_weight`; the others 1.
 /// - The volume spans +-2^19 voxels about the world origin (5 km at 1 cm; 20-bit voxel
