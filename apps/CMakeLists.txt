@@ -1,6 +1,6 @@
 # Open3D (Debian's libopen3d-dev), when installed: the fusion bench's reference entries. Its
 # inline Eigen code is compiled for baseline x86-64, as Debian's library is (see the PCL families).
-kinsim_add_library(kinsim_open3d_reference SRCS open3d_reference.cc PUBLIC_LINK_LIBS kinsim_core Eigen3::Eigen)
+kinsim_add_library(kinsim_open3d_reference SRCS open3d_reference.cc PUBLIC_LINK_LIBS kinsim_algorithms_core kinsim_fusion Eigen3::Eigen)
 if(Open3D_FOUND)
   message(STATUS "Open3D ${Open3D_VERSION}: kinsim bench fusion compares with it")
   target_link_libraries(kinsim_open3d_reference PRIVATE Open3D::Open3D)

@@ -1,12 +1,16 @@
 #pragma once
-/// Open3D 0.16's ScalableTSDFVolume (Debian's libopen3d-dev) as the fusion bench's reference,
-/// fed the same depth maps as kinsim's TsdfVolume. Built when CMake finds Open3D; otherwise
-/// Available() is false and the bench leaves the Open3D entries out.
+/// Open3D 0.16's ScalableTSDFVolume (Debian's libopen3d-dev) as fusion's reference: the bench's
+/// timed entries, fed the same depth maps as kinsim's TsdfVolume, and `fusion.open3d`, a
+/// variant of the fusion task for a registry of one's own (the accuracy test scores it beside
+/// fusion.tsdf on the same frames). Built when CMake finds Open3D; otherwise Available() is
+/// false, the bench leaves the Open3D entries out and RegisterOpen3dFusion adds nothing. Not in
+/// the global registry: a baseline must not depend on what the machine has installed.
 
 #include <memory>
 
 #include <Eigen/Geometry>
 
+#include "algorithms/registry.h"
 #include "core/camera.h"
 #include "core/image.h"
 
@@ -30,5 +34,9 @@ class Open3dTsdf {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Adds `fusion.open3d` (options voxel_m, truncation_m, depth_max_m as fusion.tsdf's; colour
+/// registered the same way; no static model) when Open3D is built in.
+void RegisterOpen3dFusion(algorithms::Registry& registry);
 
 }  // namespace kinsim::harness

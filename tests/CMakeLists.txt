@@ -66,7 +66,7 @@ target_compile_definitions(harness_test PRIVATE ${KINSIM_TEST_DEFS})
 # Task accuracy over several seeds, end to end (about a minute).
 kinsim_add_test(accuracy_test
   SRCS accuracy_test.cc
-  LINK_LIBS kinsim_harness GTest::gmock
+  LINK_LIBS kinsim_harness kinsim_open3d_reference GTest::gmock
   LABELS accuracy
   TIMEOUT 600)
 target_compile_definitions(accuracy_test PRIVATE ${KINSIM_TEST_DEFS})

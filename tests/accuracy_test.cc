@@ -2,6 +2,7 @@
 // the accuracy label, not the quick set). Besides the calibration figures, each variant is run
 // on a scene of its own: none is in a suite, and no default was chosen on them.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -12,8 +13,10 @@
 #include <gtest/gtest.h>
 
 #include "algorithms/calib/calib.h"
+#include "algorithms/fusion/fusion.h"
 #include "algorithms/register/register.h"
 #include "algorithms/registry.h"
+#include "apps/open3d_reference.h"
 #include "apps/paths.h"
 #include "apps/runner.h"
 #include "apps/templates.h"
@@ -29,7 +32,7 @@ using kinsim::testing::TempDir;
 /// `glob`'s variants on a bundled scenario, over `seeds` seeds (and its first `frames` frames
 /// if given).
 reports::Report RunBundled(const TempDir& dir, const std::string& scenario, const std::string& glob, int seeds,
-                           std::optional<int> frames = {}) {
+                           std::optional<int> frames = {}, const algorithms::Registry& registry = algorithms::GlobalRegistry()) {
   RunOptions options;
   options.scenarios = {ResolveScenario(scenario)};
   options.suite = "test";
@@ -39,7 +42,7 @@ reports::Report RunBundled(const TempDir& dir, const std::string& scenario, cons
   options.images = false;
   options.seeds = seeds;
   options.frames = frames;
-  return RunSuite(options, algorithms::GlobalRegistry());
+  return RunSuite(options, registry);
 }
 
 /// Every calib variant on a bundled scenario.
@@ -114,8 +117,8 @@ TEST(Calib, ADeviceWithoutBiasScoresNoBiasThoughItsFramesAreNoisy) {
 // 1 cm (2.6-5.8 mm; fitted on vertices of 3 observations or more, not the far walls' single
 // noisy views); the furniture's PQ at least 0.9 (0.94 measured on seeds 31-33, 0.93 on the
 // 96-frame walk) and the room frame's IoU above 0.99 (0.998).
-TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
-  TempDir dir;
+/// room_10k_prescan with ideal depth and no depth calibration, written to `dir`.
+std::string IdealPrescan(const TempDir& dir) {
   std::ifstream in(ResolveScenario("room_10k_prescan"));
   std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   yaml.replace(yaml.find("name: room_10k_prescan"), 22, "name: prescan_ideal");
@@ -125,8 +128,14 @@ TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   const std::string meshes = (std::filesystem::path(ResolveScenario("room_10k_prescan")).parent_path() / "meshes/").string();
   for (size_t at = yaml.find("file: meshes/"); at != std::string::npos; at = yaml.find("file: meshes/", at + 1))
     yaml.replace(at + 6, 7, meshes);
-  const std::string ideal_path = (dir / "prescan_ideal.yaml").string();
-  std::ofstream(ideal_path) << yaml;
+  const std::string path = (dir / "prescan_ideal.yaml").string();
+  std::ofstream(path) << yaml;
+  return path;
+}
+
+TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
+  TempDir dir;
+  const std::string ideal_path = IdealPrescan(dir);
   const auto ideal = RunBundled(dir, ideal_path, "fusion.tsdf", 1);
   ASSERT_EQ(ideal.results.size(), 1u);
   const auto& m = ideal.results[0].metrics;
@@ -146,6 +155,34 @@ TEST(Fusion, ThePrescanMeetsItsAccuracyTargets) {
   EXPECT_LT(room.at("plane_offset_error_m"), 0.01);
   EXPECT_GE(room.at("pq"), 0.9);
   EXPECT_GT(room.at("room_iou"), 0.99);
+}
+
+// Issue 19's comparison, on the same frames of room_10k_prescan (ideal depth, then the
+// device's noise with its depth calibration): fusion.tsdf's vertices are as near the true
+// surface as Open3D's ScalableTSDFVolume's on average or nearer, and its F-scores at 1 and 2 cm
+// at least as high (measured: ideal 0.25 vs 0.69 mm, F@1cm 0.9969 vs 0.9968; noisy 10.38 vs
+// 10.57 mm, F@1cm 0.756 vs 0.753, F@2cm 0.914 vs 0.9135). Skipped where Open3D is not
+// installed (CI's machines).
+TEST(Fusion, AtLeastAsAccurateAsOpen3dOnTheSameFrames) {
+  if (!Open3dTsdf::Available()) GTEST_SKIP() << "Open3D is not built in (libopen3d-dev)";
+  algorithms::Registry registry;
+  algorithms::RegisterFusion(registry);
+  RegisterOpen3dFusion(registry);
+  TempDir dir;
+  for (const std::string& scenario : {IdealPrescan(dir), std::string("room_10k_prescan")}) {
+    const auto report = RunBundled(dir, scenario, "fusion.*", 1, {}, registry);
+    std::map<std::string, const reports::Result*> by;
+    for (const auto& r : report.results) by[r.algorithm] = &r;
+    ASSERT_TRUE(by.count("fusion.tsdf") && by.count("fusion.open3d")) << scenario;
+    const auto& ours = by["fusion.tsdf"]->metrics;
+    const auto& open3d = by["fusion.open3d"]->metrics;
+    std::printf("%s: fusion.tsdf %.2f mm, F@1cm %.4f, F@2cm %.4f; fusion.open3d %.2f mm, F@1cm %.4f, F@2cm %.4f\n",
+                std::filesystem::path(scenario).stem().c_str(), 1000 * ours.at("accuracy_m"), ours.at("fscore_1cm"),
+                ours.at("fscore_2cm"), 1000 * open3d.at("accuracy_m"), open3d.at("fscore_1cm"), open3d.at("fscore_2cm"));
+    EXPECT_LE(ours.at("accuracy_m"), open3d.at("accuracy_m")) << scenario;
+    EXPECT_GE(ours.at("fscore_1cm"), open3d.at("fscore_1cm")) << scenario;
+    EXPECT_GE(ours.at("fscore_2cm"), open3d.at("fscore_2cm")) << scenario;
+  }
 }
 
 // Seed 001's procedure finds the board: OpenCV finds every inner corner of at least 95 % of
