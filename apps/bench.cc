@@ -331,6 +331,27 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
   for (const auto& frame : rig_inputs)
     for (const auto& in : frame) masked->Integrate(in);
   timer.Add("fusion.mesh_observed", [&](int) { sink += masked->Mesh().triangles.size(); });
+  // A person alone (seed 001's dynamic object): room_10k_people's first human as the ten
+  // Kinects see it, every other pixel left out, then its marching cubes.
+  const sim::Scenario people = LoadNamedScenario("room_10k_people");
+  int person = -1;
+  for (size_t o = 0; o < people.objects.size() && person < 0; ++o)
+    if (people.objects[o].object_class == sim::ObjectClass::kHuman) person = static_cast<int>(o);
+  KINSIM_THROW_UNLESS(person >= 0, "room_10k_people: no human");
+  sim::RayScene people_scene(people, sim::MotionMode::kInstances);
+  people_scene.SetTime(0);
+  algorithms::TsdfVolume person_volume;
+  size_t person_pixels = 0;
+  for (const sim::SensorSpec& s : people.sensors) {
+    sim::DepthRender d;
+    people_scene.Render(s, &d);
+    for (int v = 0; v < d.depth_m.height(); ++v)
+      for (int u = 0; u < d.depth_m.width(); ++u)
+        if (d.label(u, v) != person + 1) d.depth_m(u, v) = 0.f;
+        else person_pixels += d.depth_m(u, v) > 0.f;
+    person_volume.Integrate(d.depth_m, s.params.depth, s.world_from_depth);
+  }
+  timer.Add("fusion.mesh_person", [&](int) { sink += person_volume.ExtractMesh().triangles.size(); });
   // Open3D's ScalableTSDFVolume on the same frames and settings, when it is built in: the
   // references of integration and meshing (its frames converted to its images beforehand).
   const algorithms::TsdfOptions o;
@@ -364,6 +385,10 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
       Result(timer, "fusion.mesh_observed", "fusion.mesh",
              "marching cubes over the masked rig volume (the furniture and the ball, each bigger than a person): seed "
              "001's per-frame observed mesh"),
+      Result(timer, "fusion.mesh_person", "fusion.mesh_observed",
+             "marching cubes over a person alone: room_10k_people's " + people.objects[person].name + " (" +
+                 std::to_string(person_pixels) + " pixels of the " + std::to_string(people.sensors.size()) + " Kinects, " +
+                 std::to_string(person_volume.BlockCount()) + " blocks)"),
       Result(timer, "fusion.mesh", open3d ? "fusion.open3d_mesh" : "fusion.integrate",
              mesh_note + " (" + std::to_string(meshed.BlockCount()) + " blocks)"),
   };
