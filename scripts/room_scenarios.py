@@ -2,7 +2,8 @@
 """Writes seed 001's room scenarios from scenarios/room_10k.yaml (its room and furniture):
 room_10k_prescan.yaml, a handheld Kinect walked once around the furnished room at head height
 looking at its middle (Sec. 2.3, step 1: the pre-scan), in 24 frames (ci); the same walk in 96
-frames, room_10k_prescan_long.yaml (full); and room_10k_empty.yaml, the ten-Kinect rig on the
+frames, room_10k_prescan_long.yaml (full), and in 24 with each reported pose off by 0.2 degrees
+and 5 mm, room_10k_prescan_pose_error.yaml (full); and room_10k_empty.yaml, the ten-Kinect rig on the
 room without its furniture."""
 import math
 import pathlib
@@ -54,14 +55,17 @@ def room_parts():
     return room, furniture, lights, sensors
 
 
-def prescan(name, frames, seed, room, furniture, lights):
-    """The walk in `frames` frames (every fourth looking up), as scenario `name`."""
+def prescan(name, frames, seed, room, furniture, lights, pose_error=None):
+    """The walk in `frames` frames (every fourth looking up), as scenario `name`; with
+    `pose_error` (degrees, metres) each frame's reported pose is off by that much."""
     fps = frames / WALK_S
     out = ["# Written by scripts/room_scenarios.py.",
            f"name: {name}",
            "description: Seed 001's pre-scan (Sec. 2.3, step 1) - one handheld Kinect walked once around room_10k's "
            "furnished room at head height, looking at its middle, a frame every " + f"{360 / frames:g}" + " degrees; its frames are fused "
-           "at the poses it reports, every fourth frame looking up at the ceiling. Depth calibrated by the regional quadratic.",
+           "at the poses it reports, every fourth frame looking up at the ceiling. Depth calibrated by the regional quadratic."
+           + (f" Each reported pose is off by {pose_error[0]:g} deg and {pose_error[1] * 1000:g} mm in random directions "
+              "(an alignment's residual; the others' exact poses are the best case)." if pose_error else ""),
            "tasks: [fusion, prescan]",
            f"seed: {seed}",
            f"frames: {frames}",
@@ -70,6 +74,8 @@ def prescan(name, frames, seed, room, furniture, lights):
            "sensors:",
            "  - name: handheld",
            "    noise: statistical"]
+    if pose_error:
+        out.append(f"    pose_error: {{rotation_deg: {pose_error[0]:g}, translation_m: {pose_error[1]:g}}}")
     for i in range(frames + 1):
         a = 2 * math.pi * i / frames
         # An ellipse inside the 4 x 5 m room, clear of the furniture below head height, the
@@ -93,6 +99,7 @@ def main():
     room, furniture, lights, sensors = room_parts()
     prescan("room_10k_prescan", 24, 31, room, furniture, lights)
     prescan("room_10k_prescan_long", 96, 34, room, furniture, lights)
+    prescan("room_10k_prescan_pose_error", 24, 37, room, furniture, lights, pose_error=(0.2, 0.005))
 
     empty = ["# Written by scripts/room_scenarios.py.",
              "name: room_10k_empty",
