@@ -27,6 +27,7 @@
 #include "core/atomic_file.h"
 #include "core/check.h"
 #include "core/stats.h"
+#include "sim/motion.h"
 #include "sim/noise.h"
 #include "sim/raycaster.h"
 #include "sim/rgb_renderer.h"
@@ -352,6 +353,21 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
     person_volume.Integrate(d.depth_m, s.params.depth, s.world_from_depth);
   }
   timer.Add("fusion.mesh_person", [&](int) { sink += person_volume.ExtractMesh().triangles.size(); });
+  // The whole room: room_10k_prescan's walk (ideal depth at its true poses) fused, then its
+  // marching cubes (what prescan.room meshes once after the last frame).
+  const sim::Scenario walk = LoadNamedScenario("room_10k_prescan");
+  sim::RayScene walk_scene(walk, sim::MotionMode::kInstances);
+  algorithms::TsdfVolume room_volume;
+  for (int f = 0; f < walk.frames; ++f) {
+    const double t = f / walk.fps;
+    walk_scene.SetTime(t);
+    sim::SensorSpec at = walk.sensors.front();
+    at.world_from_depth = sim::WorldFromDepth(at, t);
+    sim::DepthRender d;
+    walk_scene.Render(at, &d);
+    room_volume.Integrate(d.depth_m, at.params.depth, at.world_from_depth);
+  }
+  timer.Add("fusion.mesh_room", [&](int) { sink += room_volume.ExtractMesh().triangles.size(); });
   // Open3D's ScalableTSDFVolume on the same frames and settings, when it is built in: the
   // references of integration and meshing (its frames converted to its images beforehand).
   const algorithms::TsdfOptions o;
@@ -389,6 +405,9 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
              "marching cubes over a person alone: room_10k_people's " + people.objects[person].name + " (" +
                  std::to_string(person_pixels) + " pixels of the " + std::to_string(people.sensors.size()) + " Kinects, " +
                  std::to_string(person_volume.BlockCount()) + " blocks)"),
+      Result(timer, "fusion.mesh_room", "fusion.mesh",
+             "marching cubes over the whole furnished room: room_10k_prescan's " + std::to_string(walk.frames) +
+                 " frames fused (ideal depth; " + std::to_string(room_volume.BlockCount()) + " blocks)"),
       Result(timer, "fusion.mesh", open3d ? "fusion.open3d_mesh" : "fusion.integrate",
              mesh_note + " (" + std::to_string(meshed.BlockCount()) + " blocks)"),
   };
