@@ -19,9 +19,6 @@
 namespace kinsim::harness {
 namespace {
 
-/// A vertex stands on the true object of its nearest true sample within this distance (m):
-/// the noise's fringe is its object's (a mesh vertex 3 cm off a wall is a piece of that wall).
-constexpr double kLabelReachM = 0.1;
 /// A found plane is a true room plane's when within these of it.
 constexpr double kPlaneMatchDeg = 10, kPlaneMatchM = 0.1;
 
@@ -29,11 +26,11 @@ constexpr double kPlaneMatchDeg = 10, kPlaneMatchM = 0.1;
 /// comes; after the last, the room model is scored. Room planes: each true planar background
 /// object seen (floor, ceiling, walls), its plane fitted to its true samples, against the found
 /// plane nearest it in angle within kPlaneMatchDeg and kPlaneMatchM; the errors are the worst
-/// of the six. Furniture: each mesh vertex stands on the object of its nearest true sample
-/// within kLabelReachM, else is void; the components are scored as an instance segmentation of
-/// the vertices not void (PQ at IoU > 0.5, Kirillov et al.'s: a component mostly void is no
-/// false positive), and the room frame by its IoU with the vertices on background objects. Each component is then
-/// labelled static or semi-static from the class of the object it overlaps most (the paper's
+/// of the six. Furniture: each mesh vertex stands on the object of its nearest true sample,
+/// however far (the noise's fringe is its object's, a bulge off a wall is that wall's, and a
+/// phantom surface counts against the piece it is put in); the components are scored as an
+/// instance segmentation of the vertices (PQ at IoU > 0.5), and the room frame by its IoU with
+/// the vertices on background objects. Each component is then labelled static or semi-static from the class of the object it overlaps most (the paper's
 /// manual step): background static, the rest semi-static.
 class PrescanEvaluator final : public SurfaceSequenceEvaluator {
  public:
@@ -122,40 +119,29 @@ class PrescanEvaluator final : public SurfaceSequenceEvaluator {
       plane_offset_m_ = std::max(plane_offset_m_, best_m);
     }
     if (planes_found_ == 0) plane_normal_deg_ = plane_offset_m_ = kNaN;
-    // The vertices' true objects. A vertex with no true sample within kLabelReachM is void (a
-    // fused surface off the true one: the accuracy scores it) and, as in Kirillov et al.'s PQ,
-    // counts on neither side; a component mostly void is neither a match nor a false positive.
+    // The vertices' true objects (none without a true sample).
     const metrics::SurfaceDistances d = metrics::MeshDistances(model_.mesh.vertices, model_.mesh.triangles, samples);
     const size_t nv = model_.mesh.vertices.size();
-    std::vector<long> part_size(model_.components + 1, 0), part_void(model_.components + 1, 0);
-    for (size_t i = 0; i < nv; ++i)
-      if (model_.part[i] > 0) ++part_size[model_.part[i]], part_void[model_.part[i]] += d.to_truth[i] > kLabelReachM;
-    std::vector<int> scored_id(model_.components + 1, 0);  // component -> 1..n scored, 0 mostly void
-    int scored = 0;
-    for (int c = 1; c <= model_.components; ++c)
-      if (2 * part_void[c] <= part_size[c]) scored_id[c] = ++scored;
+    std::vector<int> object(nv, -1);
+    if (d.nearest_truth.size() == nv)
+      for (size_t i = 0; i < nv; ++i) object[i] = labels[d.nearest_truth[i]] - 1;
     std::map<int, int> id_of_object;  // furniture object -> 1..n
-    std::vector<int> gt, found;
-    gt.reserve(nv), found.reserve(nv);
+    std::vector<int> gt(nv, 0), found(nv, 0);
     long room_and = 0, room_or = 0;
     for (size_t i = 0; i < nv; ++i) {
-      if (d.to_truth[i] > kLabelReachM) continue;
-      const int o = labels[d.nearest_truth[i]] - 1;
+      const int o = object[i];
       const bool background = o >= 0 && scenario_.objects[o].object_class == sim::ObjectClass::kBackground;
-      int g = 0;
-      if (o >= 0 && !background) g = id_of_object.try_emplace(o, static_cast<int>(id_of_object.size()) + 1).first->second;
-      const int part = model_.part[i];
-      gt.push_back(g);
-      found.push_back(part > 0 ? scored_id[part] : 0);  // a void component's vertices: unassigned
-      const bool room = part == algorithms::RoomModel::kRoomPart;
+      if (o >= 0 && !background) gt[i] = id_of_object.try_emplace(o, static_cast<int>(id_of_object.size()) + 1).first->second;
+      found[i] = std::max(0, model_.part[i]);
+      const bool room = model_.part[i] == algorithms::RoomModel::kRoomPart;
       room_and += room && background, room_or += room || background;
     }
     room_iou_ = room_or ? static_cast<double>(room_and) / room_or : kNaN;
-    segmentation_ = metrics::ScoreSegmentation(gt, static_cast<int>(id_of_object.size()), found, scored);
+    segmentation_ = metrics::ScoreSegmentation(gt, static_cast<int>(id_of_object.size()), found, model_.components);
     // Each part's object: the one it overlaps most.
     std::vector<std::map<int, long>> overlap(model_.components + 1);
     for (size_t i = 0; i < nv; ++i)
-      if (model_.part[i] > 0 && d.to_truth[i] <= kLabelReachM) ++overlap[model_.part[i]][labels[d.nearest_truth[i]] - 1];
+      if (found[i] > 0 && object[i] >= 0) ++overlap[found[i]][object[i]];
     object_of_part_.assign(model_.components + 1, -1);
     for (int c = 1; c <= model_.components; ++c) {
       long best = 0;
@@ -192,7 +178,7 @@ TaskSpec PrescanTask() {
               {"plane_offset_error_m", kLower, "m", true,
                "the worst matched room plane's distance from the centroid of its true surface"},
               {"room_iou", kHigher, "", true, "IoU of the vertices labelled room frame with those on background objects"},
-              {"pq", kHigher, "", true, "panoptic quality of the furniture components over the mesh vertices (those 10 cm from every true surface void), a match at IoU > 0.5"},
+              {"pq", kHigher, "", true, "panoptic quality of the furniture components over the mesh vertices (each on its nearest true surface's object), a match at IoU > 0.5"},
               {"mean_iou", kHigher, "", true, "mean over the furniture objects of their best component's IoU"},
               {"components", kHigher, "", false, "furniture components found"},
               {"finish_ms", kLower, "ms", false, "meshing, the room's planes and the components, once after the last frame"}}};
