@@ -45,6 +45,7 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree sample_consensus 
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres 2 REQUIRED)
 # Optional: Open3D (Debian's libopen3d-dev), the fusion bench's reference (apps/open3d_reference.h).
 find_package(Open3D QUIET)
 find_package(PkgConfig REQUIRED)

@@ -26,6 +26,11 @@ kinsim_add_test(fusion_test
   LINK_LIBS kinsim_fusion kinsim_prescan kinsim_sim TBB::tbb
   LABELS quick)
 
+kinsim_add_test(nonrigid_test
+  SRCS nonrigid_test.cc
+  LINK_LIBS kinsim_nonrigid Ceres::ceres
+  LABELS quick)
+
 # KINECT.md's checks of the noise models (statistics over seeds): the accuracy label.
 kinsim_add_test(noise_test
   SRCS noise_test.cc

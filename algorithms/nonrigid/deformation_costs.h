@@ -1,0 +1,25 @@
+#pragma once
+/// The residual blocks of the deformation fit (deformation_graph.h), each with its analytic
+/// Jacobian, for Ceres problems built elsewhere (the tracker's) and for the gradient check.
+
+#include <memory>
+#include <vector>
+
+#include <ceres/cost_function.h>
+#include <Eigen/Core>
+
+#include "algorithms/nonrigid/deformation_graph.h"
+
+namespace kinsim::algorithms::deformation {
+
+/// E_rot of one A (one block of 9, column-major): 7 residuals, times sqrt(w).
+std::unique_ptr<ceres::CostFunction> RotationCost(double w, double det_weight);
+/// E_reg of the edge j -> k (blocks A_j, t_j, t_k): 3 residuals, times sqrt(w).
+std::unique_ptr<ceres::CostFunction> RegularizationCost(double w, const Eigen::Vector3d& gj, const Eigen::Vector3d& gk);
+/// Vertex `vertex` (at `v`) against `target` (blocks A_j, t_j of each of its nodes in order,
+/// TargetBlocks): 3 residuals, times sqrt(w).
+std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                                const Eigen::Vector3d& target);
+std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* transforms);
+
+}  // namespace kinsim::algorithms::deformation

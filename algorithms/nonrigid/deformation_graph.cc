@@ -1,0 +1,306 @@
+#include "algorithms/nonrigid/deformation_graph.h"
+
+#include "algorithms/nonrigid/deformation_costs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <unordered_map>
+
+#include <ceres/ceres.h>
+#include <Eigen/Geometry>
+
+#include "core/check.h"
+
+namespace kinsim::algorithms {
+
+void GraphOptions::Check() const {
+  KINSIM_THROW_UNLESS(std::isfinite(node_spacing_m) && node_spacing_m > 0, "node_spacing_m: expected a positive number (got ",
+                      node_spacing_m, ")");
+}
+
+void FitOptions::Check() const {
+  for (const auto& [name, value] : {std::pair<const char*, double>{"w_rot", w_rot}, {"det_weight", det_weight},
+                                    {"w_reg", w_reg}, {"w_data", w_data}})
+    KINSIM_THROW_UNLESS(std::isfinite(value) && value >= 0, name, ": expected a number >= 0 (got ", value, ")");
+  KINSIM_THROW_UNLESS(iterations >= 1, "iterations: expected an integer >= 1 (got ", iterations, ")");
+}
+
+DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const GraphOptions& o) {
+  o.Check();
+  KINSIM_THROW_UNLESS(!vertices.empty(), "deformation graph: no vertex");
+  constexpr int kK = DeformationGraph::kNodesPerVertex;
+  DeformationGraph g;
+  // Greedy sampling on a grid of node_spacing_m cells: a node's rivals lie in the 27 cells around.
+  const double s = o.node_spacing_m;
+  const auto cell = [&](const Eigen::Vector3d& p) { return (p / s).array().floor().cast<int64_t>().matrix().eval(); };
+  const auto key = [](int64_t x, int64_t y, int64_t z) {
+    return static_cast<uint64_t>((x & 0x1fffff) | (y & 0x1fffff) << 21 | (z & 0x1fffff) << 42);
+  };
+  std::unordered_map<uint64_t, std::vector<int>> grid;
+  for (const Eigen::Vector3d& v : vertices) {
+    const auto c = cell(v);
+    bool near = false;
+    for (int64_t dz = -1; dz <= 1 && !near; ++dz)
+      for (int64_t dy = -1; dy <= 1 && !near; ++dy)
+        for (int64_t dx = -1; dx <= 1 && !near; ++dx) {
+          const auto it = grid.find(key(c.x() + dx, c.y() + dy, c.z() + dz));
+          if (it == grid.end()) continue;
+          for (const int n : it->second)
+            if ((g.nodes[n] - v).squaredNorm() < s * s) near = true;
+        }
+    if (near) continue;
+    grid[key(c.x(), c.y(), c.z())].push_back(static_cast<int>(g.nodes.size()));
+    g.nodes.push_back(v);
+  }
+  const int nn = static_cast<int>(g.nodes.size());
+  KINSIM_THROW_UNLESS(nn >= 2, "deformation graph: ", nn, " node (node_spacing_m ", s, " spans the surface)");
+  // Each vertex's nearest nodes (all of them scanned: the graph is built once per reference).
+  g.vertex_nodes.resize(vertices.size());
+  g.vertex_weights.resize(vertices.size());
+  g.neighbours.assign(nn, {});
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    std::array<std::pair<double, int>, kK + 1> best;
+    best.fill({std::numeric_limits<double>::infinity(), -1});
+    for (int n = 0; n < nn; ++n) {
+      const double d = (g.nodes[n] - vertices[i]).norm();
+      if (d >= best[kK].first) continue;
+      int at = kK;
+      while (at > 0 && best[at - 1].first > d) best[at] = best[at - 1], --at;
+      best[at] = {d, n};
+    }
+    const int used = std::min(kK, nn);
+    const double d_max = used < nn ? best[kK].first : 1.5 * best[used - 1].first + 1e-9;
+    double sum = 0;
+    for (int k = 0; k < kK; ++k) {
+      g.vertex_nodes[i][k] = k < used ? best[k].second : -1;
+      const double w = k < used ? std::pow(1 - best[k].first / std::max(d_max, 1e-12), 2) : 0;
+      g.vertex_weights[i][k] = w;
+      sum += w;
+    }
+    if (!(sum > 0)) g.vertex_weights[i] = {1, 0, 0, 0}, sum = 1;  // on the next node's sphere
+    for (double& w : g.vertex_weights[i]) w /= sum;
+    for (int a = 0; a < used; ++a)
+      for (int b = 0; b < used; ++b)
+        if (a != b) g.neighbours[best[a].second].push_back(best[b].second);
+  }
+  for (auto& n : g.neighbours) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  return g;
+}
+
+Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
+                       const Eigen::Vector3d& v) {
+  Eigen::Vector3d out = Eigen::Vector3d::Zero();
+  for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
+    const int j = graph.vertex_nodes[i][k];
+    if (j < 0) break;
+    const Eigen::Vector3d& g = graph.nodes[j];
+    out += graph.vertex_weights[i][k] * (transforms[j].a * (v - g) + g + transforms[j].t);
+  }
+  return out;
+}
+
+double RotationEnergy(const std::vector<NodeTransform>& transforms, double det_weight) {
+  double e = 0;
+  for (const NodeTransform& x : transforms)
+    e += (x.a.transpose() * x.a - Eigen::Matrix3d::Identity()).squaredNorm() + det_weight * std::pow(x.a.determinant() - 1, 2);
+  return e;
+}
+
+double RegularizationEnergy(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms) {
+  double e = 0;
+  for (size_t j = 0; j < graph.nodes.size(); ++j)
+    for (const int k : graph.neighbours[j])
+      e += (transforms[j].a * (graph.nodes[k] - graph.nodes[j]) + graph.nodes[j] + transforms[j].t -
+            (graph.nodes[k] + transforms[k].t))
+               .squaredNorm();
+  return e;
+}
+
+namespace deformation {
+namespace {
+
+/// sqrt(w) times E_rot's residuals of one A (9 parameters, column-major): the Frobenius norm's
+/// six distinct entries (off-diagonal ones counted twice, hence sqrt 2) and sqrt(c)(det A - 1).
+class RotationTerm final : public ceres::SizedCostFunction<7, 9> {
+ public:
+  RotationTerm(double w, double c) : s_(std::sqrt(w)), sc_(std::sqrt(w * c)) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const Eigen::Map<const Eigen::Vector3d> c1(p[0]), c2(p[0] + 3), c3(p[0] + 6);
+    const double k2 = std::sqrt(2.0);
+    r[0] = s_ * k2 * c1.dot(c2), r[1] = s_ * k2 * c1.dot(c3), r[2] = s_ * k2 * c2.dot(c3);
+    r[3] = s_ * (c1.squaredNorm() - 1), r[4] = s_ * (c2.squaredNorm() - 1), r[5] = s_ * (c3.squaredNorm() - 1);
+    r[6] = sc_ * (c1.dot(c2.cross(c3)) - 1);
+    if (jac && jac[0]) {
+      Eigen::Map<Eigen::Matrix<double, 7, 9, Eigen::RowMajor>> j(jac[0]);
+      j.setZero();
+      j.block<1, 3>(0, 0) = s_ * k2 * c2.transpose(), j.block<1, 3>(0, 3) = s_ * k2 * c1.transpose();
+      j.block<1, 3>(1, 0) = s_ * k2 * c3.transpose(), j.block<1, 3>(1, 6) = s_ * k2 * c1.transpose();
+      j.block<1, 3>(2, 3) = s_ * k2 * c3.transpose(), j.block<1, 3>(2, 6) = s_ * k2 * c2.transpose();
+      j.block<1, 3>(3, 0) = 2 * s_ * c1.transpose();
+      j.block<1, 3>(4, 3) = 2 * s_ * c2.transpose();
+      j.block<1, 3>(5, 6) = 2 * s_ * c3.transpose();
+      j.block<1, 3>(6, 0) = sc_ * c2.cross(c3).transpose();
+      j.block<1, 3>(6, 3) = sc_ * c3.cross(c1).transpose();
+      j.block<1, 3>(6, 6) = sc_ * c1.cross(c2).transpose();
+    }
+    return true;
+  }
+
+ private:
+  double s_, sc_;
+};
+
+/// sqrt(w) (A_j d + g_j + t_j - g_k - t_k), d = g_k - g_j: parameters A_j, t_j, t_k.
+class RegularizationTerm final : public ceres::SizedCostFunction<3, 9, 3, 3> {
+ public:
+  RegularizationTerm(double w, const Eigen::Vector3d& gj, const Eigen::Vector3d& gk) : s_(std::sqrt(w)), gj_(gj), gk_(gk) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const Eigen::Map<const Eigen::Matrix3d> a(p[0]);
+    const Eigen::Map<const Eigen::Vector3d> tj(p[1]), tk(p[2]);
+    const Eigen::Vector3d d = gk_ - gj_;
+    Eigen::Map<Eigen::Vector3d> residual(r);
+    residual = s_ * (a * d + gj_ + tj - gk_ - tk);
+    if (jac) {
+      if (jac[0]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> j(jac[0]);
+        j.setZero();
+        for (int c = 0; c < 3; ++c)
+          for (int i = 0; i < 3; ++i) j(i, c * 3 + i) = s_ * d[c];
+      }
+      for (int b = 1; b <= 2; ++b)
+        if (jac[b]) {
+          Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jac[b]);
+          j = (b == 1 ? s_ : -s_) * Eigen::Matrix3d::Identity();
+        }
+    }
+    return true;
+  }
+
+ private:
+  double s_;
+  Eigen::Vector3d gj_, gk_;
+};
+
+/// sqrt(w) (sum_j w_j (A_j (v - g_j) + g_j + t_j) - target): parameters A_j, t_j per node.
+class TargetTerm final : public ceres::CostFunction {
+ public:
+  TargetTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& target)
+      : s_(std::sqrt(w)), target_(target) {
+    set_num_residuals(3);
+    for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
+      const int j = graph.vertex_nodes[vertex][k];
+      if (j < 0) break;
+      weight_[used_] = graph.vertex_weights[vertex][k], g_[used_] = graph.nodes[j], offset_[used_] = v - graph.nodes[j];
+      ++used_;
+      mutable_parameter_block_sizes()->push_back(9);
+      mutable_parameter_block_sizes()->push_back(3);
+    }
+  }
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Eigen::Vector3d sum = -target_;
+    for (int k = 0; k < used_; ++k) {
+      const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
+      const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
+      sum += weight_[k] * (a * offset_[k] + g_[k] + t);
+    }
+    Eigen::Map<Eigen::Vector3d> residual(r);
+    residual = s_ * sum;
+    if (!jac) return true;
+    for (int k = 0; k < used_; ++k) {
+      if (jac[2 * k]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> j(jac[2 * k]);
+        j.setZero();
+        for (int c = 0; c < 3; ++c)
+          for (int i = 0; i < 3; ++i) j(i, c * 3 + i) = s_ * weight_[k] * offset_[k][c];
+      }
+      if (jac[2 * k + 1]) {
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jac[2 * k + 1]);
+        j = s_ * weight_[k] * Eigen::Matrix3d::Identity();
+      }
+    }
+    return true;
+  }
+
+ private:
+  double s_;
+  Eigen::Vector3d target_;
+  int used_ = 0;
+  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
+  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
+};
+
+}  // namespace
+
+std::unique_ptr<ceres::CostFunction> RotationCost(double w, double det_weight) {
+  return std::make_unique<RotationTerm>(w, det_weight);
+}
+std::unique_ptr<ceres::CostFunction> RegularizationCost(double w, const Eigen::Vector3d& gj, const Eigen::Vector3d& gk) {
+  return std::make_unique<RegularizationTerm>(w, gj, gk);
+}
+std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                                const Eigen::Vector3d& target) {
+  return std::make_unique<TargetTerm>(w, graph, vertex, v, target);
+}
+std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* x) {
+  std::vector<double*> blocks;
+  for (const int j : graph.vertex_nodes[vertex]) {
+    if (j < 0) break;
+    blocks.push_back((*x)[j].a.data());
+    blocks.push_back((*x)[j].t.data());
+  }
+  return blocks;
+}
+
+}  // namespace deformation
+
+FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                       const std::vector<Eigen::Vector3d>& targets, const FitOptions& o, std::vector<NodeTransform>* x) {
+  o.Check();
+  KINSIM_THROW_UNLESS(vertices.size() == graph.vertex_nodes.size() && targets.size() == vertices.size(),
+                      "deformation fit: ", vertices.size(), " vertices and ", targets.size(), " targets for a graph of ",
+                      graph.vertex_nodes.size());
+  if (x->empty()) x->resize(graph.nodes.size());
+  KINSIM_THROW_UNLESS(x->size() == graph.nodes.size(), "deformation fit: ", x->size(), " transforms for ", graph.nodes.size(),
+                      " nodes");
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  for (NodeTransform& n : *x) {
+    problem.AddParameterBlock(n.a.data(), 9);
+    problem.AddParameterBlock(n.t.data(), 3);
+  }
+  if (o.w_rot > 0)
+    for (NodeTransform& n : *x) problem.AddResidualBlock(deformation::RotationCost(o.w_rot, o.det_weight).release(), nullptr, n.a.data());
+  if (o.w_reg > 0)
+    for (size_t j = 0; j < graph.nodes.size(); ++j)
+      for (const int k : graph.neighbours[j])
+        problem.AddResidualBlock(deformation::RegularizationCost(o.w_reg, graph.nodes[j], graph.nodes[k]).release(), nullptr, (*x)[j].a.data(),
+                                 (*x)[j].t.data(), (*x)[k].t.data());
+  if (o.w_data > 0)
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      if (!targets[i].allFinite()) continue;
+      const int vi = static_cast<int>(i);
+      problem.AddResidualBlock(deformation::TargetCost(o.w_data, graph, vi, vertices[i], targets[i]).release(), nullptr,
+                               deformation::TargetBlocks(graph, vi, x));
+    }
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.max_num_iterations = o.iterations;
+  so.num_threads = 1;  // the same result whatever the machine's cores
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) throw RuntimeError("deformation fit: Ceres: " + summary.message);
+  return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
+          summary.termination_type == ceres::CONVERGENCE};
+}
+
+}  // namespace kinsim::algorithms

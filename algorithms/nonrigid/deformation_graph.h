@@ -1,0 +1,75 @@
+#pragma once
+/// The embedded deformation graph of seed 001's non-rigid tracking (Sec. 2.2.1, Eq. 2; Sumner,
+/// Schmid and Pauly 2007): nodes g_j sampled over a reference surface, each with an affine
+/// A_j and a translation t_j; a vertex v moves to sum_j w_j (A_j (v - g_j) + g_j + t_j) over its
+/// k nearest nodes. The energies (Eq. 3's first two terms) and a Levenberg-Marquardt fit on
+/// Ceres with analytic Jacobians, here against given target points (the tracker's data terms
+/// build on it).
+///
+/// Conventions: positions in metres; A_j column-major (as Eigen stores it); the weights of a
+/// vertex sum to 1. Node neighbours are the nodes that share a vertex (Sumner et al.'s rule).
+/// Distances are Euclidean here (the geodesic weights come with the tracker).
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace kinsim::algorithms {
+
+struct DeformationGraph {
+  static constexpr int kNodesPerVertex = 4;
+  std::vector<Eigen::Vector3d> nodes;            // g_j, on the reference surface
+  std::vector<std::vector<int>> neighbours;      // per node, ascending
+  std::vector<std::array<int, kNodesPerVertex>> vertex_nodes;  // per vertex; -1 past the nodes there are
+  std::vector<std::array<double, kNodesPerVertex>> vertex_weights;
+};
+
+/// One node's transform; the identity leaves the surface where it is.
+struct NodeTransform {
+  Eigen::Matrix3d a = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+};
+
+struct GraphOptions {
+  double node_spacing_m = 0.05;  // no two nodes closer (greedy in vertex order)
+  void Check() const;            // throws InputError naming the option out of range
+};
+
+/// Nodes over `vertices` (the first vertex farther than node_spacing_m from every node so far
+/// becomes one), each vertex bound to its kNodesPerVertex nearest with Sumner et al.'s weights
+/// (1 - d / d_max)^2, d_max the distance to the next nearest node, normalized to sum 1.
+/// InputError on no vertex or on fewer than two nodes.
+DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const GraphOptions& options = {});
+
+/// Vertex `i` (at `v` in the reference) under `transforms`.
+Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
+                       const Eigen::Vector3d& v);
+
+/// E_rot = sum_j ||A_j^T A_j - I||_F^2 + det_weight (det A_j - 1)^2.
+double RotationEnergy(const std::vector<NodeTransform>& transforms, double det_weight);
+/// E_reg = sum_j sum_{k in N(j)} ||A_j (g_k - g_j) + g_j + t_j - (g_k + t_k)||^2.
+double RegularizationEnergy(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms);
+
+struct FitOptions {
+  double w_rot = 1;         // E_rot's weight
+  double det_weight = 100;  // c in E_rot
+  double w_reg = 10;        // E_reg's weight
+  double w_data = 100;      // the data term's, sum_i ||Deform(v_i) - target_i||^2 (Sumner et al.'s w_con)
+  int iterations = 30;      // Levenberg-Marquardt iterations at most
+  void Check() const;       // throws InputError naming the option out of range
+};
+
+struct FitReport {
+  double initial_cost = 0, final_cost = 0;  // Ceres' 1/2 sum of squared residuals
+  int iterations = 0;
+  bool converged = false;
+};
+
+/// Fits `transforms` (warm start; resized to the nodes with identities when empty) so that each
+/// reference vertex lands on its target (rows with a NaN target are left out).
+FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                       const std::vector<Eigen::Vector3d>& targets, const FitOptions& options,
+                       std::vector<NodeTransform>* transforms);
+
+}  // namespace kinsim::algorithms

@@ -1,0 +1,143 @@
+// Seed 001's embedded deformation graph (Sec. 2.2.1, Eqs. 2-3) against known answers.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <ceres/gradient_checker.h>
+#include <ceres/numeric_diff_options.h>
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "algorithms/nonrigid/deformation_costs.h"
+#include "algorithms/nonrigid/deformation_graph.h"
+#include "core/check.h"
+
+namespace kinsim {
+namespace {
+
+using algorithms::DeformationGraph;
+using algorithms::NodeTransform;
+
+/// A cylinder's surface about z: radius r, height h, a ring of `around` points every `step`.
+std::vector<Eigen::Vector3d> Cylinder(double r, double h, int around, double step) {
+  std::vector<Eigen::Vector3d> v;
+  for (double z = 0; z <= h + 1e-9; z += step)
+    for (int k = 0; k < around; ++k) {
+      const double a = 2 * M_PI * k / around;
+      v.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+  return v;
+}
+
+/// The cylinder twisted by `deg_per_m` about z, in proportion to height.
+Eigen::Vector3d Twist(const Eigen::Vector3d& p, double deg_per_m) {
+  return Eigen::AngleAxisd(deg_per_m * M_PI / 180 * p.z(), Eigen::Vector3d::UnitZ()) * p;
+}
+
+// The graph: nodes no closer than the spacing, each vertex's weights summing to 1 on its
+// nearest nodes, neighbours symmetric; bad options and inputs rejected.
+TEST(DeformationGraph, NodesWeightsAndNeighbours) {
+  const auto v = Cylinder(0.1, 1.0, 32, 0.02);
+  algorithms::GraphOptions o;
+  o.node_spacing_m = 0.08;
+  const DeformationGraph g = algorithms::BuildDeformationGraph(v, o);
+  ASSERT_GT(g.nodes.size(), 20u);
+  for (size_t a = 0; a < g.nodes.size(); ++a)
+    for (size_t b = a + 1; b < g.nodes.size(); ++b) ASSERT_GE((g.nodes[a] - g.nodes[b]).norm(), 0.08 - 1e-12);
+  for (size_t i = 0; i < v.size(); ++i) {
+    double sum = 0;
+    for (const double w : g.vertex_weights[i]) {
+      ASSERT_GE(w, 0);
+      sum += w;
+    }
+    ASSERT_NEAR(sum, 1, 1e-12);
+    ASSERT_GE(g.vertex_nodes[i][0], 0);
+  }
+  for (size_t j = 0; j < g.nodes.size(); ++j)
+    for (const int k : g.neighbours[j]) {
+      const auto& back = g.neighbours[k];
+      ASSERT_TRUE(std::binary_search(back.begin(), back.end(), static_cast<int>(j)));
+    }
+  o.node_spacing_m = 0;
+  EXPECT_THROW(algorithms::BuildDeformationGraph(v, o), InputError);
+  EXPECT_THROW(algorithms::BuildDeformationGraph({}, {}), InputError);
+  o.node_spacing_m = 10;  // one node: nothing to deform against
+  EXPECT_THROW(algorithms::BuildDeformationGraph(v, o), InputError);
+}
+
+// A rigid motion of every node (A = R, t = R g + t0 - g) moves every vertex rigidly and costs
+// nothing in E_rot or E_reg; A = -I is a reflection, penalised by exactly 4c.
+TEST(DeformationGraph, ARigidMotionCostsNothingAndAReflectionFourC) {
+  const auto v = Cylinder(0.1, 1.0, 32, 0.02);
+  const DeformationGraph g = algorithms::BuildDeformationGraph(v);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t0(0.3, -0.2, 0.5);
+  std::vector<NodeTransform> x(g.nodes.size());
+  for (size_t j = 0; j < x.size(); ++j) x[j].a = r, x[j].t = r * g.nodes[j] + t0 - g.nodes[j];
+  EXPECT_NEAR(algorithms::RotationEnergy(x, 100), 0, 1e-20);
+  EXPECT_NEAR(algorithms::RegularizationEnergy(g, x), 0, 1e-20);
+  for (size_t i = 0; i < v.size(); ++i) ASSERT_LT((algorithms::Deform(g, x, static_cast<int>(i), v[i]) - (r * v[i] + t0)).norm(), 1e-12);
+  std::vector<NodeTransform> flip(1);
+  flip[0].a = -Eigen::Matrix3d::Identity();
+  EXPECT_DOUBLE_EQ(algorithms::RotationEnergy(flip, 100), 400);
+}
+
+// Ceres' gradient checker agrees with the analytic Jacobians of every term at a non-rigid state.
+TEST(DeformationGraph, AnalyticJacobiansAgreeWithNumericOnes) {
+  const auto v = Cylinder(0.1, 0.5, 16, 0.05);
+  const DeformationGraph g = algorithms::BuildDeformationGraph(v);
+  std::vector<NodeTransform> x(g.nodes.size());
+  for (size_t j = 0; j < x.size(); ++j) {
+    x[j].a = Eigen::Matrix3d::Identity() + 0.1 * Eigen::Matrix3d::Random();
+    x[j].t = 0.05 * Eigen::Vector3d::Random();
+  }
+  const ceres::NumericDiffOptions numeric;
+  const auto check = [&](const ceres::CostFunction& cost, const std::vector<double*>& blocks) {
+    const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+    ceres::GradientChecker checker(&cost, no_manifolds, numeric);
+    ceres::GradientChecker::ProbeResults results;
+    EXPECT_TRUE(checker.Probe(blocks.data(), 1e-7, &results)) << results.error_log;
+  };
+  for (size_t j = 0; j < 3; ++j) {
+    check(*algorithms::deformation::RotationCost(2, 100), {x[j].a.data()});
+    const int k = g.neighbours[j].front();
+    check(*algorithms::deformation::RegularizationCost(10, g.nodes[j], g.nodes[k]), {x[j].a.data(), x[j].t.data(), x[k].t.data()});
+  }
+  for (int i = 0; i < static_cast<int>(v.size()); i += 17)
+    check(*algorithms::deformation::TargetCost(3, g, i, v[i], Twist(v[i], 40)), algorithms::deformation::TargetBlocks(g, i, &x));
+}
+
+// Fitted to a twisted cylinder's exact points from the identity, every vertex lands within
+// 2 mm of its twisted place (45 degrees over the metre; 1.07 mm measured, 5 cm nodes); a rigid
+// motion is recovered exactly.
+TEST(DeformationGraph, RecoversATwistedCylinderAndARigidMotion) {
+  const auto v = Cylinder(0.1, 1.0, 32, 0.02);
+  const DeformationGraph g = algorithms::BuildDeformationGraph(v);
+  std::vector<Eigen::Vector3d> twisted(v.size());
+  for (size_t i = 0; i < v.size(); ++i) twisted[i] = Twist(v[i], 45);
+  std::vector<NodeTransform> x;
+  const algorithms::FitReport report = algorithms::FitToTargets(g, v, twisted, {}, &x);
+  EXPECT_LT(report.final_cost, 0.01 * report.initial_cost);
+  double worst = 0;
+  for (size_t i = 0; i < v.size(); ++i) worst = std::max(worst, (algorithms::Deform(g, x, static_cast<int>(i), v[i]) - twisted[i]).norm());
+  EXPECT_LT(worst, 0.002);
+  std::printf("twisted cylinder: worst vertex %.2f mm\n", 1000 * worst);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.3, Eigen::Vector3d(0, 1, 1).normalized()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> moved(v.size());
+  for (size_t i = 0; i < v.size(); ++i) moved[i] = r * v[i] + Eigen::Vector3d(0.1, 0, -0.05);
+  std::vector<NodeTransform> y;
+  algorithms::FitToTargets(g, v, moved, {}, &y);
+  worst = 0;
+  for (size_t i = 0; i < v.size(); ++i) worst = std::max(worst, (algorithms::Deform(g, y, static_cast<int>(i), v[i]) - moved[i]).norm());
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LT(algorithms::RotationEnergy(y, 100), 1e-8);
+  // Mismatched inputs are input errors.
+  EXPECT_THROW(algorithms::FitToTargets(g, v, {}, {}, &y), InputError);
+  algorithms::FitOptions bad;
+  bad.w_reg = -1;
+  EXPECT_THROW(algorithms::FitToTargets(g, v, moved, bad, &y), InputError);
+}
+
+}  // namespace
+}  // namespace kinsim
