@@ -9,9 +9,12 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "algorithms/fusion/tsdf.h"
 #include "algorithms/nonrigid/deformation_costs.h"
 #include "algorithms/nonrigid/deformation_graph.h"
+#include "core/camera.h"
 #include "core/check.h"
+#include "core/image.h"
 
 namespace kinsim {
 namespace {
@@ -137,6 +140,84 @@ TEST(DeformationGraph, RecoversATwistedCylinderAndARigidMotion) {
   algorithms::FitOptions bad;
   bad.w_reg = -1;
   EXPECT_THROW(algorithms::FitToTargets(g, v, moved, bad, &y), InputError);
+}
+
+/// A wall 2 m before a camera at the origin looking down +z, fused once (ideal depth).
+algorithms::TsdfVolume WallField() {
+  const PinholeCamera k;
+  Image<float> depth(k.width, k.height);
+  depth.Fill(2.f);
+  algorithms::TsdfVolume volume;
+  volume.Integrate(depth, k, Eigen::Isometry3d::Identity());
+  return volume;
+}
+
+// The field's trilinear sample: 2 cm before the wall on the optical axis it reads 2 cm, its
+// gradient pointing back at the camera; nothing beyond the observed voxels. The distance
+// term's Jacobian agrees with central differences near the wall.
+TEST(DeformationGraph, TheDistanceFieldAndItsTerm) {
+  const algorithms::TsdfVolume wall = WallField();
+  double d = 0;
+  Eigen::Vector3d grad;
+  ASSERT_TRUE(wall.Sample({0.003, -0.002, 1.98}, &d, &grad));
+  EXPECT_NEAR(d, 0.02, 2e-4);
+  EXPECT_NEAR(grad.z(), -1, 0.02);
+  EXPECT_NEAR(grad.head<2>().norm(), 0, 0.02);
+  EXPECT_FALSE(wall.Sample({0, 0, 2.5}, &d, &grad));  // behind the truncation: never observed
+  std::vector<Eigen::Vector3d> patch;
+  for (double x = -0.15; x <= 0.15 + 1e-9; x += 0.01)
+    for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.01) patch.emplace_back(x, y, 1.975 + 0.01 * std::exp(-(x * x + y * y) / 0.005));
+  const DeformationGraph g = algorithms::BuildDeformationGraph(patch);
+  std::vector<NodeTransform> x(g.nodes.size());
+  for (size_t j = 0; j < x.size(); ++j) {
+    x[j].a = Eigen::Matrix3d::Identity() + 0.02 * Eigen::Matrix3d::Random();
+    x[j].t = 0.005 * Eigen::Vector3d::Random();
+  }
+  // Central differences of 1 um against the analytic Jacobian, each parameter of each block
+  // (the field is piecewise trilinear, so the step stays well inside one cell).
+  int checked = 0;
+  for (int i = 0; i < static_cast<int>(patch.size()); i += 37) {
+    const auto cost = algorithms::deformation::DistanceCost(5, g, i, patch[i], wall);
+    std::vector<double*> blocks = algorithms::deformation::TargetBlocks(g, i, &x);
+    std::vector<std::vector<double>> jac(blocks.size());
+    std::vector<double*> jac_ptr;
+    for (size_t b = 0; b < blocks.size(); ++b) jac[b].resize(cost->parameter_block_sizes()[b]), jac_ptr.push_back(jac[b].data());
+    double r = 0;
+    ASSERT_TRUE(cost->Evaluate(blocks.data(), &r, jac_ptr.data()));
+    ASSERT_GT(std::abs(r), 0);
+    for (size_t b = 0; b < blocks.size(); ++b)
+      for (int k = 0; k < cost->parameter_block_sizes()[b]; ++k) {
+        const double keep = blocks[b][k];
+        double lo = 0, hi = 0;
+        blocks[b][k] = keep - 1e-6;
+        cost->Evaluate(blocks.data(), &lo, nullptr);
+        blocks[b][k] = keep + 1e-6;
+        cost->Evaluate(blocks.data(), &hi, nullptr);
+        blocks[b][k] = keep;
+        ASSERT_NEAR(jac[b][k], (hi - lo) / 2e-6, 1e-4 + 1e-3 * std::abs(jac[b][k])) << "vertex " << i << " block " << b << " entry " << k;
+        ++checked;
+      }
+  }
+  EXPECT_GT(checked, 500);
+}
+
+// A bumped patch 1.5-2.5 cm before the wall, fitted to the wall's distance field (E_dns_pts
+// with E_rot and E_reg), lies on the wall within a millimetre; so does one 2 cm behind it.
+TEST(DeformationGraph, APatchIsPulledOntoTheFusedSurface) {
+  const algorithms::TsdfVolume wall = WallField();
+  for (const double z0 : {1.975, 2.02}) {
+    std::vector<Eigen::Vector3d> patch;
+    for (double x = -0.2; x <= 0.2 + 1e-9; x += 0.01)
+      for (double y = -0.2; y <= 0.2 + 1e-9; y += 0.01) patch.emplace_back(x, y, z0 + 0.01 * std::exp(-(x * x + y * y) / 0.005));
+    const DeformationGraph g = algorithms::BuildDeformationGraph(patch);
+    std::vector<NodeTransform> x;
+    algorithms::FitToDistanceField(g, patch, wall, {}, &x);
+    double worst = 0;
+    for (size_t i = 0; i < patch.size(); ++i)
+      worst = std::max(worst, std::abs(algorithms::Deform(g, x, static_cast<int>(i), patch[i]).z() - 2.0));
+    EXPECT_LT(worst, 0.001) << "from z = " << z0;
+    std::printf("patch from z = %.3f: worst %.2f mm off the wall\n", z0, 1000 * worst);
+  }
 }
 
 }  // namespace

@@ -345,6 +345,35 @@ std::pair<float, float> TsdfVolume::At(const Eigen::Vector3d& world) const {
   return {b->tsdf[k] * static_cast<float>(o_.truncation_m), b->weight[k]};
 }
 
+bool TsdfVolume::Sample(const Eigen::Vector3d& world, double* distance, Eigen::Vector3d* gradient) const {
+  const Eigen::Vector3d q = world / o_.voxel_m - Eigen::Vector3d::Constant(0.5);  // in voxel centres
+  const Eigen::Vector3d lo = q.array().floor();
+  const Eigen::Vector3d f = q - lo;
+  const int x0 = static_cast<int>(lo.x()), y0 = static_cast<int>(lo.y()), z0 = static_cast<int>(lo.z());
+  double value[8];
+  for (int c = 0; c < 8; ++c) {
+    const int gx = x0 + (c & 1), gy = y0 + (c >> 1 & 1), gz = z0 + (c >> 2);
+    const int bx = FloorDiv(gx, kB), by = FloorDiv(gy, kB), bz = FloorDiv(gz, kB);
+    const Block* b = Find(bx, by, bz);
+    if (!b) return false;
+    const int k = VoxelIndex(gx - kB * bx, gy - kB * by, gz - kB * bz);
+    if (!(b->weight[k] > 0.f)) return false;
+    value[c] = b->tsdf[k] * o_.truncation_m;
+  }
+  const auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+  // Along x, then y, then z; the gradient from the same corners' differences.
+  const double v00 = lerp(value[0], value[1], f.x()), v10 = lerp(value[2], value[3], f.x());
+  const double v01 = lerp(value[4], value[5], f.x()), v11 = lerp(value[6], value[7], f.x());
+  const double v0 = lerp(v00, v10, f.y()), v1 = lerp(v01, v11, f.y());
+  *distance = lerp(v0, v1, f.z());
+  const double dx00 = value[1] - value[0], dx10 = value[3] - value[2], dx01 = value[5] - value[4], dx11 = value[7] - value[6];
+  const double dx = lerp(lerp(dx00, dx10, f.y()), lerp(dx01, dx11, f.y()), f.z());
+  const double dy = lerp(v10 - v00, v11 - v01, f.z());
+  const double dz = v1 - v0;
+  *gradient = Eigen::Vector3d(dx, dy, dz) / o_.voxel_m;
+  return true;
+}
+
 ColoredMesh TsdfVolume::ExtractMesh() const {
   const Cases& cases = MarchingCases();
   const float vs = static_cast<float>(o_.voxel_m);

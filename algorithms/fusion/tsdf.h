@@ -79,6 +79,10 @@ class TsdfVolume {
   /// where nothing was integrated.
   std::pair<float, float> At(const Eigen::Vector3d& world) const;
 
+  /// The signed distance (m) at `world`, trilinear between the eight voxel centres around it,
+  /// and its gradient (per m); false (outputs untouched) unless all eight were observed.
+  bool Sample(const Eigen::Vector3d& world, double* distance, Eigen::Vector3d* gradient) const;
+
   size_t BlockCount() const { return blocks_.size(); }
   const TsdfOptions& options() const { return o_; }
 

@@ -8,6 +8,7 @@
 #include <ceres/cost_function.h>
 #include <Eigen/Core>
 
+#include "algorithms/fusion/tsdf.h"
 #include "algorithms/nonrigid/deformation_graph.h"
 
 namespace kinsim::algorithms::deformation {
@@ -21,5 +22,9 @@ std::unique_ptr<ceres::CostFunction> RegularizationCost(double w, const Eigen::V
 std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                 const Eigen::Vector3d& target);
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* transforms);
+/// Vertex `vertex` (at `v`) against the signed distance field `field`: 1 residual, sqrt(w)
+/// D(Deform(v)), 0 with no pull where the field has no value (blocks as TargetCost's).
+std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                                  const TsdfVolume& field);
 
 }  // namespace kinsim::algorithms::deformation

@@ -235,6 +235,51 @@ class TargetTerm final : public ceres::CostFunction {
   std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
 };
 
+/// sqrt(w) D(sum_j w_j (A_j (v - g_j) + g_j + t_j)): parameters A_j, t_j per node.
+class DistanceTerm final : public ceres::CostFunction {
+ public:
+  DistanceTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const TsdfVolume& field)
+      : s_(std::sqrt(w)), field_(field) {
+    set_num_residuals(1);
+    for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
+      const int j = graph.vertex_nodes[vertex][k];
+      if (j < 0) break;
+      weight_[used_] = graph.vertex_weights[vertex][k], g_[used_] = graph.nodes[j], offset_[used_] = v - graph.nodes[j];
+      ++used_;
+      mutable_parameter_block_sizes()->push_back(9);
+      mutable_parameter_block_sizes()->push_back(3);
+    }
+  }
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    for (int k = 0; k < used_; ++k) {
+      const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
+      const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
+      at += weight_[k] * (a * offset_[k] + g_[k] + t);
+    }
+    double d = 0;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+    if (!field_.Sample(at, &d, &grad)) d = 0, grad.setZero();  // no observation there: no pull
+    r[0] = s_ * d;
+    if (!jac) return true;
+    for (int k = 0; k < used_; ++k) {
+      if (jac[2 * k])
+        for (int c = 0; c < 3; ++c)
+          for (int i = 0; i < 3; ++i) jac[2 * k][c * 3 + i] = s_ * grad[i] * weight_[k] * offset_[k][c];
+      if (jac[2 * k + 1])
+        for (int i = 0; i < 3; ++i) jac[2 * k + 1][i] = s_ * weight_[k] * grad[i];
+    }
+    return true;
+  }
+
+ private:
+  double s_;
+  const TsdfVolume& field_;
+  int used_ = 0;
+  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
+  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
+};
+
 }  // namespace
 
 std::unique_ptr<ceres::CostFunction> RotationCost(double w, double det_weight) {
@@ -246,6 +291,10 @@ std::unique_ptr<ceres::CostFunction> RegularizationCost(double w, const Eigen::V
 std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                 const Eigen::Vector3d& target) {
   return std::make_unique<TargetTerm>(w, graph, vertex, v, target);
+}
+std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                                  const TsdfVolume& field) {
+  return std::make_unique<DistanceTerm>(w, graph, vertex, v, field);
 }
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* x) {
   std::vector<double*> blocks;
@@ -259,11 +308,14 @@ std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std
 
 }  // namespace deformation
 
-FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
-                       const std::vector<Eigen::Vector3d>& targets, const FitOptions& o, std::vector<NodeTransform>* x) {
+namespace {
+
+/// The fit of Eq. 3's E_rot and E_reg plus the data terms `add_data` puts in the problem.
+template <class AddData>
+FitReport Fit(const DeformationGraph& graph, size_t vertices, const FitOptions& o, std::vector<NodeTransform>* x,
+              const AddData& add_data) {
   o.Check();
-  KINSIM_THROW_UNLESS(vertices.size() == graph.vertex_nodes.size() && targets.size() == vertices.size(),
-                      "deformation fit: ", vertices.size(), " vertices and ", targets.size(), " targets for a graph of ",
+  KINSIM_THROW_UNLESS(vertices == graph.vertex_nodes.size(), "deformation fit: ", vertices, " vertices for a graph of ",
                       graph.vertex_nodes.size());
   if (x->empty()) x->resize(graph.nodes.size());
   KINSIM_THROW_UNLESS(x->size() == graph.nodes.size(), "deformation fit: ", x->size(), " transforms for ", graph.nodes.size(),
@@ -280,15 +332,9 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
   if (o.w_reg > 0)
     for (size_t j = 0; j < graph.nodes.size(); ++j)
       for (const int k : graph.neighbours[j])
-        problem.AddResidualBlock(deformation::RegularizationCost(o.w_reg, graph.nodes[j], graph.nodes[k]).release(), nullptr, (*x)[j].a.data(),
-                                 (*x)[j].t.data(), (*x)[k].t.data());
-  if (o.w_data > 0)
-    for (size_t i = 0; i < vertices.size(); ++i) {
-      if (!targets[i].allFinite()) continue;
-      const int vi = static_cast<int>(i);
-      problem.AddResidualBlock(deformation::TargetCost(o.w_data, graph, vi, vertices[i], targets[i]).release(), nullptr,
-                               deformation::TargetBlocks(graph, vi, x));
-    }
+        problem.AddResidualBlock(deformation::RegularizationCost(o.w_reg, graph.nodes[j], graph.nodes[k]).release(), nullptr,
+                                 (*x)[j].a.data(), (*x)[j].t.data(), (*x)[k].t.data());
+  if (o.w_data > 0) add_data(&problem);
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -301,6 +347,33 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
   if (!summary.IsSolutionUsable()) throw RuntimeError("deformation fit: Ceres: " + summary.message);
   return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
           summary.termination_type == ceres::CONVERGENCE};
+}
+
+}  // namespace
+
+FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                       const std::vector<Eigen::Vector3d>& targets, const FitOptions& o, std::vector<NodeTransform>* x) {
+  KINSIM_THROW_UNLESS(targets.size() == vertices.size(), "deformation fit: ", vertices.size(), " vertices and ", targets.size(),
+                      " targets");
+  return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      if (!targets[i].allFinite()) continue;
+      const int vi = static_cast<int>(i);
+      problem->AddResidualBlock(deformation::TargetCost(o.w_data, graph, vi, vertices[i], targets[i]).release(), nullptr,
+                                deformation::TargetBlocks(graph, vi, x));
+    }
+  });
+}
+
+FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices, const TsdfVolume& field,
+                             const FitOptions& o, std::vector<NodeTransform>* x) {
+  return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      const int vi = static_cast<int>(i);
+      problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
+                                deformation::TargetBlocks(graph, vi, x));
+    }
+  });
 }
 
 }  // namespace kinsim::algorithms

@@ -72,4 +72,9 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
                        const std::vector<Eigen::Vector3d>& targets, const FitOptions& options,
                        std::vector<NodeTransform>* transforms);
 
+/// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts
+/// of Eq. 3: sum_i D(Deform(v_i))^2, D trilinear in the fused observation); w_data weighs it.
+FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                             const class TsdfVolume& field, const FitOptions& options, std::vector<NodeTransform>* transforms);
+
 }  // namespace kinsim::algorithms
