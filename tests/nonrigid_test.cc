@@ -64,9 +64,64 @@ TEST(DeformationGraph, NodesWeightsAndNeighbours) {
     }
   o.node_spacing_m = 0;
   EXPECT_THROW(algorithms::BuildDeformationGraph(v, o), InputError);
-  EXPECT_THROW(algorithms::BuildDeformationGraph({}, {}), InputError);
+  EXPECT_THROW(algorithms::BuildDeformationGraph(std::vector<Eigen::Vector3d>{}, algorithms::GraphOptions{}), InputError);
   o.node_spacing_m = 10;  // one node: nothing to deform against
   EXPECT_THROW(algorithms::BuildDeformationGraph(v, o), InputError);
+}
+
+/// A flat sheet of `n` x `n` vertices every `step` in the plane z = `z`, its triangles appended.
+void Sheet(int n, double step, double z, std::vector<Eigen::Vector3d>* v, std::vector<Eigen::Vector3i>* t) {
+  const int base = static_cast<int>(v->size());
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) v->emplace_back(x * step, y * step, z);
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = base + y * n + x;
+      t->emplace_back(a, a + 1, a + n + 1);
+      t->emplace_back(a, a + n + 1, a + n);
+    }
+}
+
+// Two sheets 2 cm apart that share no triangle (an arm folded on a chest): with distances
+// along the mesh each has its own nodes, no vertex is bound to the other's and no graph edge
+// joins them, so a fit pulls them 5 cm apart exactly; with straight distances they share nodes
+// and cannot part.
+TEST(DeformationGraph, GeodesicWeightsKeepTouchingSurfacesApart) {
+  std::vector<Eigen::Vector3d> v;
+  std::vector<Eigen::Vector3i> t;
+  Sheet(31, 0.01, 0.0, &v, &t);
+  Sheet(31, 0.01, 0.02, &v, &t);
+  const auto sheet = [&](int i) { return v[i].z() > 0.01; };
+  const auto crossings = [&](const DeformationGraph& g) {
+    int bound = 0, joined = 0;
+    for (size_t i = 0; i < v.size(); ++i)
+      for (const int j : g.vertex_nodes[i]) bound += j >= 0 && (g.nodes[j].z() > 0.01) != sheet(static_cast<int>(i));
+    for (size_t j = 0; j < g.nodes.size(); ++j)
+      for (const int k : g.neighbours[j]) joined += (g.nodes[j].z() > 0.01) != (g.nodes[k].z() > 0.01);
+    return std::make_pair(bound, joined);
+  };
+  const DeformationGraph along = algorithms::BuildDeformationGraph(v, t);
+  const DeformationGraph straight = algorithms::BuildDeformationGraph(v);
+  EXPECT_EQ(crossings(along), std::make_pair(0, 0));
+  EXPECT_GT(crossings(straight).first, 100);
+  int upper = 0;
+  for (const Eigen::Vector3d& g : along.nodes) upper += g.z() > 0.01;
+  EXPECT_GT(upper, 4);  // each sheet sampled on its own
+  EXPECT_GT(static_cast<int>(along.nodes.size()) - upper, 4);
+  // Pulled 5 cm apart, each sheet follows its own targets exactly.
+  std::vector<Eigen::Vector3d> targets(v.size());
+  for (size_t i = 0; i < v.size(); ++i) targets[i] = v[i] + Eigen::Vector3d(0, 0, sheet(static_cast<int>(i)) ? 0.05 : 0);
+  const auto worst = [&](const DeformationGraph& g) {
+    std::vector<NodeTransform> x;
+    algorithms::FitToTargets(g, v, targets, {}, &x);
+    double e = 0;
+    for (size_t i = 0; i < v.size(); ++i) e = std::max(e, (algorithms::Deform(g, x, static_cast<int>(i), v[i]) - targets[i]).norm());
+    return e;
+  };
+  EXPECT_LT(worst(along), 1e-4);
+  EXPECT_GT(worst(straight), 0.01);  // straight, the two sheets share nodes and cannot part
+  t.push_back({0, 1, 5000});
+  EXPECT_THROW(algorithms::BuildDeformationGraph(v, t), InputError);
 }
 
 // A rigid motion of every node (A = R, t = R g + t0 - g) moves every vertex rigidly and costs

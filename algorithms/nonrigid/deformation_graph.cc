@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 #include <memory>
+#include <queue>
+#include <tuple>
 #include <unordered_map>
 
 #include <ceres/ceres.h>
@@ -29,18 +31,52 @@ void FitOptions::Check() const {
 }
 
 DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const GraphOptions& o) {
+  return BuildDeformationGraph(vertices, {}, o);
+}
+
+DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                                       const GraphOptions& o) {
   o.Check();
   KINSIM_THROW_UNLESS(!vertices.empty(), "deformation graph: no vertex");
   constexpr int kK = DeformationGraph::kNodesPerVertex;
+  const int nv = static_cast<int>(vertices.size());
+  // The mesh's edges (both ways, by vertex) and its connected components.
+  std::vector<std::vector<int>> edges(triangles.empty() ? 0 : nv);
+  std::vector<int> component(nv, 0);
+  if (!triangles.empty()) {
+    for (const Eigen::Vector3i& t : triangles)
+      for (int k = 0; k < 3; ++k) {
+        const int a = t[k], b = t[(k + 1) % 3];
+        KINSIM_THROW_UNLESS(a >= 0 && a < nv && b >= 0 && b < nv, "deformation graph: a triangle's vertex ", a < 0 || a >= nv ? a : b,
+                            " of ", nv);
+        edges[a].push_back(b), edges[b].push_back(a);
+      }
+    std::fill(component.begin(), component.end(), -1);
+    for (int start = 0, id = 0; start < nv; ++start) {
+      if (component[start] >= 0) continue;
+      std::vector<int> stack = {start};
+      component[start] = id;
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (const int w : edges[v])
+          if (component[w] < 0) component[w] = id, stack.push_back(w);
+      }
+      ++id;
+    }
+  }
   DeformationGraph g;
-  // Greedy sampling on a grid of node_spacing_m cells: a node's rivals lie in the 27 cells around.
+  // Greedy sampling on a grid of node_spacing_m cells (a node's rivals lie in the 27 cells
+  // around), each connected component on its own.
   const double s = o.node_spacing_m;
   const auto cell = [&](const Eigen::Vector3d& p) { return (p / s).array().floor().cast<int64_t>().matrix().eval(); };
   const auto key = [](int64_t x, int64_t y, int64_t z) {
     return static_cast<uint64_t>((x & 0x1fffff) | (y & 0x1fffff) << 21 | (z & 0x1fffff) << 42);
   };
   std::unordered_map<uint64_t, std::vector<int>> grid;
-  for (const Eigen::Vector3d& v : vertices) {
+  std::vector<int> node_component, node_vertex;
+  for (int i = 0; i < nv; ++i) {
+    const Eigen::Vector3d& v = vertices[i];
     const auto c = cell(v);
     bool near = false;
     for (int64_t dz = -1; dz <= 1 && !near; ++dz)
@@ -49,34 +85,60 @@ DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& verti
           const auto it = grid.find(key(c.x() + dx, c.y() + dy, c.z() + dz));
           if (it == grid.end()) continue;
           for (const int n : it->second)
-            if ((g.nodes[n] - v).squaredNorm() < s * s) near = true;
+            if (node_component[n] == component[i] && (g.nodes[n] - v).squaredNorm() < s * s) near = true;
         }
     if (near) continue;
     grid[key(c.x(), c.y(), c.z())].push_back(static_cast<int>(g.nodes.size()));
     g.nodes.push_back(v);
+    node_component.push_back(component[i]);
+    node_vertex.push_back(i);
   }
   const int nn = static_cast<int>(g.nodes.size());
   KINSIM_THROW_UNLESS(nn >= 2, "deformation graph: ", nn, " node (node_spacing_m ", s, " spans the surface)");
-  // Each vertex's nearest nodes (all of them scanned: the graph is built once per reference).
-  g.vertex_nodes.resize(vertices.size());
-  g.vertex_weights.resize(vertices.size());
-  g.neighbours.assign(nn, {});
-  for (size_t i = 0; i < vertices.size(); ++i) {
-    std::array<std::pair<double, int>, kK + 1> best;
-    best.fill({std::numeric_limits<double>::infinity(), -1});
-    for (int n = 0; n < nn; ++n) {
-      const double d = (g.nodes[n] - vertices[i]).norm();
-      if (d >= best[kK].first) continue;
-      int at = kK;
-      while (at > 0 && best[at - 1].first > d) best[at] = best[at - 1], --at;
-      best[at] = {d, n};
+  // Each vertex's kK + 1 nearest nodes: along the mesh's edges (Dijkstra from every node at
+  // once, each vertex taking the first kK + 1 nodes to reach it), or straight without triangles.
+  using Near = std::array<std::pair<double, int>, kK + 1>;
+  Near none;
+  none.fill({std::numeric_limits<double>::infinity(), -1});
+  std::vector<Near> best(nv, none);
+  std::vector<int> found(nv, 0);
+  if (triangles.empty()) {
+    for (int i = 0; i < nv; ++i)
+      for (int n = 0; n < nn; ++n) {
+        const double d = (g.nodes[n] - vertices[i]).norm();
+        if (d >= best[i][kK].first) continue;
+        int at = kK;
+        while (at > 0 && best[i][at - 1].first > d) best[i][at] = best[i][at - 1], --at;
+        best[i][at] = {d, n};
+        found[i] = std::min(found[i] + 1, kK + 1);
+      }
+  } else {
+    using Entry = std::tuple<double, int, int>;  // distance, vertex, node
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for (int n = 0; n < nn; ++n) queue.emplace(0.0, node_vertex[n], n);
+    while (!queue.empty()) {
+      const auto [d, v, n] = queue.top();
+      queue.pop();
+      if (found[v] > kK) continue;
+      bool seen = false;
+      for (int k = 0; k < found[v]; ++k) seen |= best[v][k].second == n;
+      if (seen) continue;
+      best[v][found[v]++] = {d, n};
+      for (const int w : edges[v])
+        if (found[w] <= kK) queue.emplace(d + (vertices[w] - vertices[v]).norm(), w, n);
     }
-    const int used = std::min(kK, nn);
-    const double d_max = used < nn ? best[kK].first : 1.5 * best[used - 1].first + 1e-9;
+  }
+  g.vertex_nodes.resize(nv);
+  g.vertex_weights.resize(nv);
+  g.neighbours.assign(nn, {});
+  for (int i = 0; i < nv; ++i) {
+    const int used = std::min(kK, found[i]);
+    KINSIM_DEMAND(used >= 1);  // every component holds a node
+    const double d_max = found[i] > kK ? best[i][kK].first : 1.5 * best[i][used - 1].first + 1e-9;
     double sum = 0;
     for (int k = 0; k < kK; ++k) {
-      g.vertex_nodes[i][k] = k < used ? best[k].second : -1;
-      const double w = k < used ? std::pow(1 - best[k].first / std::max(d_max, 1e-12), 2) : 0;
+      g.vertex_nodes[i][k] = k < used ? best[i][k].second : -1;
+      const double w = k < used ? std::pow(1 - best[i][k].first / std::max(d_max, 1e-12), 2) : 0;
       g.vertex_weights[i][k] = w;
       sum += w;
     }
@@ -84,7 +146,7 @@ DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& verti
     for (double& w : g.vertex_weights[i]) w /= sum;
     for (int a = 0; a < used; ++a)
       for (int b = 0; b < used; ++b)
-        if (a != b) g.neighbours[best[a].second].push_back(best[b].second);
+        if (a != b) g.neighbours[best[i][a].second].push_back(best[i][b].second);
   }
   for (auto& n : g.neighbours) {
     std::sort(n.begin(), n.end());

@@ -8,7 +8,6 @@
 ///
 /// Conventions: positions in metres; A_j column-major (as Eigen stores it); the weights of a
 /// vertex sum to 1. Node neighbours are the nodes that share a vertex (Sumner et al.'s rule).
-/// Distances are Euclidean here (the geodesic weights come with the tracker).
 
 #include <array>
 #include <vector>
@@ -39,8 +38,13 @@ struct GraphOptions {
 /// Nodes over `vertices` (the first vertex farther than node_spacing_m from every node so far
 /// becomes one), each vertex bound to its kNodesPerVertex nearest with Sumner et al.'s weights
 /// (1 - d / d_max)^2, d_max the distance to the next nearest node, normalized to sum 1.
-/// InputError on no vertex or on fewer than two nodes.
+/// InputError on no vertex or on fewer than two nodes. Distances are straight here.
 DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const GraphOptions& options = {});
+/// The same with distances along the mesh's edges (Eq. 2's geodesic weights): each connected
+/// component sampled on its own, and no vertex bound to a node it cannot reach, so that two
+/// surfaces that touch without sharing triangles (an arm folded on a chest) move apart.
+DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const std::vector<Eigen::Vector3i>& triangles,
+                                       const GraphOptions& options = {});
 
 /// Vertex `i` (at `v` in the reference) under `transforms`.
 Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
