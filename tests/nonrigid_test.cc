@@ -275,5 +275,70 @@ TEST(DeformationGraph, APatchIsPulledOntoTheFusedSurface) {
   }
 }
 
+// Eq. 6 on Fig. 3's cases against the floor (z = 0, outward +z): (a) a sole 1 cm into it,
+// facing down, intersects and costs (1 cm)^2; (b) the same sole 1 cm above does not; (d) a
+// vertex below the floor facing it (the underside of a surface one stands on, or the same
+// part's own far side) fails the first condition and costs nothing.
+TEST(DeformationGraph, TheIntersectionTermOnFigureThreesCases) {
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, -0.01}, -up, Eigen::Vector3d::Zero(), up), 1e-4);  // (a)
+  EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, 0.01}, -up, Eigen::Vector3d::Zero(), up), 0);     // (b)
+  EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, -0.01}, up, Eigen::Vector3d::Zero(), up), 0);     // (d)
+}
+
+/// A sphere's vertices and outward normals (latitude and longitude every `deg` degrees).
+void Sphere(const Eigen::Vector3d& c, double r, double deg, std::vector<Eigen::Vector3d>* v, std::vector<Eigen::Vector3d>* n) {
+  for (double lat = -90 + deg / 2; lat < 90; lat += deg)
+    for (double lon = 0; lon < 360; lon += deg / std::cos(lat * M_PI / 180)) {
+      const Eigen::Vector3d d(std::cos(lat * M_PI / 180) * std::cos(lon * M_PI / 180),
+                              std::cos(lat * M_PI / 180) * std::sin(lon * M_PI / 180), std::sin(lat * M_PI / 180));
+      v->push_back(c + r * d);
+      n->push_back(d);
+    }
+}
+
+// Two 10 cm spheres overlapping by 5 cm: E_insct (contacts refound each round, as ICP refinds
+// correspondences) with E_rot and E_reg pushes the deformable one out of the other, every
+// vertex within 1 mm of outside; without the term nothing moves.
+TEST(DeformationGraph, TwoOverlappingSpheresArePushedApart) {
+  std::vector<Eigen::Vector3d> a, na, b, nb;
+  Sphere(Eigen::Vector3d::Zero(), 0.1, 6, &a, &na);
+  const Eigen::Vector3d cb(0.15, 0, 0);
+  Sphere(cb, 0.1, 6, &b, &nb);
+  const DeformationGraph g = algorithms::BuildDeformationGraph(a, algorithms::GraphOptions{0.04});
+  std::vector<NodeTransform> x(g.nodes.size());
+  const auto deformed = [&](std::vector<Eigen::Vector3d>* p, std::vector<Eigen::Vector3d>* n) {
+    p->clear(), n->clear();
+    for (size_t i = 0; i < a.size(); ++i) {
+      p->push_back(algorithms::Deform(g, x, static_cast<int>(i), a[i]));
+      Eigen::Vector3d m = Eigen::Vector3d::Zero();
+      for (int k = 0; k < DeformationGraph::kNodesPerVertex && g.vertex_nodes[i][k] >= 0; ++k)
+        m += g.vertex_weights[i][k] * (x[g.vertex_nodes[i][k]].a * na[i]);
+      n->push_back(m.normalized());
+    }
+  };
+  const auto deepest = [&](const std::vector<Eigen::Vector3d>& p) {
+    double depth = 0;
+    for (const Eigen::Vector3d& q : p) depth = std::max(depth, 0.1 - (q - cb).norm());
+    return depth;
+  };
+  std::vector<Eigen::Vector3d> p, n;
+  deformed(&p, &n);
+  EXPECT_GT(deepest(p), 0.04);
+  const size_t first = algorithms::FindContacts(p, n, b, nb).size();
+  EXPECT_GT(first, 10u);
+  for (int round = 0; round < 8; ++round) {
+    const auto contacts = algorithms::FindContacts(p, n, b, nb);
+    if (contacts.empty()) break;
+    algorithms::FitApart(g, a, na, contacts, {}, &x);
+    deformed(&p, &n);
+  }
+  std::printf("spheres: deepest vertex %.2f mm inside (was 50 mm), %zu contacts at first\n", 1000 * deepest(p), first);
+  EXPECT_LT(deepest(p), 0.001);
+  std::vector<NodeTransform> still(g.nodes.size());
+  algorithms::FitApart(g, a, na, {}, {}, &still);
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_LT((algorithms::Deform(g, still, static_cast<int>(i), a[i]) - a[i]).norm(), 1e-9);
+}
+
 }  // namespace
 }  // namespace kinsim

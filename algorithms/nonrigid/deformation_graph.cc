@@ -14,6 +14,7 @@
 #include <ceres/ceres.h>
 #include <Eigen/Geometry>
 
+#include "algorithms/buckets.h"
 #include "core/check.h"
 
 namespace kinsim::algorithms {
@@ -342,6 +343,55 @@ class DistanceTerm final : public ceres::CostFunction {
   std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
 };
 
+/// sqrt(w) delta (n_o . (Deform(v) - o)), delta Eq. 6's check at the current deformation (the
+/// vertex's normal moved by its nodes' A), held as a constant in the Jacobian.
+class ContactTerm final : public ceres::CostFunction {
+ public:
+  ContactTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& n,
+                   const Contact& contact)
+      : s_(std::sqrt(w)), n_(n), contact_(contact) {
+    set_num_residuals(1);
+    for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
+      const int j = graph.vertex_nodes[vertex][k];
+      if (j < 0) break;
+      weight_[used_] = graph.vertex_weights[vertex][k], g_[used_] = graph.nodes[j], offset_[used_] = v - graph.nodes[j];
+      ++used_;
+      mutable_parameter_block_sizes()->push_back(9);
+      mutable_parameter_block_sizes()->push_back(3);
+    }
+  }
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Eigen::Vector3d at = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
+    for (int k = 0; k < used_; ++k) {
+      const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
+      const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
+      at += weight_[k] * (a * offset_[k] + g_[k] + t);
+      n += weight_[k] * (a * n_);
+    }
+    const Eigen::Vector3d d = at - contact_.point;
+    const double depth = contact_.normal.dot(d);
+    const double on = n.dot(d) > 0 && depth < 0 ? s_ : 0.0;
+    r[0] = on * depth;
+    if (!jac) return true;
+    for (int k = 0; k < used_; ++k) {
+      if (jac[2 * k])
+        for (int c = 0; c < 3; ++c)
+          for (int i = 0; i < 3; ++i) jac[2 * k][c * 3 + i] = on * contact_.normal[i] * weight_[k] * offset_[k][c];
+      if (jac[2 * k + 1])
+        for (int i = 0; i < 3; ++i) jac[2 * k + 1][i] = on * weight_[k] * contact_.normal[i];
+    }
+    return true;
+  }
+
+ private:
+  double s_;
+  Eigen::Vector3d n_;
+  Contact contact_;
+  int used_ = 0;
+  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
+  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
+};
+
 }  // namespace
 
 std::unique_ptr<ceres::CostFunction> RotationCost(double w, double det_weight) {
@@ -423,6 +473,47 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::TargetCost(o.w_data, graph, vi, vertices[i], targets[i]).release(), nullptr,
                                 deformation::TargetBlocks(graph, vi, x));
+    }
+  });
+}
+
+double IntersectionTerm(const Eigen::Vector3d& v, const Eigen::Vector3d& n, const Eigen::Vector3d& other,
+                        const Eigen::Vector3d& other_normal) {
+  const Eigen::Vector3d d = v - other;
+  return n.dot(d) > 0 && other_normal.dot(d) < 0 ? std::pow(other_normal.dot(d), 2) : 0.0;
+}
+
+std::vector<Contact> FindContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                                  const std::vector<Eigen::Vector3d>& others, const std::vector<Eigen::Vector3d>& other_normals,
+                                  double reach) {
+  KINSIM_THROW_UNLESS(points.size() == normals.size() && others.size() == other_normals.size(),
+                      "contacts: a normal per point expected");
+  std::vector<Contact> out;
+  if (others.empty()) return out;
+  std::vector<Eigen::Vector3f> cloud;
+  for (const Eigen::Vector3d& p : others) cloud.push_back(p.cast<float>());
+  BucketGrid grid;
+  grid.Build(cloud, static_cast<float>(reach / 4));
+  const float reach2 = static_cast<float>(reach * reach);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int j = grid.Nearest(points[i].cast<float>(), reach2);
+    if (j < 0 || IntersectionTerm(points[i], normals[i], others[j], other_normals[j]) == 0) continue;
+    out.push_back({static_cast<int>(i), others[j], other_normals[j]});
+  }
+  return out;
+}
+
+FitReport FitApart(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                   const std::vector<Eigen::Vector3d>& normals, const std::vector<Contact>& contacts, const FitOptions& o,
+                   std::vector<NodeTransform>* x) {
+  KINSIM_THROW_UNLESS(normals.size() == vertices.size(), "deformation fit: ", normals.size(), " normals for ", vertices.size(),
+                      " vertices");
+  return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
+    for (const Contact& c : contacts) {
+      KINSIM_THROW_UNLESS(c.vertex >= 0 && static_cast<size_t>(c.vertex) < vertices.size(), "deformation fit: contact vertex ",
+                          c.vertex, " of ", vertices.size());
+      problem->AddResidualBlock(new deformation::ContactTerm(o.w_data, graph, c.vertex, vertices[c.vertex], normals[c.vertex], c),
+                                nullptr, deformation::TargetBlocks(graph, c.vertex, x));
     }
   });
 }

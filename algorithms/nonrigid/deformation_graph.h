@@ -81,4 +81,30 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
                              const class TsdfVolume& field, const FitOptions& options, std::vector<NodeTransform>* transforms);
 
+/// Seed 001's intersection check and term (Eq. 6, Fig. 3) for a vertex at `v` with outward
+/// normal `n` and its nearest point `other` (outward normal `other_normal`) on another surface:
+/// they intersect when n . (v - other) > 0 and other_normal . (v - other) < 0, and then the term
+/// is (other_normal . (v - other))^2, which pushes v out onto the other's tangent plane; else 0.
+double IntersectionTerm(const Eigen::Vector3d& v, const Eigen::Vector3d& n, const Eigen::Vector3d& other,
+                        const Eigen::Vector3d& other_normal);
+
+/// A vertex of the deformed surface and its nearest point on another surface.
+struct Contact {
+  int vertex = 0;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::UnitZ();  // the other's point, outward normal
+};
+
+/// For each of `points` (outward `normals`) its nearest of `others` within `reach` (the paper's
+/// 15 cm), as contacts that intersect by IntersectionTerm's condition.
+std::vector<Contact> FindContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                                  const std::vector<Eigen::Vector3d>& others, const std::vector<Eigen::Vector3d>& other_normals,
+                                  double reach = 0.15);
+
+/// Fits `transforms` with E_rot, E_reg and w_data times E_insct over `contacts` (each vertex
+/// pushed onto its contact's tangent plane while it intersects; the contacts held fixed, as an
+/// ICP step holds its correspondences). `normals`: the reference's outward vertex normals.
+FitReport FitApart(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                   const std::vector<Eigen::Vector3d>& normals, const std::vector<Contact>& contacts, const FitOptions& options,
+                   std::vector<NodeTransform>* transforms);
+
 }  // namespace kinsim::algorithms
