@@ -276,14 +276,16 @@ TEST(DeformationGraph, APatchIsPulledOntoTheFusedSurface) {
 }
 
 // Eq. 6 on Fig. 3's cases against the floor (z = 0, outward +z): (a) a sole 1 cm into it,
-// facing down, intersects and costs (1 cm)^2; (b) the same sole 1 cm above does not; (d) a
-// vertex below the floor facing it (the underside of a surface one stands on, or the same
-// part's own far side) fails the first condition and costs nothing.
+// facing down, intersects and costs (1 cm)^2; (b) the same sole 1 cm above does not; a vertex
+// 1 cm under the floor facing up fails the first condition and costs nothing. Fig. 3(d), two
+// points of one part that pass the check falsely, cannot arise here: FindContacts looks on
+// another surface only (the self-contact rule, geodesic distance > 10 cm, comes with the
+// tracker).
 TEST(DeformationGraph, TheIntersectionTermOnFigureThreesCases) {
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, -0.01}, -up, Eigen::Vector3d::Zero(), up), 1e-4);  // (a)
   EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, 0.01}, -up, Eigen::Vector3d::Zero(), up), 0);     // (b)
-  EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, -0.01}, up, Eigen::Vector3d::Zero(), up), 0);     // (d)
+  EXPECT_DOUBLE_EQ(algorithms::IntersectionTerm({0, 0, -0.01}, up, Eigen::Vector3d::Zero(), up), 0);
 }
 
 /// A sphere's vertices and outward normals (latitude and longitude every `deg` degrees).
