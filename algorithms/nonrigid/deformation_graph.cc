@@ -1,7 +1,5 @@
 #include "algorithms/nonrigid/deformation_graph.h"
 
-#include "algorithms/nonrigid/deformation_costs.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -15,6 +13,7 @@
 #include <Eigen/Geometry>
 
 #include "algorithms/buckets.h"
+#include "algorithms/nonrigid/deformation_costs.h"
 #include "core/check.h"
 
 namespace kinsim::algorithms {
@@ -250,12 +249,13 @@ class RegularizationTerm final : public ceres::SizedCostFunction<3, 9, 3, 3> {
   Eigen::Vector3d gj_, gk_;
 };
 
-/// sqrt(w) (sum_j w_j (A_j (v - g_j) + g_j + t_j) - target): parameters A_j, t_j per node.
-class TargetTerm final : public ceres::CostFunction {
- public:
-  TargetTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& target)
-      : s_(std::sqrt(w)), target_(target) {
-    set_num_residuals(3);
+/// A term on one vertex's deformed position p = sum_j w_j (A_j (v - g_j) + g_j + t_j): its
+/// parameter blocks (A_j, t_j per node, in order), p, and the blocks' Jacobians from dr/dp.
+template <int kResiduals>
+class VertexTerm : public ceres::CostFunction {
+ protected:
+  VertexTerm(const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v) {
+    set_num_residuals(kResiduals);
     for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
       const int j = graph.vertex_nodes[vertex][k];
       if (j < 0) break;
@@ -265,121 +265,88 @@ class TargetTerm final : public ceres::CostFunction {
       mutable_parameter_block_sizes()->push_back(3);
     }
   }
-  bool Evaluate(double const* const* p, double* r, double** jac) const override {
-    Eigen::Vector3d sum = -target_;
+  /// The deformed position, and the normal `n` moved by the same blend of the A_j when given.
+  Eigen::Vector3d Position(double const* const* p, const Eigen::Vector3d* n = nullptr, Eigen::Vector3d* moved = nullptr) const {
+    Eigen::Vector3d at = Eigen::Vector3d::Zero();
+    if (moved) moved->setZero();
     for (int k = 0; k < used_; ++k) {
       const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
       const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
-      sum += weight_[k] * (a * offset_[k] + g_[k] + t);
+      at += weight_[k] * (a * offset_[k] + g_[k] + t);
+      if (moved) *moved += weight_[k] * (a * *n);
     }
-    Eigen::Map<Eigen::Vector3d> residual(r);
-    residual = s_ * sum;
-    if (!jac) return true;
+    return at;
+  }
+  /// dr/dA_j (column-major A) = dr/dp w_j (v - g_j)^T, dr/dt_j = dr/dp w_j.
+  void Jacobians(const Eigen::Matrix<double, kResiduals, 3>& dr_dp, double** jac) const {
     for (int k = 0; k < used_; ++k) {
       if (jac[2 * k]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> j(jac[2 * k]);
-        j.setZero();
-        for (int c = 0; c < 3; ++c)
-          for (int i = 0; i < 3; ++i) j(i, c * 3 + i) = s_ * weight_[k] * offset_[k][c];
+        Eigen::Map<Eigen::Matrix<double, kResiduals, 9, Eigen::RowMajor>> j(jac[2 * k]);
+        for (int c = 0; c < 3; ++c) j.template middleCols<3>(3 * c) = dr_dp * (weight_[k] * offset_[k][c]);
       }
       if (jac[2 * k + 1]) {
-        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jac[2 * k + 1]);
-        j = s_ * weight_[k] * Eigen::Matrix3d::Identity();
+        Eigen::Map<Eigen::Matrix<double, kResiduals, 3, Eigen::RowMajor>> j(jac[2 * k + 1]);
+        j = dr_dp * weight_[k];
       }
     }
+  }
+
+ private:
+  int used_ = 0;
+  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
+  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
+};
+
+/// sqrt(w) (p - target).
+class TargetTerm final : public VertexTerm<3> {
+ public:
+  TargetTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& target)
+      : VertexTerm(graph, vertex, v), s_(std::sqrt(w)), target_(target) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Eigen::Map<Eigen::Vector3d> residual(r);
+    residual = s_ * (Position(p) - target_);
+    if (jac) Jacobians(s_ * Eigen::Matrix3d::Identity(), jac);
     return true;
   }
 
  private:
   double s_;
   Eigen::Vector3d target_;
-  int used_ = 0;
-  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
-  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
 };
 
-/// sqrt(w) D(sum_j w_j (A_j (v - g_j) + g_j + t_j)): parameters A_j, t_j per node.
-class DistanceTerm final : public ceres::CostFunction {
+/// sqrt(w) D(p), 0 with no pull where the field has no value.
+class DistanceTerm final : public VertexTerm<1> {
  public:
   DistanceTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const TsdfVolume& field)
-      : s_(std::sqrt(w)), field_(field) {
-    set_num_residuals(1);
-    for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
-      const int j = graph.vertex_nodes[vertex][k];
-      if (j < 0) break;
-      weight_[used_] = graph.vertex_weights[vertex][k], g_[used_] = graph.nodes[j], offset_[used_] = v - graph.nodes[j];
-      ++used_;
-      mutable_parameter_block_sizes()->push_back(9);
-      mutable_parameter_block_sizes()->push_back(3);
-    }
-  }
+      : VertexTerm(graph, vertex, v), s_(std::sqrt(w)), field_(field) {}
   bool Evaluate(double const* const* p, double* r, double** jac) const override {
-    Eigen::Vector3d at = Eigen::Vector3d::Zero();
-    for (int k = 0; k < used_; ++k) {
-      const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
-      const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
-      at += weight_[k] * (a * offset_[k] + g_[k] + t);
-    }
     double d = 0;
     Eigen::Vector3d grad = Eigen::Vector3d::Zero();
-    if (!field_.Sample(at, &d, &grad)) d = 0, grad.setZero();  // no observation there: no pull
+    if (!field_.Sample(Position(p), &d, &grad)) d = 0, grad.setZero();
     r[0] = s_ * d;
-    if (!jac) return true;
-    for (int k = 0; k < used_; ++k) {
-      if (jac[2 * k])
-        for (int c = 0; c < 3; ++c)
-          for (int i = 0; i < 3; ++i) jac[2 * k][c * 3 + i] = s_ * grad[i] * weight_[k] * offset_[k][c];
-      if (jac[2 * k + 1])
-        for (int i = 0; i < 3; ++i) jac[2 * k + 1][i] = s_ * weight_[k] * grad[i];
-    }
+    if (jac) Jacobians(s_ * grad.transpose(), jac);
     return true;
   }
 
  private:
   double s_;
   const TsdfVolume& field_;
-  int used_ = 0;
-  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
-  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
 };
 
-/// sqrt(w) delta (n_o . (Deform(v) - o)), delta Eq. 6's check at the current deformation (the
-/// vertex's normal moved by its nodes' A), held as a constant in the Jacobian.
-class ContactTerm final : public ceres::CostFunction {
+/// sqrt(w) delta (n_o . (p - o)), delta Eq. 6's check at the current deformation (the vertex's
+/// normal moved by the same blend of its nodes' A), held as a constant in the Jacobian.
+class ContactTerm final : public VertexTerm<1> {
  public:
   ContactTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& n,
-                   const Contact& contact)
-      : s_(std::sqrt(w)), n_(n), contact_(contact) {
-    set_num_residuals(1);
-    for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
-      const int j = graph.vertex_nodes[vertex][k];
-      if (j < 0) break;
-      weight_[used_] = graph.vertex_weights[vertex][k], g_[used_] = graph.nodes[j], offset_[used_] = v - graph.nodes[j];
-      ++used_;
-      mutable_parameter_block_sizes()->push_back(9);
-      mutable_parameter_block_sizes()->push_back(3);
-    }
-  }
+              const Contact& contact)
+      : VertexTerm(graph, vertex, v), s_(std::sqrt(w)), n_(n), contact_(contact) {}
   bool Evaluate(double const* const* p, double* r, double** jac) const override {
-    Eigen::Vector3d at = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero();
-    for (int k = 0; k < used_; ++k) {
-      const Eigen::Map<const Eigen::Matrix3d> a(p[2 * k]);
-      const Eigen::Map<const Eigen::Vector3d> t(p[2 * k + 1]);
-      at += weight_[k] * (a * offset_[k] + g_[k] + t);
-      n += weight_[k] * (a * n_);
-    }
-    const Eigen::Vector3d d = at - contact_.point;
+    Eigen::Vector3d n;
+    const Eigen::Vector3d d = Position(p, &n_, &n) - contact_.point;
     const double depth = contact_.normal.dot(d);
     const double on = n.dot(d) > 0 && depth < 0 ? s_ : 0.0;
     r[0] = on * depth;
-    if (!jac) return true;
-    for (int k = 0; k < used_; ++k) {
-      if (jac[2 * k])
-        for (int c = 0; c < 3; ++c)
-          for (int i = 0; i < 3; ++i) jac[2 * k][c * 3 + i] = on * contact_.normal[i] * weight_[k] * offset_[k][c];
-      if (jac[2 * k + 1])
-        for (int i = 0; i < 3; ++i) jac[2 * k + 1][i] = on * weight_[k] * contact_.normal[i];
-    }
+    if (jac) Jacobians(on * contact_.normal.transpose(), jac);
     return true;
   }
 
@@ -387,9 +354,6 @@ class ContactTerm final : public ceres::CostFunction {
   double s_;
   Eigen::Vector3d n_;
   Contact contact_;
-  int used_ = 0;
-  std::array<double, DeformationGraph::kNodesPerVertex> weight_{};
-  std::array<Eigen::Vector3d, DeformationGraph::kNodesPerVertex> g_, offset_;
 };
 
 }  // namespace
