@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include <ceres/gradient_checker.h>
@@ -340,6 +341,62 @@ TEST(DeformationGraph, TwoOverlappingSpheresArePushedApart) {
   std::vector<NodeTransform> still(g.nodes.size());
   algorithms::FitApart(g, a, na, {}, {}, &still);
   for (size_t i = 0; i < a.size(); ++i) ASSERT_LT((algorithms::Deform(g, still, static_cast<int>(i), a[i]) - a[i]).norm(), 1e-9);
+}
+
+// A semi-static model's rigid motion (Eq. 1) against the fused inside of a box room seen from
+// its end (walls x = +-0.5, y = +-0.4, the back z = 2, ideal depth): points on three of its
+// walls, started 0.5 degrees and 1.2 cm off (within the truncation, as the previous frame's
+// pose starts a tracker), come back within 0.05 degrees and 1 mm; the term's Jacobian agrees
+// with central differences.
+TEST(DeformationGraph, ARigidModelIsFittedToTheFusedSurface) {
+  const PinholeCamera k;
+  Image<float> depth(k.width, k.height);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width; ++u) {
+      const Eigen::Vector3d ray = k.Unproject3d(u, v, 1.0);
+      double t = 2;
+      if (std::abs(ray.x()) > 1e-12) t = std::min(t, 0.5 / std::abs(ray.x()));
+      if (std::abs(ray.y()) > 1e-12) t = std::min(t, 0.4 / std::abs(ray.y()));
+      depth(u, v) = static_cast<float>(t);
+    }
+  algorithms::TsdfVolume room;
+  room.Integrate(depth, k, Eigen::Isometry3d::Identity());
+  std::vector<Eigen::Vector3d> points;
+  for (double a = -0.3; a <= 0.3 + 1e-9; a += 0.02)
+    for (double b = 1.3; b <= 1.9 + 1e-9; b += 0.02) {
+      points.emplace_back(a, 0.25 * (b - 1.6) / 0.3, 2.0);  // the back wall
+      points.emplace_back(0.5, 0.25 * a / 0.3, b);          // the right wall
+      points.emplace_back(a, 0.4, b);                        // the top wall
+    }
+  algorithms::RigidMotion motion;
+  motion.rotation = Eigen::AngleAxisd(0.5 * M_PI / 180, Eigen::Vector3d(1, 1, 0).normalized());
+  motion.translation = Eigen::Vector3d(0.008, -0.006, 0.007);
+  // The term's Jacobian against central differences at the start (on the raw coefficients:
+  // the formula's own derivative, which the manifold projects).
+  for (size_t i = 0; i < points.size(); i += 97) {
+    const auto cost = algorithms::deformation::RigidDistanceCost(4, points[i], room);
+    double* blocks[2] = {motion.rotation.coeffs().data(), motion.translation.data()};
+    double jq[4], jt[3], r = 0;
+    double* jac[2] = {jq, jt};
+    ASSERT_TRUE(cost->Evaluate(blocks, &r, jac));
+    for (int b = 0; b < 2; ++b)
+      for (int e = 0; e < (b == 0 ? 4 : 3); ++e) {
+        const double keep = blocks[b][e];
+        double lo = 0, hi = 0;
+        blocks[b][e] = keep - 1e-7;
+        cost->Evaluate(blocks, &lo, nullptr);
+        blocks[b][e] = keep + 1e-7;
+        cost->Evaluate(blocks, &hi, nullptr);
+        blocks[b][e] = keep;
+        ASSERT_NEAR(jac[b][e], (hi - lo) / 2e-7, 1e-4 + 1e-3 * std::abs(jac[b][e])) << "point " << i << " block " << b;
+      }
+  }
+  algorithms::FitRigidToDistanceField(points, room, {}, &motion);
+  const double deg = Eigen::AngleAxisd(motion.rotation).angle() * 180 / M_PI;
+  std::printf("rigid: %.4f deg, %.3f mm off\n", deg, 1000 * motion.translation.norm());
+  EXPECT_LT(deg, 0.05);
+  EXPECT_LT(motion.translation.norm(), 0.001);
+  EXPECT_THROW(algorithms::FitRigidToDistanceField({}, room, {}, &motion), InputError);
 }
 
 }  // namespace

@@ -23,8 +23,13 @@ std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph
                                                 const Eigen::Vector3d& target);
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* transforms);
 /// Vertex `vertex` (at `v`) against the signed distance field `field`: 1 residual, sqrt(w)
-/// D(Deform(v)), 0 with no pull where the field has no value (blocks as TargetCost's).
+/// D(Deform(v)), the truncation with no pull where the field has no value (blocks as
+/// TargetCost's).
 std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                   const TsdfVolume& field);
+
+/// A rigid model's point `p` against `field` (blocks: the rotation's quaternion coefficients in
+/// Eigen's order x, y, z, w, and the translation): 1 residual, sqrt(w) D(R p + t).
+std::unique_ptr<ceres::CostFunction> RigidDistanceCost(double w, const Eigen::Vector3d& p, const TsdfVolume& field);
 
 }  // namespace kinsim::algorithms::deformation

@@ -314,7 +314,7 @@ class TargetTerm final : public VertexTerm<3> {
   Eigen::Vector3d target_;
 };
 
-/// sqrt(w) D(p), 0 with no pull where the field has no value.
+/// sqrt(w) D(p); the truncation with no pull where the field has no value.
 class DistanceTerm final : public VertexTerm<1> {
  public:
   DistanceTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const TsdfVolume& field)
@@ -322,7 +322,9 @@ class DistanceTerm final : public VertexTerm<1> {
   bool Evaluate(double const* const* p, double* r, double** jac) const override {
     double d = 0;
     Eigen::Vector3d grad = Eigen::Vector3d::Zero();
-    if (!field_.Sample(Position(p), &d, &grad)) d = 0, grad.setZero();
+    // Where nothing was observed, the truncation (as far as the field tells) with no pull: a
+    // vertex gains nothing by leaving the observation.
+    if (!field_.Sample(Position(p), &d, &grad)) d = field_.options().truncation_m, grad.setZero();
     r[0] = s_ * d;
     if (jac) Jacobians(s_ * grad.transpose(), jac);
     return true;
@@ -356,6 +358,42 @@ class ContactTerm final : public VertexTerm<1> {
   Contact contact_;
 };
 
+/// sqrt(w) D(R(q) p + t) for a rigid model's point p: parameters q (Eigen's x, y, z, w) and t.
+/// R(q) p = p + 2w (v x p) + 2 v x (v x p) with v = (x, y, z): its derivative in q on unit
+/// quaternions is what Ceres' manifold projects.
+class RigidDistanceTerm final : public ceres::SizedCostFunction<1, 4, 3> {
+ public:
+  RigidDistanceTerm(double w, const Eigen::Vector3d& p, const TsdfVolume& field) : s_(std::sqrt(w)), p_(p), field_(field) {}
+  bool Evaluate(double const* const* x, double* r, double** jac) const override {
+    const Eigen::Map<const Eigen::Vector3d> v(x[0]), t(x[1]);
+    const double qw = x[0][3];
+    const Eigen::Vector3d vp = v.cross(p_);
+    const Eigen::Vector3d at = p_ + 2 * qw * vp + 2 * v.cross(vp) + t;
+    double d = 0;
+    Eigen::Vector3d grad = Eigen::Vector3d::Zero();
+    if (!field_.Sample(at, &d, &grad)) d = field_.options().truncation_m, grad.setZero();  // as DistanceTerm
+    r[0] = s_ * d;
+    if (!jac) return true;
+    if (jac[0]) {
+      Eigen::Matrix3d cross_p;
+      cross_p << 0, -p_.z(), p_.y(), p_.z(), 0, -p_.x(), -p_.y(), p_.x(), 0;
+      const Eigen::Matrix3d d_dv = -2 * qw * cross_p +
+                                   2 * (v.dot(p_) * Eigen::Matrix3d::Identity() + v * p_.transpose() - 2 * p_ * v.transpose());
+      const Eigen::RowVector3d g = s_ * grad.transpose();
+      const Eigen::RowVector3d dv = g * d_dv;
+      jac[0][0] = dv[0], jac[0][1] = dv[1], jac[0][2] = dv[2], jac[0][3] = g.dot(2 * vp);
+    }
+    if (jac[1])
+      for (int i = 0; i < 3; ++i) jac[1][i] = s_ * grad[i];
+    return true;
+  }
+
+ private:
+  double s_;
+  Eigen::Vector3d p_;
+  const TsdfVolume& field_;
+};
+
 }  // namespace
 
 std::unique_ptr<ceres::CostFunction> RotationCost(double w, double det_weight) {
@@ -371,6 +409,9 @@ std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph
 std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                   const TsdfVolume& field) {
   return std::make_unique<DistanceTerm>(w, graph, vertex, v, field);
+}
+std::unique_ptr<ceres::CostFunction> RigidDistanceCost(double w, const Eigen::Vector3d& p, const TsdfVolume& field) {
+  return std::make_unique<RigidDistanceTerm>(w, p, field);
 }
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* x) {
   std::vector<double*> blocks;
@@ -480,6 +521,33 @@ FitReport FitApart(const DeformationGraph& graph, const std::vector<Eigen::Vecto
                                 nullptr, deformation::TargetBlocks(graph, c.vertex, x));
     }
   });
+}
+
+FitReport FitRigidToDistanceField(const std::vector<Eigen::Vector3d>& points, const TsdfVolume& field, const FitOptions& o,
+                                  RigidMotion* motion) {
+  o.Check();
+  KINSIM_THROW_UNLESS(!points.empty(), "rigid fit: no point");
+  motion->rotation.normalize();
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  po.manifold_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  double* q = motion->rotation.coeffs().data();
+  double* t = motion->translation.data();
+  problem.AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
+  problem.AddParameterBlock(t, 3);
+  for (const Eigen::Vector3d& p : points) problem.AddResidualBlock(deformation::RigidDistanceCost(o.w_data, p, field).release(), nullptr, q, t);
+  ceres::Solver::Options so;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  if (!summary.IsSolutionUsable()) throw RuntimeError("rigid fit: Ceres: " + summary.message);
+  return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
+          summary.termination_type == ceres::CONVERGENCE};
 }
 
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices, const TsdfVolume& field,

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace kinsim::algorithms {
 
@@ -106,5 +107,17 @@ std::vector<Contact> FindContacts(const std::vector<Eigen::Vector3d>& points, co
 FitReport FitApart(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
                    const std::vector<Eigen::Vector3d>& normals, const std::vector<Contact>& contacts, const FitOptions& options,
                    std::vector<NodeTransform>* transforms);
+
+/// A semi-static model's rigid motion (Eq. 1): p -> rotation p + translation.
+struct RigidMotion {
+  Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+};
+
+/// Fits `motion` (warm start) so that the model's `points` land on the zero set of `field`
+/// (E_dns_pts for a rigid model; w_data weighs it, iterations bound it; the rotation a unit
+/// quaternion on Ceres' manifold, the Jacobian analytic).
+FitReport FitRigidToDistanceField(const std::vector<Eigen::Vector3d>& points, const class TsdfVolume& field,
+                                  const FitOptions& options, RigidMotion* motion);
 
 }  // namespace kinsim::algorithms
