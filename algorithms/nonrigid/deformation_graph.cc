@@ -6,6 +6,7 @@
 #include <limits>
 #include <memory>
 #include <queue>
+#include <string>
 #include <tuple>
 #include <unordered_map>
 
@@ -427,6 +428,21 @@ std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std
 
 namespace {
 
+/// Levenberg-Marquardt on `problem`, one thread (the same result whatever the machine's cores).
+FitReport Solve(ceres::Problem* problem, int iterations, ceres::LinearSolverType solver, const char* what) {
+  ceres::Solver::Options so;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = solver;
+  so.max_num_iterations = iterations;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, problem, &summary);
+  if (!summary.IsSolutionUsable()) throw RuntimeError(std::string(what) + ": Ceres: " + summary.message);
+  return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
+          summary.termination_type == ceres::CONVERGENCE};
+}
+
 /// The fit of Eq. 3's E_rot and E_reg plus the data terms `add_data` puts in the problem.
 template <class AddData>
 FitReport Fit(const DeformationGraph& graph, size_t vertices, const FitOptions& o, std::vector<NodeTransform>* x,
@@ -452,18 +468,7 @@ FitReport Fit(const DeformationGraph& graph, size_t vertices, const FitOptions& 
         problem.AddResidualBlock(deformation::RegularizationCost(o.w_reg, graph.nodes[j], graph.nodes[k]).release(), nullptr,
                                  (*x)[j].a.data(), (*x)[j].t.data(), (*x)[k].t.data());
   if (o.w_data > 0) add_data(&problem);
-  ceres::Solver::Options so;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = o.iterations;
-  so.num_threads = 1;  // the same result whatever the machine's cores
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) throw RuntimeError("deformation fit: Ceres: " + summary.message);
-  return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
-          summary.termination_type == ceres::CONVERGENCE};
+  return Solve(&problem, o.iterations, ceres::SPARSE_NORMAL_CHOLESKY, "deformation fit");
 }
 
 }  // namespace
@@ -537,17 +542,7 @@ FitReport FitRigidToDistanceField(const std::vector<Eigen::Vector3d>& points, co
   problem.AddParameterBlock(q, 4, new ceres::EigenQuaternionManifold);
   problem.AddParameterBlock(t, 3);
   for (const Eigen::Vector3d& p : points) problem.AddResidualBlock(deformation::RigidDistanceCost(o.w_data, p, field).release(), nullptr, q, t);
-  ceres::Solver::Options so;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = o.iterations;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, &problem, &summary);
-  if (!summary.IsSolutionUsable()) throw RuntimeError("rigid fit: Ceres: " + summary.message);
-  return {summary.initial_cost, summary.final_cost, static_cast<int>(summary.iterations.size()),
-          summary.termination_type == ceres::CONVERGENCE};
+  return Solve(&problem, o.iterations, ceres::DENSE_QR, "rigid fit");
 }
 
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices, const TsdfVolume& field,
