@@ -198,6 +198,31 @@ TEST(DeformationGraph, RecoversATwistedCylinderAndARigidMotion) {
   EXPECT_THROW(algorithms::FitToTargets(g, v, moved, bad, &y), InputError);
 }
 
+/// The cost's analytic Jacobian at `blocks` against central differences of `step` in each
+/// parameter of each block; a cost that reads nothing there (residual 0) fails.
+void ExpectCentralDifferences(const ceres::CostFunction& cost, std::vector<double*> blocks, double step) {
+  const std::vector<int32_t>& sizes = cost.parameter_block_sizes();
+  ASSERT_EQ(sizes.size(), blocks.size());
+  ASSERT_EQ(cost.num_residuals(), 1);
+  std::vector<std::vector<double>> jac(blocks.size());
+  std::vector<double*> jac_ptr;
+  for (size_t b = 0; b < blocks.size(); ++b) jac[b].resize(sizes[b]), jac_ptr.push_back(jac[b].data());
+  double r = 0;
+  ASSERT_TRUE(cost.Evaluate(blocks.data(), &r, jac_ptr.data()));
+  ASSERT_GT(std::abs(r), 0);
+  for (size_t b = 0; b < blocks.size(); ++b)
+    for (int k = 0; k < sizes[b]; ++k) {
+      const double keep = blocks[b][k];
+      double lo = 0, hi = 0;
+      blocks[b][k] = keep - step;
+      cost.Evaluate(blocks.data(), &lo, nullptr);
+      blocks[b][k] = keep + step;
+      cost.Evaluate(blocks.data(), &hi, nullptr);
+      blocks[b][k] = keep;
+      ASSERT_NEAR(jac[b][k], (hi - lo) / (2 * step), 1e-4 + 1e-3 * std::abs(jac[b][k])) << "block " << b << " entry " << k;
+    }
+}
+
 /// A wall 2 m before a camera at the origin looking down +z, fused once (ideal depth).
 algorithms::TsdfVolume WallField() {
   const PinholeCamera k;
@@ -229,32 +254,10 @@ TEST(DeformationGraph, TheDistanceFieldAndItsTerm) {
     x[j].a = Eigen::Matrix3d::Identity() + 0.02 * Eigen::Matrix3d::Random();
     x[j].t = 0.005 * Eigen::Vector3d::Random();
   }
-  // Central differences of 1 um against the analytic Jacobian, each parameter of each block
-  // (the field is piecewise trilinear, so the step stays well inside one cell).
-  int checked = 0;
-  for (int i = 0; i < static_cast<int>(patch.size()); i += 37) {
-    const auto cost = algorithms::deformation::DistanceCost(5, g, i, patch[i], wall);
-    std::vector<double*> blocks = algorithms::deformation::TargetBlocks(g, i, &x);
-    std::vector<std::vector<double>> jac(blocks.size());
-    std::vector<double*> jac_ptr;
-    for (size_t b = 0; b < blocks.size(); ++b) jac[b].resize(cost->parameter_block_sizes()[b]), jac_ptr.push_back(jac[b].data());
-    double r = 0;
-    ASSERT_TRUE(cost->Evaluate(blocks.data(), &r, jac_ptr.data()));
-    ASSERT_GT(std::abs(r), 0);
-    for (size_t b = 0; b < blocks.size(); ++b)
-      for (int k = 0; k < cost->parameter_block_sizes()[b]; ++k) {
-        const double keep = blocks[b][k];
-        double lo = 0, hi = 0;
-        blocks[b][k] = keep - 1e-6;
-        cost->Evaluate(blocks.data(), &lo, nullptr);
-        blocks[b][k] = keep + 1e-6;
-        cost->Evaluate(blocks.data(), &hi, nullptr);
-        blocks[b][k] = keep;
-        ASSERT_NEAR(jac[b][k], (hi - lo) / 2e-6, 1e-4 + 1e-3 * std::abs(jac[b][k])) << "vertex " << i << " block " << b << " entry " << k;
-        ++checked;
-      }
-  }
-  EXPECT_GT(checked, 500);
+  // 1 um steps: the field is piecewise trilinear, so they stay well inside one cell.
+  for (int i = 0; i < static_cast<int>(patch.size()); i += 37)
+    ExpectCentralDifferences(*algorithms::deformation::DistanceCost(5, g, i, patch[i], wall),
+                             algorithms::deformation::TargetBlocks(g, i, &x), 1e-6);
 }
 
 // A bumped patch 1.5-2.5 cm before the wall, fitted to the wall's distance field (E_dns_pts
@@ -373,24 +376,9 @@ TEST(DeformationGraph, ARigidModelIsFittedToTheFusedSurface) {
   motion.translation = Eigen::Vector3d(0.008, -0.006, 0.007);
   // The term's Jacobian against central differences at the start (on the raw coefficients:
   // the formula's own derivative, which the manifold projects).
-  for (size_t i = 0; i < points.size(); i += 97) {
-    const auto cost = algorithms::deformation::RigidDistanceCost(4, points[i], room);
-    double* blocks[2] = {motion.rotation.coeffs().data(), motion.translation.data()};
-    double jq[4], jt[3], r = 0;
-    double* jac[2] = {jq, jt};
-    ASSERT_TRUE(cost->Evaluate(blocks, &r, jac));
-    for (int b = 0; b < 2; ++b)
-      for (int e = 0; e < (b == 0 ? 4 : 3); ++e) {
-        const double keep = blocks[b][e];
-        double lo = 0, hi = 0;
-        blocks[b][e] = keep - 1e-7;
-        cost->Evaluate(blocks, &lo, nullptr);
-        blocks[b][e] = keep + 1e-7;
-        cost->Evaluate(blocks, &hi, nullptr);
-        blocks[b][e] = keep;
-        ASSERT_NEAR(jac[b][e], (hi - lo) / 2e-7, 1e-4 + 1e-3 * std::abs(jac[b][e])) << "point " << i << " block " << b;
-      }
-  }
+  for (size_t i = 0; i < points.size(); i += 97)
+    ExpectCentralDifferences(*algorithms::deformation::RigidDistanceCost(4, points[i], room),
+                             {motion.rotation.coeffs().data(), motion.translation.data()}, 1e-7);
   algorithms::FitRigidToDistanceField(points, room, {}, &motion);
   const double deg = Eigen::AngleAxisd(motion.rotation).angle() * 180 / M_PI;
   std::printf("rigid: %.4f deg, %.3f mm off\n", deg, 1000 * motion.translation.norm());
