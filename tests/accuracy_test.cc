@@ -62,7 +62,7 @@ TEST(Calib, RegionalQuadraticBeatsTheGlobalFitsOnHeldOutWalls) {
     std::map<std::string, const reports::Result*> by;
     for (const auto& r : report.results)
       if (r.seed_index == seed) by[r.algorithm] = &r, ++results;
-    ASSERT_EQ(by.size(), 5u);
+    ASSERT_EQ(by.size(), 6u);
     const auto& none = by.at("calib.none")->metrics;
     const auto& regional = by.at("calib.regional_quadratic")->metrics;
     EXPECT_GT(none.at("bias_rms_mm"), 10) << "the raw device's bias";
@@ -81,9 +81,10 @@ TEST(Calib, RegionalQuadraticBeatsTheGlobalFitsOnHeldOutWalls) {
       EXPECT_GT(rms, 2 * regional.at("bias_rms_mm")) << global;
     }
     // No checkerboard in this scene: the board procedure has nothing to fit on and corrects nothing.
-    EXPECT_EQ(by.at("calib.regional_quadratic_checkerboard")->metrics.at("bias_rms_mm"), none.at("bias_rms_mm"));
+    for (const char* board : {"calib.regional_quadratic_checkerboard", "calib.regional_quadratic_checkerboard.squares"})
+      EXPECT_EQ(by.at(board)->metrics.at("bias_rms_mm"), none.at("bias_rms_mm")) << board;
   }
-  EXPECT_EQ(results, 15);
+  EXPECT_EQ(results, 18);
 }
 
 // The score is of bias, not of noise: a device without bias or distortion, uncorrected, has
@@ -234,18 +235,34 @@ TEST(Calib, FindsTheCheckerboardInNearlyEveryViewInSight) {
   EXPECT_LT(worst_px, 0.5);
 }
 
-// Fig. 7 by the board: on calib_checkerboard's first sweep (half its views) the checkerboard
-// fit removes most of the device's bias on the held-out walls, as the global quadratic cannot,
-// and comes within twice the dense wall fit.
-TEST(Calib, CheckerboardProcedureRemovesMostOfTheBias) {
+// Fig. 7 by the board (issue 18's targets), in the best case: a device whose bias is of the
+// form the variants fit (`bias: smooth`; the default device's in-block distortion no block fit
+// removes), on seed 24, which no option was chosen on. The seed's procedure (the depth pixels
+// around the corners) comes within 1.5x of the dense wall fit and leaves at most a tenth of
+// the injected bias (1.47x and 9.8 % measured on this seed), the board's squares within 1.35x
+// and 9 % (1.28x, 8.5 %); the global quadratic cannot follow the field (it leaves 99 %).
+TEST(Calib, CheckerboardProcedureComesWithinOneAndAHalfTimesTheWallFit) {
   TempDir dir;
-  const auto report = RunCalib(dir, "calib_checkerboard", 1, sim::LoadScenario(ResolveScenario("calib_checkerboard")).frames / 2);
+  std::ifstream in(ResolveScenario("calib_checkerboard"));
+  std::string yaml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  yaml.replace(yaml.find("name: calib_checkerboard"), 24, "name: board_best_case");
+  yaml.replace(yaml.find("seed: 23"), 8, "seed: 24");
+  const size_t params = yaml.find("params: {rgb_supersample: 3}");
+  ASSERT_NE(params, std::string::npos);
+  yaml.replace(params, 28, "params: {rgb_supersample: 3, bias: smooth}");
+  const std::string path = (dir / "board_best_case.yaml").string();
+  std::ofstream(path) << yaml;
+  const auto report = RunCalib(dir, path, 1);
   std::map<std::string, double> rms;
   for (const auto& r : report.results) rms[r.algorithm] = r.metrics.at("bias_rms_mm");
-  ASSERT_EQ(rms.size(), 5u);
-  EXPECT_GT(rms.at("calib.none"), 10);
-  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 0.5 * rms.at("calib.global_quadratic"));
-  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 2.0 * rms.at("calib.regional_quadratic"));
+  ASSERT_EQ(rms.size(), 6u);
+  const double none = rms.at("calib.none"), wall = rms.at("calib.regional_quadratic");
+  EXPECT_GT(none, 10);
+  EXPECT_GT(rms.at("calib.global_quadratic"), 0.9 * none);
+  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 1.5 * wall);
+  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard"), 0.1 * none);
+  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard.squares"), 1.35 * wall);
+  EXPECT_LT(rms.at("calib.regional_quadratic_checkerboard.squares"), 0.09 * none);
 }
 
 // ------------------------------------------------------------------ each variant, a scene of its own

@@ -234,12 +234,17 @@ class BlockCalibration final : public DepthCalibrator {
 };
 
 struct BoardCalibOptions : CalibOptions {
-  int window_px = 4;
+  enum Sampling { kCorners = 0, kSquares = 1 };
+  int sampling = kCorners;
+  int window_px = 12;
   bool weighted = true;
 
   BoardCalibOptions() { min_samples = 250, borrow_rings = 3, min_span_m = 2.0; }
   std::vector<ParamField> Fields() {
     std::vector<ParamField> f = CalibOptions::Fields();
+    f.push_back({"sampling", EnumRef{&sampling, {{"corners", kCorners}, {"squares", kSquares}}},
+                 "the depth pixels taken: a window around each inner corner (the seed's), or every one on the board's "
+                 "squares (its printed pattern, inside the white margin)"});
     f.push_back({"window_px", &window_px, "half size of the window of depth pixels taken around each corner (px)", In(0, 16)});
     f.push_back({"weighted", &weighted,
                  "weight each sample by 1 / sigma_z^2 (Nguyen et al.'s axial noise at its depth): far views are noisier", {}});
@@ -251,7 +256,9 @@ struct BoardCalibOptions : CalibOptions {
 /// image and its pose by solvePnP (planar, IPPE); each corner, carried into the depth camera
 /// through the device's extrinsics, lands on a depth pixel, and the depth pixels of a small
 /// window around it are samples of measured depth against the depth of the board's plane
-/// along their rays (z_d against z_c, Fig. 7). The blocks are fitted as the wall variants'.
+/// along their rays (z_d against z_c, Fig. 7). With `sampling: squares` every depth pixel whose
+/// ray meets the board's plane within its squares is a sample. The blocks are fitted as the
+/// wall variants'.
 class BoardCalibration final : public DepthCalibrator {
  public:
   explicit BoardCalibration(const BoardCalibOptions& o) : o_(o) { PinOpenCvCpu(); }
@@ -283,23 +290,48 @@ class BoardCalibration final : public DepthCalibrator {
     const Eigen::Isometry3d depth_from_board = frame.rgb_from_depth.inverse() * rgb_from_board;
     const Eigen::Vector3d n = depth_from_board.linear().col(2);
     const double offset = n.dot(depth_from_board.translation());  // n . p = offset on the board
+    // A sample: pixel (u, v) against the plane's depth along its ray, or none.
+    const auto sample = [&](int u, int v, const Eigen::Vector3d& ray) {
+      const float z = frame.depth_m(u, v);
+      const double along = n.dot(ray);
+      if (z <= 0 || along <= 1e-6) return;
+      // sigma_z = 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2 (Nguyen et al. 2012), the board's pose
+      // from its corners degrading alike with distance.
+      const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
+      calibration_->AddSample(u, v, z, offset / along, o_.weighted ? 1e-6 / (sigma * sigma) : 1.0);
+    };
+    const auto ray = [&](int u, int v) { return Eigen::Vector3d((u - d.cx) / d.fx, (v - d.cy) / d.fy, 1.0); };
+    if (o_.sampling == BoardCalibOptions::kSquares) {
+      // The squares' extent in the board's frame, and the depth pixels it covers.
+      const double hx = 0.5 * board.cols * board.square_m, hy = 0.5 * board.rows * board.square_m;
+      Eigen::Vector2d lo(d.width, d.height), hi(-1, -1);
+      for (const auto& [x, y] : {std::pair{-hx, -hy}, {hx, -hy}, {-hx, hy}, {hx, hy}}) {
+        const Eigen::Vector3d p = depth_from_board * Eigen::Vector3d(x, y, 0);
+        if (p.z() <= 0) return;  // the board reaches behind the camera: not a usable view
+        lo = lo.cwiseMin(d.Project(p)), hi = hi.cwiseMax(d.Project(p));
+      }
+      const int u0 = std::max(0, static_cast<int>(std::floor(lo.x()))), u1 = std::min(d.width - 1, static_cast<int>(std::ceil(hi.x())));
+      const int v0 = std::max(0, static_cast<int>(std::floor(lo.y()))), v1 = std::min(d.height - 1, static_cast<int>(std::ceil(hi.y())));
+      const Eigen::Matrix3d board_from_depth = depth_from_board.linear().transpose();
+      const Eigen::Vector3d origin = board_from_depth * -depth_from_board.translation();  // the camera, board frame
+      for (int v = v0; v <= v1; ++v)
+        for (int u = u0; u <= u1; ++u) {
+          const Eigen::Vector3d r = ray(u, v);
+          const double along = n.dot(r);
+          if (along <= 1e-6) continue;
+          const Eigen::Vector3d q = origin + board_from_depth * (offset / along * r);  // where the ray meets the board
+          if (std::abs(q.x()) <= hx && std::abs(q.y()) <= hy) sample(u, v, r);
+        }
+      return;
+    }
     const int w = o_.window_px;
     for (const Eigen::Vector3d& c : board.InnerCorners()) {
       const Eigen::Vector3d p = depth_from_board * c;
       if (p.z() <= 0) continue;
       const Eigen::Vector2d px = d.Project(p);
       const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
-      for (int v = v0 - w; v <= v0 + w; ++v)
-        for (int u = u0 - w; u <= u0 + w; ++u) {
-          if (u < 0 || v < 0 || u >= d.width || v >= d.height) continue;
-          const float z = frame.depth_m(u, v);
-          const double along = n.dot(Eigen::Vector3d((u - d.cx) / d.fx, (v - d.cy) / d.fy, 1.0));
-          if (z <= 0 || along <= 1e-6) continue;
-          // sigma_z = 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2 (Nguyen et al. 2012), the board's pose
-          // from its corners degrading alike with distance.
-          const double sigma = 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4);
-          calibration_->AddSample(u, v, z, offset / along, o_.weighted ? 1e-6 / (sigma * sigma) : 1.0);
-        }
+      for (int v = std::max(0, v0 - w); v <= std::min(d.height - 1, v0 + w); ++v)
+        for (int u = std::max(0, u0 - w); u <= std::min(d.width - 1, u0 + w); ++u) sample(u, v, ray(u, v));
     }
   }
 
@@ -338,6 +370,13 @@ void RegisterCalib(Registry& registry) {
       "as calib.regional_quadratic, fitted on the device's own views of a checkerboard: corners by OpenCV, the board's "
       "pose by solvePnP, the depth pixels around each corner against the board's plane (seed 001, Sec. 3.1)",
       BoardCalibOptions{});
+  BoardCalibOptions squares;
+  squares.sampling = BoardCalibOptions::kSquares;
+  AddVariant<DepthCalibrator, BoardCalibration>(
+      registry, "calib.regional_quadratic_checkerboard.squares",
+      "as calib.regional_quadratic_checkerboard, with every depth pixel on the board's squares against the board plane's "
+      "depth along its ray, not only those around its corners",
+      squares);
 }
 
 }  // namespace kinsim::algorithms
