@@ -37,6 +37,11 @@ class BucketGrid {
 
   /// The index of the point nearest to q if it lies within sqrt(limit2), else -1.
   int Nearest(const Eigen::Vector3f& q, float limit2) const {
+    return Nearest(q, limit2, [](int) { return true; });
+  }
+  /// The same among the points i for which keep(i) holds.
+  template <class Keep>
+  int Nearest(const Eigen::Vector3f& q, float limit2, const Keep& keep) const {
     if (points_.empty()) return -1;
     const Eigen::Vector3i c = Cell(q);
     // A cell at Chebyshev distance k from q's holds points at least (k - 1) cells from q. The
@@ -61,7 +66,7 @@ class BucketGrid {
             const size_t i = Index({x, y, z});
             for (int j = start_[i]; j < start_[i + 1]; ++j) {
               const float d2 = (points_[order_[j]] - q).squaredNorm();
-              if (d2 <= best2) best2 = d2, best = order_[j];
+              if (d2 <= best2 && keep(order_[j])) best2 = d2, best = order_[j];
             }
           }
         }

@@ -346,6 +346,107 @@ TEST(DeformationGraph, TwoOverlappingSpheresArePushedApart) {
   for (size_t i = 0; i < a.size(); ++i) ASSERT_LT((algorithms::Deform(g, still, static_cast<int>(i), a[i]) - a[i]).norm(), 1e-9);
 }
 
+/// A welded dumbbell about z: two bulbs of radius 0.1 m centred at z = 0 and z = 0.4, joined
+/// by a neck of radius 2 cm; rings every 5 mm of height with `around` vertices, a pole at each
+/// end; outward normals from the profile.
+void Dumbbell(int around, std::vector<Eigen::Vector3d>* v, std::vector<Eigen::Vector3d>* n, std::vector<Eigen::Vector3i>* t) {
+  const auto radius = [](double z) {
+    double r = z >= 0 && z <= 0.4 ? 0.02 : 0;
+    for (const double c : {0.0, 0.4})
+      if (std::abs(z - c) < 0.1) r = std::max(r, std::sqrt(0.01 - (z - c) * (z - c)));
+    return r;
+  };
+  const double step = 0.005;
+  const int rings = static_cast<int>(std::lround(0.6 / step)) - 1;  // z = -0.1 + step ... 0.5 - step
+  v->push_back({0, 0, -0.1}), n->push_back(-Eigen::Vector3d::UnitZ());
+  for (int k = 1; k <= rings; ++k) {
+    const double z = -0.1 + k * step, r = radius(z), slope = (radius(z + 1e-4) - radius(z - 1e-4)) / 2e-4;
+    for (int a = 0; a < around; ++a) {
+      const double phi = 2 * M_PI * a / around;
+      const Eigen::Vector3d out(std::cos(phi), std::sin(phi), 0);
+      v->push_back(r * out + Eigen::Vector3d(0, 0, z));
+      n->push_back((out - slope * Eigen::Vector3d::UnitZ()).normalized());
+    }
+  }
+  v->push_back({0, 0, 0.5}), n->push_back(Eigen::Vector3d::UnitZ());
+  const auto at = [&](int k, int a) { return 1 + (k - 1) * around + (a % around); };
+  const int top = static_cast<int>(v->size()) - 1;
+  for (int a = 0; a < around; ++a) {
+    t->push_back({0, at(1, a + 1), at(1, a)});
+    t->push_back({top, at(rings, a), at(rings, a + 1)});
+    for (int k = 1; k < rings; ++k) {
+      t->push_back({at(k, a), at(k, a + 1), at(k + 1, a + 1)});
+      t->push_back({at(k, a), at(k + 1, a + 1), at(k + 1, a)});
+    }
+  }
+}
+
+// Seed 001's self-contact rule (Eq. 6: only points more than 10 cm apart along the surface).
+// A welded dumbbell whose neck is bent at its middle until the upper bulb sinks 2 cm into the
+// lower one: every upper-bulb vertex more than 2 mm inside the lower bulb is a contact (85 of
+// 85), each contact pairs the two bulbs, and none joins points within 10 cm along the surface.
+// Without the rule (a neighbourhood of the vertex alone) the inner side of the bent neck, whose
+// two halves overlap at the kink, adds contacts between points a few centimetres apart along
+// it (8).
+TEST(DeformationGraph, SelfContactsOnlyBetweenPointsFarApartAlongTheSurface) {
+  std::vector<Eigen::Vector3d> v, n;
+  std::vector<Eigen::Vector3i> t;
+  Dumbbell(48, &v, &n, &t);
+  const algorithms::SurfaceNeighbourhoods near = algorithms::GeodesicNeighbourhoods(v, t);
+  const algorithms::SurfaceNeighbourhoods alone = algorithms::GeodesicNeighbourhoods(v, t, 0);
+  // Known neighbourhoods: the south pole reaches the first ring (0.5 cm below the bulb's
+  // bottom, 3 mm along the surface) but not the neck (0.1 m up is about 0.16 m along it).
+  EXPECT_TRUE(near.Contains(0, 1));
+  EXPECT_FALSE(near.Contains(0, static_cast<int>(v.size()) / 2));
+  EXPECT_TRUE(alone.Contains(5, 5));
+  EXPECT_FALSE(alone.Contains(5, 6));
+  for (int i = 0; i < static_cast<int>(v.size()); i += 97)
+    for (int k = near.start[i]; k < near.start[i + 1]; ++k) ASSERT_LE((v[near.vertices[k]] - v[i]).norm(), 0.1 + 1e-12);
+  // Bend: the half above the neck's middle turned about x through the pivot (0, 0, 0.2), so
+  // that the bulbs' centres end 0.18 m apart.
+  const Eigen::Vector3d pivot(0, 0, 0.2);
+  const double bend = M_PI - 2 * std::asin(0.18 / 0.4);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(bend, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::vector<Eigen::Vector3d> p = v, m = n;
+  for (size_t i = 0; i < v.size(); ++i)
+    if (v[i].z() > pivot.z()) p[i] = pivot + r * (v[i] - pivot), m[i] = r * n[i];
+  const Eigen::Vector3d upper_centre = pivot + r * Eigen::Vector3d(0, 0, 0.2);
+  ASSERT_NEAR(upper_centre.norm(), 0.18, 1e-12);
+  const auto contacts = algorithms::FindSelfContacts(p, m, near);
+  int upper_inside = 0, upper_found = 0;
+  std::vector<bool> contact(v.size(), false);
+  for (const auto& c : contacts) {
+    contact[c.vertex] = true;
+    // No pair within 10 cm along the surface: the other point lies outside the vertex's neighbourhood.
+    const int other = static_cast<int>(std::find(p.begin(), p.end(), c.point) - p.begin());
+    ASSERT_LT(other, static_cast<int>(p.size()));
+    EXPECT_FALSE(near.Contains(c.vertex, other));
+    // An upper-bulb vertex meets the lower bulb and the reverse.
+    EXPECT_TRUE((v[c.vertex].z() > 0.3 && v[other].z() < 0.1) || (v[c.vertex].z() < 0.1 && v[other].z() > 0.3))
+        << "contact " << c.vertex << " (z " << v[c.vertex].z() << ") with " << other << " (z " << v[other].z() << ")";
+  }
+  for (size_t i = 0; i < v.size(); ++i)
+    if (v[i].z() > 0.3 && p[i].norm() < 0.1 - 0.002) ++upper_inside, upper_found += contact[i];
+  std::printf("self-contacts: %zu; upper-bulb vertices inside the lower bulb %d, found %d\n", contacts.size(), upper_inside,
+              upper_found);
+  EXPECT_GT(upper_inside, 20);
+  EXPECT_GE(upper_found, 0.9 * upper_inside);
+  const auto everything = algorithms::FindSelfContacts(p, m, alone);
+  int crease = 0;
+  for (const auto& c : everything) {
+    if (v[c.vertex].z() < 0.1 || v[c.vertex].z() > 0.3) continue;
+    ++crease;
+    const int other = static_cast<int>(std::find(p.begin(), p.end(), c.point) - p.begin());
+    EXPECT_TRUE(near.Contains(c.vertex, other)) << "a crease contact within 10 cm along the neck";
+  }
+  std::printf("without the rule: %zu contacts, %d on the bent neck\n", everything.size(), crease);
+  EXPECT_GT(crease, 0);
+  EXPECT_THROW(algorithms::GeodesicNeighbourhoods(v, t, -1), InputError);
+  EXPECT_THROW(algorithms::GeodesicNeighbourhoods(v, {{0, 1, static_cast<int>(v.size())}}), InputError);
+  EXPECT_THROW(algorithms::FindSelfContacts(p, m, algorithms::SurfaceNeighbourhoods{{0}, {}}), InputError);
+  EXPECT_THROW(algorithms::FindSelfContacts(p, m, near, 0.15, 0), InputError);
+}
+
 // A semi-static model's rigid motion (Eq. 1) against the fused inside of a box room seen from
 // its end (walls x = +-0.5, y = +-0.4, the back z = 2, ideal depth): points on three of its
 // walls, started 0.5 degrees and 1.2 cm off (within the truncation, as the previous frame's

@@ -31,6 +31,23 @@ void FitOptions::Check() const {
   KINSIM_THROW_UNLESS(iterations >= 1, "iterations: expected an integer >= 1 (got ", iterations, ")");
 }
 
+namespace {
+
+/// The mesh's edges, both ways, by vertex; InputError (naming `what`) on a vertex out of range.
+std::vector<std::vector<int>> MeshEdges(int nv, const std::vector<Eigen::Vector3i>& triangles, const char* what) {
+  std::vector<std::vector<int>> edges(nv);
+  for (const Eigen::Vector3i& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      KINSIM_THROW_UNLESS(a >= 0 && a < nv && b >= 0 && b < nv, what, ": a triangle's vertex ", a < 0 || a >= nv ? a : b, " of ",
+                          nv);
+      edges[a].push_back(b), edges[b].push_back(a);
+    }
+  return edges;
+}
+
+}  // namespace
+
 DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& vertices, const GraphOptions& o) {
   return BuildDeformationGraph(vertices, {}, o);
 }
@@ -42,16 +59,10 @@ DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& verti
   constexpr int kK = DeformationGraph::kNodesPerVertex;
   const int nv = static_cast<int>(vertices.size());
   // The mesh's edges (both ways, by vertex) and its connected components.
-  std::vector<std::vector<int>> edges(triangles.empty() ? 0 : nv);
+  const std::vector<std::vector<int>> edges = triangles.empty() ? std::vector<std::vector<int>>{}
+                                                                 : MeshEdges(nv, triangles, "deformation graph");
   std::vector<int> component(nv, 0);
   if (!triangles.empty()) {
-    for (const Eigen::Vector3i& t : triangles)
-      for (int k = 0; k < 3; ++k) {
-        const int a = t[k], b = t[(k + 1) % 3];
-        KINSIM_THROW_UNLESS(a >= 0 && a < nv && b >= 0 && b < nv, "deformation graph: a triangle's vertex ", a < 0 || a >= nv ? a : b,
-                            " of ", nv);
-        edges[a].push_back(b), edges[b].push_back(a);
-      }
     std::fill(component.begin(), component.end(), -1);
     for (int start = 0, id = 0; start < nv; ++start) {
       if (component[start] >= 0) continue;
@@ -509,6 +520,76 @@ std::vector<Contact> FindContacts(const std::vector<Eigen::Vector3d>& points, co
     const int j = grid.Nearest(points[i].cast<float>(), reach2);
     if (j < 0 || IntersectionTerm(points[i], normals[i], others[j], other_normals[j]) == 0) continue;
     out.push_back({static_cast<int>(i), others[j], other_normals[j]});
+  }
+  return out;
+}
+
+bool SurfaceNeighbourhoods::Contains(int i, int j) const {
+  return std::binary_search(vertices.begin() + start[i], vertices.begin() + start[i + 1], j);
+}
+
+SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>& vertices,
+                                             const std::vector<Eigen::Vector3i>& triangles, double radius) {
+  KINSIM_THROW_UNLESS(std::isfinite(radius) && radius >= 0, "surface neighbourhoods: radius ", radius, " m");
+  const int nv = static_cast<int>(vertices.size());
+  const std::vector<std::vector<int>> edges = MeshEdges(nv, triangles, "surface neighbourhoods");
+  SurfaceNeighbourhoods out;
+  out.start.reserve(nv + 1);
+  out.start.push_back(0);
+  // Dijkstra from each vertex, cut at the radius; the distances and the queue are reused.
+  std::vector<double> distance(nv, std::numeric_limits<double>::infinity());
+  std::vector<int> reached;
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  for (int i = 0; i < nv; ++i) {
+    distance[i] = 0, reached.assign(1, i), queue.emplace(0.0, i);
+    while (!queue.empty()) {
+      const auto [d, v] = queue.top();
+      queue.pop();
+      if (d > distance[v]) continue;
+      for (const int w : edges[v]) {
+        const double dw = d + (vertices[w] - vertices[v]).norm();
+        if (dw > radius || dw >= distance[w]) continue;
+        if (distance[w] == std::numeric_limits<double>::infinity()) reached.push_back(w);
+        distance[w] = dw, queue.emplace(dw, w);
+      }
+    }
+    std::sort(reached.begin(), reached.end());
+    out.vertices.insert(out.vertices.end(), reached.begin(), reached.end());
+    out.start.push_back(static_cast<int>(out.vertices.size()));
+    for (const int v : reached) distance[v] = std::numeric_limits<double>::infinity();
+  }
+  return out;
+}
+
+std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                                      const SurfaceNeighbourhoods& near, double reach, double depth) {
+  KINSIM_THROW_UNLESS(std::isfinite(reach) && reach > 0 && std::isfinite(depth) && depth > 0, "self-contacts: reach ", reach,
+                      " m, depth ", depth, " m");
+  KINSIM_THROW_UNLESS(points.size() == normals.size() && near.start.size() == points.size() + 1,
+                      "self-contacts: ", normals.size(), " normals and ", near.start.size() - 1, " neighbourhoods for ",
+                      points.size(), " points");
+  std::vector<Contact> out;
+  std::vector<Eigen::Vector3f> cloud;
+  cloud.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) cloud.push_back(p.cast<float>());
+  BucketGrid grid;
+  grid.Build(cloud, static_cast<float>(reach / 4));
+  const float reach2 = static_cast<float>(reach * reach);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int self = static_cast<int>(i);
+    const int j = grid.Nearest(cloud[i], reach2, [&](int k) { return !near.Contains(self, k); });
+    // On one surface the nearest vertex outside the neighbourhood need not be a closest point:
+    // on any convex part IntersectionTerm's condition holds for every chord, and a thin part's
+    // far side (a neck seen from under the head) has the near side behind its tangent plane. A
+    // side of the body pressed into another lies behind it, at most `depth` and within 60
+    // degrees of its inward normal, and the two face each other (their normals oppose).
+    if (j < 0) continue;
+    const Eigen::Vector3d d = points[i] - points[j];
+    if (d.norm() > depth || normals[i].dot(normals[j]) >= 0 || normals[j].dot(d) > -0.5 * d.norm() ||
+        IntersectionTerm(points[i], normals[i], points[j], normals[j]) == 0)
+      continue;
+    out.push_back({self, points[j], normals[j]});
   }
   return out;
 }

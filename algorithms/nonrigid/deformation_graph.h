@@ -101,6 +101,30 @@ std::vector<Contact> FindContacts(const std::vector<Eigen::Vector3d>& points, co
                                   const std::vector<Eigen::Vector3d>& others, const std::vector<Eigen::Vector3d>& other_normals,
                                   double reach = 0.15);
 
+/// Each vertex's surface neighbourhood: the vertices within `radius` of it along the mesh's
+/// edges (itself included), ascending, as compressed rows. Seed 001's self-contact rule (Eq. 6)
+/// lets a surface intersect itself only between points farther apart along it than 10 cm, so
+/// that the two sides of a crease (an elbow bent, a fold of cloth) do not push each other.
+struct SurfaceNeighbourhoods {
+  std::vector<int> start;     // per vertex, and one past the last: its range in `vertices`
+  std::vector<int> vertices;
+  bool Contains(int i, int j) const;  // whether j lies within i's neighbourhood
+};
+/// InputError on a triangle naming a vertex out of range or a radius < 0.
+SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>& vertices,
+                                             const std::vector<Eigen::Vector3i>& triangles, double radius = 0.10);
+
+/// A deformed surface's contacts with itself: for each of `points` (the surface's vertices,
+/// deformed; outward `normals`) its nearest other vertex within `reach` outside its reference
+/// neighbourhood (`near`, from the undeformed mesh: the topology does not change), kept when the
+/// two intersect by IntersectionTerm's condition, the vertex lies at most `depth` behind the
+/// other and within 60 degrees of its inward normal, and their normals oppose (n . n' < 0):
+/// the nearest point outside a neighbourhood need not be a closest point, on a convex part of
+/// one surface the condition alone holds for any two points, and a thin part's far side has
+/// its near side behind its tangent plane. `depth` bounds how far a tracked frame can sink in.
+std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
+                                      const SurfaceNeighbourhoods& near, double reach = 0.15, double depth = 0.03);
+
 /// Fits `transforms` with E_rot, E_reg and w_data times E_insct over `contacts` (each vertex
 /// pushed onto its contact's tangent plane while it intersects; the contacts held fixed, as an
 /// ICP step holds its correspondences). `normals`: the reference's outward vertex normals.
