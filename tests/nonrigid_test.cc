@@ -447,6 +447,62 @@ TEST(DeformationGraph, SelfContactsOnlyBetweenPointsFarApartAlongTheSurface) {
   EXPECT_THROW(algorithms::FindSelfContacts(p, m, near, 0.15, 0), InputError);
 }
 
+// The self-contacts drive E_insct as the contacts with another surface do: the bent dumbbell's
+// graph (geodesic, 4 cm nodes) starts in the bent pose, and rounds of FindSelfContacts and
+// FitApart lift the upper bulb out of the lower one (2 cm deep at first) to within 1 mm.
+TEST(DeformationGraph, SelfContactsPushABentBodyOutOfItself) {
+  std::vector<Eigen::Vector3d> v, n;
+  std::vector<Eigen::Vector3i> t;
+  Dumbbell(48, &v, &n, &t);
+  const algorithms::SurfaceNeighbourhoods near = algorithms::GeodesicNeighbourhoods(v, t);
+  const DeformationGraph g = algorithms::BuildDeformationGraph(v, t, algorithms::GraphOptions{0.04});
+  const Eigen::Vector3d pivot(0, 0, 0.2);
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(M_PI - 2 * std::asin(0.18 / 0.4), Eigen::Vector3d::UnitX()).toRotationMatrix();
+  std::vector<NodeTransform> x(g.nodes.size());
+  for (size_t j = 0; j < g.nodes.size(); ++j)
+    if (g.nodes[j].z() > pivot.z()) x[j].a = r, x[j].t = pivot + r * (g.nodes[j] - pivot) - g.nodes[j];
+  std::vector<Eigen::Vector3d> p(v.size()), m(v.size());
+  const auto deform = [&] {
+    for (size_t i = 0; i < v.size(); ++i) {
+      p[i] = algorithms::Deform(g, x, static_cast<int>(i), v[i]);
+      Eigen::Vector3d k = Eigen::Vector3d::Zero();
+      for (int q = 0; q < DeformationGraph::kNodesPerVertex && g.vertex_nodes[i][q] >= 0; ++q)
+        k += g.vertex_weights[i][q] * (x[g.vertex_nodes[i][q]].a * n[i]);
+      m[i] = k.normalized();
+    }
+  };
+  // How deep the upper bulb is in the lower one: 0.1 m less the upper vertices' nearest
+  // distance to the lower bulb's centre (each lower-bulb vertex less 0.1 m along its normal,
+  // averaged).
+  const auto deepest = [&] {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (v[i].z() < 0.1) c += p[i] - 0.1 * m[i], ++count;
+    c /= count;
+    double depth = 0;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (v[i].z() > 0.3) depth = std::max(depth, 0.1 - (p[i] - c).norm());
+    return depth;
+  };
+  deform();
+  const double before = deepest();
+  EXPECT_GT(before, 0.015);
+  const size_t first = algorithms::FindSelfContacts(p, m, near).size();
+  EXPECT_GT(first, 50u);
+  size_t last = first;
+  for (int round = 0; round < 10 && last > 0; ++round) {
+    algorithms::FitApart(g, v, n, algorithms::FindSelfContacts(p, m, near), {}, &x);
+    deform();
+    last = algorithms::FindSelfContacts(p, m, near).size();
+  }
+  const double after = deepest();
+  std::printf("self-contacts: %zu at first, %zu after; upper bulb %.2f mm inside the lower (was %.2f mm)\n", first, last,
+              1000 * after, 1000 * before);
+  EXPECT_EQ(last, 0u);
+  EXPECT_LT(after, 0.001);
+}
+
 // A semi-static model's rigid motion (Eq. 1) against the fused inside of a box room seen from
 // its end (walls x = +-0.5, y = +-0.4, the back z = 2, ideal depth): points on three of its
 // walls, started 0.5 degrees and 1.2 cm off (within the truncation, as the previous frame's
