@@ -28,7 +28,7 @@ kinsim_add_test(fusion_test
 
 kinsim_add_test(nonrigid_test
   SRCS nonrigid_test.cc
-  LINK_LIBS kinsim_nonrigid kinsim_fusion Ceres::ceres
+  LINK_LIBS kinsim_nonrigid kinsim_fusion kinsim_sim Ceres::ceres
   LABELS quick)
 
 # KINECT.md's checks of the noise models (statistics over seeds): the accuracy label.

@@ -16,6 +16,7 @@
 #include "core/camera.h"
 #include "core/check.h"
 #include "core/image.h"
+#include "sim/human.h"
 
 namespace kinsim {
 namespace {
@@ -196,6 +197,42 @@ TEST(DeformationGraph, RecoversATwistedCylinderAndARigidMotion) {
   algorithms::FitOptions bad;
   bad.w_reg = -1;
   EXPECT_THROW(algorithms::FitToTargets(g, v, moved, bad, &y), InputError);
+}
+
+// Seed 001's Fig. 4: a graph built on the procedural human with its arms folded joins the arms
+// to the chest where they lie on it (4C); built in the open pose (the seed's reference) only
+// the shoulders, hips and thighs join the regions (torso and head, each arm, each leg): a
+// third fewer edges cross them. With distances along the mesh (each capsule a surface of its
+// own) none does.
+TEST(DeformationGraph, AGraphBuiltWithTheArmsFoldedJoinsArmAndChest) {
+  const auto share = [](const std::string& pose, bool geodesic) {
+    sim::HumanSpec spec;
+    spec.keys = {{0, pose, {}}};
+    sim::Mesh mesh;
+    const sim::Skin skin = sim::MakeHuman(spec, &mesh);
+    std::vector<Eigen::Vector3d> v;
+    std::vector<Eigen::Vector3i> t;
+    for (const Eigen::Vector3f& p : mesh.parts[0].positions) v.push_back(p.cast<double>());
+    for (const auto& tri : mesh.parts[0].triangles) t.push_back(tri.cast<int>());
+    // Regions: the torso with the head, each arm, each leg (the parts within one are joined in
+    // any pose).
+    std::vector<int> parts;
+    for (const uint8_t p : skin.vertex_part[0]) {
+      const std::string& name = skin.part_names[p];
+      const bool left = name.rfind("l_", 0) == 0, right = name.rfind("r_", 0) == 0;
+      const bool arm = name.find("arm") != std::string::npos || name.find("hand") != std::string::npos;
+      parts.push_back(!left && !right ? 0 : (arm ? 1 : 3) + right);
+    }
+    const DeformationGraph g = geodesic ? algorithms::BuildDeformationGraph(v, t) : algorithms::BuildDeformationGraph(v);
+    return algorithms::CrossPartEdgeShare(g, parts);
+  };
+  const double folded = share("fold_arms", false), open = share("open", false);
+  std::printf("edges across body parts: %.1f %% folded, %.1f %% open; along the mesh %.1f %%\n", 100 * folded, 100 * open,
+              100 * share("fold_arms", true));
+  EXPECT_GT(folded, 1.25 * open);  // 13.6 % against 10.0 % measured
+  EXPECT_EQ(share("fold_arms", true), 0.0);
+  EXPECT_THROW(algorithms::CrossPartEdgeShare(algorithms::BuildDeformationGraph(std::vector<Eigen::Vector3d>{{0, 0, 0}, {1, 0, 0}}), {0}),
+               InputError);
 }
 
 /// The cost's analytic Jacobian at `blocks` against central differences of `step` in each

@@ -164,7 +164,22 @@ DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& verti
     std::sort(n.begin(), n.end());
     n.erase(std::unique(n.begin(), n.end()), n.end());
   }
+  g.node_vertices = std::move(node_vertex);
   return g;
+}
+
+double CrossPartEdgeShare(const DeformationGraph& graph, const std::vector<int>& vertex_part) {
+  KINSIM_THROW_UNLESS(vertex_part.size() == graph.vertex_nodes.size() && graph.node_vertices.size() == graph.nodes.size(),
+                      "edge share: ", vertex_part.size(), " parts for ", graph.vertex_nodes.size(), " vertices, ",
+                      graph.node_vertices.size(), " sampled vertices for ", graph.nodes.size(), " nodes");
+  size_t edges = 0, across = 0;
+  for (size_t j = 0; j < graph.neighbours.size(); ++j)
+    for (const int k : graph.neighbours[j]) {
+      if (k <= static_cast<int>(j)) continue;
+      ++edges;
+      across += vertex_part[graph.node_vertices[j]] != vertex_part[graph.node_vertices[k]];
+    }
+  return edges ? static_cast<double>(across) / edges : 0.0;
 }
 
 Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,

@@ -23,7 +23,15 @@ struct DeformationGraph {
   std::vector<std::vector<int>> neighbours;      // per node, ascending
   std::vector<std::array<int, kNodesPerVertex>> vertex_nodes;  // per vertex; -1 past the nodes there are
   std::vector<std::array<double, kNodesPerVertex>> vertex_weights;
+  std::vector<int> node_vertices;                // per node, the vertex it was sampled at
 };
+
+/// The share of the graph's edges (node pairs that are neighbours, each counted once) whose two
+/// nodes were sampled on different parts (`vertex_part`, per vertex): seed 001's Fig. 4, where
+/// a graph built on a reference with the arms folded joins arm and chest (4C) and one built in
+/// the open pose does not (4E). 0 for a graph without edges; InputError on a part per vertex
+/// missing.
+double CrossPartEdgeShare(const DeformationGraph& graph, const std::vector<int>& vertex_part);
 
 /// One node's transform; the identity leaves the surface where it is.
 struct NodeTransform {
