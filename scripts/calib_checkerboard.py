@@ -55,46 +55,46 @@ def reach(z, rot, dx, dh):
     return lo
 
 
+def attitude(n, sweep):
+    """The n-th pose's roll, pitch and yaw (deg): turned +-12 deg in its plane, tipped by up to
+    5 deg, and every other pose turned 15 deg about the vertical, the pattern shifted by sweep."""
+    roll = 90 + {0: 12, 1: -12, 2: 0}[(n + sweep) % 3]
+    pitch = (n * 37) % 11 - 5
+    yaw = (15 if n % 4 < 2 else -15) if (n + sweep) % 2 else 0
+    return roll, pitch, yaw
+
+
 def poses():
     out = []
     for sweep in range(2):
         for i in range(9):
             z = 0.8 + 0.4 * i
-            for corner in (False, True):
-                # A grid across the view, its outer positions at the edges; then the four corners.
-                n = len(out)
-                roll = 90 + {0: 12, 1: -12, 2: 0}[(n + sweep) % 3]
-                pitch = (n * 37) % 11 - 5
-                yaw = (15 if n % 4 < 2 else -15) if (n + sweep) % 2 else 0
-                rot = rotation(roll, pitch, yaw)
-                if corner:
-                    for sx, sh in ((-1, -1), (1, -1), (-1, 1), (1, 1)):
-                        d = math.hypot(1, 1)
-                        r = reach(z, rot, sx / d, sh / d)
-                        if r is not None and r > 0:
-                            out.append((sx * r / d, z, CAMERA[2] + sh * r / d, roll, pitch, yaw))
-                    continue
-                left, right = reach(z, rot, -1, 0), reach(z, rot, 1, 0)
-                down, up = reach(z, rot, 0, -1), reach(z, rot, 0, 1)
-                if None in (left, right, down, up):
-                    continue  # the board does not fit the view at this distance and attitude
+            # A grid across the view, its outer positions at the edges, sized by the reach of
+            # the attitude the grid starts with.
+            rot = rotation(*attitude(len(out), sweep))
+            left, right = reach(z, rot, -1, 0), reach(z, rot, 1, 0)
+            down, up = reach(z, rot, 0, -1), reach(z, rot, 0, 1)
+            if None not in (left, right, down, up):  # else the board does not fit the view here
                 nx = max(2, min(7, 1 + round((left + right) / STEP)))
                 nh = max(2, min(6, 1 + round((down + up) / STEP)))
                 for j in range(nh):
                     for k in range(nx):
                         x = -left + (left + right) * k / (nx - 1)
                         h = -down + (down + up) * j / (nh - 1)
-                        n = len(out)
-                        roll_k = 90 + {0: 12, 1: -12, 2: 0}[(n + sweep) % 3]
-                        pitch_k = (n * 37) % 11 - 5
-                        yaw_k = (15 if n % 4 < 2 else -15) if (n + sweep) % 2 else 0
-                        rot_k = rotation(roll_k, pitch_k, yaw_k)
+                        att = attitude(len(out), sweep)
                         # Each pose's own attitude may not fit where the grid's did: pull it in.
                         s = 1.0
-                        while s > 0 and not inside((s * x, z, CAMERA[2] + s * h), rot_k):
+                        while s > 0 and not inside((s * x, z, CAMERA[2] + s * h), rotation(*att)):
                             s -= 0.02
                         if s > 0:
-                            out.append((s * x, z, CAMERA[2] + s * h, roll_k, pitch_k, yaw_k))
+                            out.append((s * x, z, CAMERA[2] + s * h) + att)
+            # The four corners of the view, in one attitude.
+            att = attitude(len(out), sweep)
+            d = math.hypot(1, 1)
+            for sx, sh in ((-1, -1), (1, -1), (-1, 1), (1, 1)):
+                r = reach(z, rotation(*att), sx / d, sh / d)
+                if r is not None and r > 0:
+                    out.append((sx * r / d, z, CAMERA[2] + sh * r / d) + att)
         # Near the sensor a board square-on cannot bring its squares near the image's edges:
         # turned away at the edges (the outer side receding) it reaches further out. Turned
         # about both axes at once (towards a corner) OpenCV rarely finds it, and its failed
