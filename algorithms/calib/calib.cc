@@ -290,10 +290,10 @@ class BoardCalibration final : public DepthCalibrator {
     const Eigen::Isometry3d depth_from_board = frame.rgb_from_depth.inverse() * rgb_from_board;
     const Eigen::Vector3d n = depth_from_board.linear().col(2);
     const double offset = n.dot(depth_from_board.translation());  // n . p = offset on the board
-    // A sample: pixel (u, v) against the plane's depth along its ray, or none.
-    const auto sample = [&](int u, int v, const Eigen::Vector3d& ray) {
+    // A sample: pixel (u, v), whose ray (u - cx) / fx, (v - cy) / fy, 1 has `along` = n . ray,
+    // against the plane's depth offset / along, or none.
+    const auto sample = [&](int u, int v, double along) {
       const float z = frame.depth_m(u, v);
-      const double along = n.dot(ray);
       if (z <= 0 || along <= 1e-6) return;
       // sigma_z = 1.2 mm + 1.9 mm/m^2 (z - 0.4)^2 (Nguyen et al. 2012), the board's pose
       // from its corners degrading alike with distance.
@@ -320,7 +320,7 @@ class BoardCalibration final : public DepthCalibrator {
           const double along = n.dot(r);
           if (along <= 1e-6) continue;
           const Eigen::Vector3d q = origin + board_from_depth * (offset / along * r);  // where the ray meets the board
-          if (std::abs(q.x()) <= hx && std::abs(q.y()) <= hy) sample(u, v, r);
+          if (std::abs(q.x()) <= hx && std::abs(q.y()) <= hy) sample(u, v, along);
         }
       return;
     }
@@ -331,7 +331,7 @@ class BoardCalibration final : public DepthCalibrator {
       const Eigen::Vector2d px = d.Project(p);
       const int u0 = static_cast<int>(std::lround(px.x())), v0 = static_cast<int>(std::lround(px.y()));
       for (int v = std::max(0, v0 - w); v <= std::min(d.height - 1, v0 + w); ++v)
-        for (int u = std::max(0, u0 - w); u <= std::min(d.width - 1, u0 + w); ++u) sample(u, v, ray(u, v));
+        for (int u = std::max(0, u0 - w); u <= std::min(d.width - 1, u0 + w); ++u) sample(u, v, n.dot(ray(u, v)));
     }
   }
 
