@@ -481,7 +481,7 @@ TEST(DeformationGraph, SelfContactsOnlyBetweenPointsFarApartAlongTheSurface) {
   EXPECT_THROW(algorithms::GeodesicNeighbourhoods(v, t, -1), InputError);
   EXPECT_THROW(algorithms::GeodesicNeighbourhoods(v, {{0, 1, static_cast<int>(v.size())}}), InputError);
   EXPECT_THROW(algorithms::FindSelfContacts(p, m, algorithms::SurfaceNeighbourhoods{{0}, {}}), InputError);
-  EXPECT_THROW(algorithms::FindSelfContacts(p, m, near, 0.15, 0), InputError);
+  EXPECT_THROW(algorithms::FindSelfContacts(p, m, near, 0), InputError);
 }
 
 // The self-contacts drive E_insct as the contacts with another surface do: the bent dumbbell's

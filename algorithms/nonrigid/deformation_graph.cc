@@ -578,9 +578,8 @@ SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>&
 }
 
 std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                                      const SurfaceNeighbourhoods& near, double reach, double depth) {
-  KINSIM_THROW_UNLESS(std::isfinite(reach) && reach > 0 && std::isfinite(depth) && depth > 0, "self-contacts: reach ", reach,
-                      " m, depth ", depth, " m");
+                                      const SurfaceNeighbourhoods& near, double depth) {
+  KINSIM_THROW_UNLESS(std::isfinite(depth) && depth > 0, "self-contacts: depth ", depth, " m");
   KINSIM_THROW_UNLESS(points.size() == normals.size() && near.start.size() == points.size() + 1,
                       "self-contacts: ", normals.size(), " normals and ", near.start.size() - 1, " neighbourhoods for ",
                       points.size(), " points");
@@ -589,19 +588,19 @@ std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points
   cloud.reserve(points.size());
   for (const Eigen::Vector3d& p : points) cloud.push_back(p.cast<float>());
   BucketGrid grid;
-  grid.Build(cloud, static_cast<float>(reach / 4));
-  const float reach2 = static_cast<float>(reach * reach);
+  grid.Build(cloud, static_cast<float>(depth));
+  const float depth2 = static_cast<float>(depth * depth);
   for (size_t i = 0; i < points.size(); ++i) {
     const int self = static_cast<int>(i);
-    const int j = grid.Nearest(cloud[i], reach2, [&](int k) { return !near.Contains(self, k); });
+    const int j = grid.Nearest(cloud[i], depth2, [&](int k) { return !near.Contains(self, k); });
+    if (j < 0) continue;
     // On one surface the nearest vertex outside the neighbourhood need not be a closest point:
     // on any convex part IntersectionTerm's condition holds for every chord, and a thin part's
     // far side (a neck seen from under the head) has the near side behind its tangent plane. A
-    // side of the body pressed into another lies behind it, at most `depth` and within 60
-    // degrees of its inward normal, and the two face each other (their normals oppose).
-    if (j < 0) continue;
+    // side of the body pressed into another lies behind it, within 60 degrees of its inward
+    // normal, and the two face each other (their normals oppose).
     const Eigen::Vector3d d = points[i] - points[j];
-    if (d.norm() > depth || normals[i].dot(normals[j]) >= 0 || normals[j].dot(d) > -0.5 * d.norm() ||
+    if (normals[i].dot(normals[j]) >= 0 || normals[j].dot(d) > -0.5 * d.norm() ||
         IntersectionTerm(points[i], normals[i], points[j], normals[j]) == 0)
       continue;
     out.push_back({self, points[j], normals[j]});

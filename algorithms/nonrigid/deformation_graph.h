@@ -123,15 +123,16 @@ SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>&
                                              const std::vector<Eigen::Vector3i>& triangles, double radius = 0.10);
 
 /// A deformed surface's contacts with itself: for each of `points` (the surface's vertices,
-/// deformed; outward `normals`) its nearest other vertex within `reach` outside its reference
+/// deformed; outward `normals`) its nearest other vertex within `depth` outside its reference
 /// neighbourhood (`near`, from the undeformed mesh: the topology does not change), kept when the
-/// two intersect by IntersectionTerm's condition, the vertex lies at most `depth` behind the
-/// other and within 60 degrees of its inward normal, and their normals oppose (n . n' < 0):
-/// the nearest point outside a neighbourhood need not be a closest point, on a convex part of
-/// one surface the condition alone holds for any two points, and a thin part's far side has
-/// its near side behind its tangent plane. `depth` bounds how far a tracked frame can sink in.
+/// two intersect by IntersectionTerm's condition, the vertex lies within 60 degrees of the
+/// other's inward normal, and their normals oppose (n . n' < 0): the nearest point outside a
+/// neighbourhood need not be a closest point, on a convex part of one surface the condition
+/// alone holds for any two points, and a thin part's far side has its near side behind its
+/// tangent plane. `depth` (not the 15 cm search of contacts between surfaces) bounds how far a
+/// tracked frame can sink into itself. InputError on mismatched sizes or depth <= 0.
 std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                                      const SurfaceNeighbourhoods& near, double reach = 0.15, double depth = 0.03);
+                                      const SurfaceNeighbourhoods& near, double depth = 0.03);
 
 /// Fits `transforms` with E_rot, E_reg and w_data times E_insct over `contacts` (each vertex
 /// pushed onto its contact's tangent plane while it intersects; the contacts held fixed, as an
