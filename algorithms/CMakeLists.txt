@@ -31,7 +31,7 @@ kinsim_add_family(colorseg SRCS colorseg/colorseg.cc LINK_LIBS opencv_core openc
 kinsim_add_family(calib SRCS calib/calib.cc LINK_LIBS opencv_core opencv_imgproc opencv_calib3d)
 kinsim_add_family(fusion SRCS fusion/tsdf.cc fusion/fusion.cc LINK_LIBS TBB::tbb)
 kinsim_add_family(prescan SRCS prescan/prescan.cc LINK_LIBS kinsim_fusion)
-kinsim_add_family(nonrigid SRCS nonrigid/deformation_graph.cc LINK_LIBS kinsim_fusion Ceres::ceres)
+kinsim_add_family(nonrigid SRCS nonrigid/deformation_graph.cc nonrigid/tracker.cc LINK_LIBS kinsim_fusion Ceres::ceres TBB::tbb)
 if(KINSIM_MARCH_FLAG)  # Ceres' inline Eigen code, as the PCL families': baseline x86-64 like Debian's library
   target_compile_options(kinsim_nonrigid PRIVATE -march=x86-64 -mtune=generic)
 endif()
@@ -40,4 +40,4 @@ kinsim_add_family(pipelines SRCS pipelines/pipeline.cc LINK_LIBS kinsim_objects 
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
   PUBLIC_LINK_LIBS kinsim_planes kinsim_objects kinsim_register kinsim_dynamic kinsim_track kinsim_pose
-                   kinsim_colorseg kinsim_calib kinsim_fusion kinsim_prescan kinsim_pipelines)
+                   kinsim_colorseg kinsim_calib kinsim_fusion kinsim_prescan kinsim_nonrigid kinsim_pipelines)

@@ -2,6 +2,7 @@
 #include "algorithms/colorseg/colorseg.h"
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
+#include "algorithms/nonrigid/tracker.h"
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
 #include "algorithms/planes/planes.h"
@@ -27,6 +28,7 @@ Registry& GlobalRegistry() {
     RegisterCalib(*r);
     RegisterFusion(*r);
     RegisterPrescan(*r);
+    RegisterNonrigid(*r);
     return r;
   }();
   return *registry;

@@ -147,6 +147,10 @@ struct SurfaceSamples {
   float spacing = 0.005f;
 };
 
+/// The closest point to p on triangle (a, b, c) (Ericson, Real-Time Collision Detection, 5.1.5).
+Eigen::Vector3f ClosestOnTriangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                                  const Eigen::Vector3f& c);
+
 /// A triangle mesh against the true surface. A vertex's distance is to the nearest sample's
 /// disk: its distance to the sample's tangent plane, plus how far it lies beyond the disk's rim
 /// along it (exact for flat parts however sparse the samples; a point-to-point distance would

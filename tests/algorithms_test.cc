@@ -18,6 +18,7 @@
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
 #include "algorithms/planes/planes.h"
+#include "algorithms/nonrigid/tracker.h"
 #include "algorithms/prescan/prescan.h"
 #include "algorithms/pose/pose.h"
 #include "algorithms/register/register.h"
@@ -268,6 +269,34 @@ const std::map<std::string, TaskDriver>& Drivers() {
           return out.str();
         },
         "0 0 0;"}},  // nothing fused in blank frames
+      {"nonrigid",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // A patch of the wall of Frames()' first frame, 1 cm before it, as the body; per frame
+          // its vertices' mean motion (um): the fit pulls it onto the wall, and blank frames
+          // leave it where it is.
+          BodyReference body;
+          const RgbdFrame& f0 = Frames()[0];
+          for (int v = 200; v < 280; v += 4)
+            for (int u = 280; u < 360; u += 4) {
+              const float z = f0.depth_m(u, v);
+              if (!(z > 0)) continue;
+              const Eigen::Vector3d p = f0.depth_camera.Unproject(u, v, z).cast<double>();
+              body.vertices.push_back(p * ((p.z() - 0.01) / p.z())), body.normals.push_back(-p.normalized());
+            }
+          auto out = DigestStream();
+          auto a = r.MakeAs<NonrigidTracker>(info.name);
+          a->Start({body});
+          for (const auto& f : frames) {
+            RigFrame rig;
+            rig.sensors.push_back(f);
+            a->Track(rig);
+            double sum = 0;
+            for (size_t i = 0; i < body.vertices.size(); ++i) sum += (a->Vertices(0)[i] - body.vertices[i]).norm();
+            out << std::lround(1e6 * sum / body.vertices.size()) << ';';
+          }
+          return out.str();
+        },
+        "0;0;"}},  // nothing observed: the body stays
       {"pipeline",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           // The whole system with the crate as its database: planes, objects, tracks per frame.

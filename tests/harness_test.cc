@@ -1008,23 +1008,26 @@ TEST(Bundled, EveryScenarioLoadsAndEverySuiteResolves) {
 TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
   // A scene with ground truth for every task: planes, a template crate (objects, register,
   // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
-  // random_* keys are written too; a calibrated device (calib); every task listed (fusion is
-  // scored only where a scenario asks for it).
+  // random_* keys are written too; a calibrated device (calib); a person (nonrigid); every task
+  // listed (fusion and nonrigid are scored only where a scenario asks for them).
   TempDir dir;
   std::string scene = CornerScenario("all", "statistical", 3);
   scene.replace(scene.find("{name: crate, class: stationary,"), 32, "{name: crate, class: stationary, template: true,");
   WriteText(dir / "all.yaml", scene +
                                   "  - {name: ball, class: dynamic, shape: {sphere: {radius: 0.11}}, material: {color: "
                                   "[1.0, 0.35, 0.0]}, motion: {ballistic: {position: [-0.3, 2.0, 1.2], velocity: [0.3, "
-                                  "0, 0]}}}\nrandom_poses: 2\ndepth_calibration: global_linear\n"
-                                  "tasks: [planes, objects, dynamic, track, register, pose, colorseg, pipeline, calib, fusion, prescan]\n");
+                                  "0, 0]}}}\n  - {name: person, class: human, shape: {human: {height: 1.6, keyframes: [{t: 0, "
+                                  "pose: open}, {t: 0.1, pose: fold_arms}]}}, pose: {position: [-0.7, 2.3, 0]}}\n"
+                                  "random_poses: 2\ndepth_calibration: global_linear\n"
+                                  "tasks: [planes, objects, dynamic, track, register, pose, colorseg, pipeline, calib, fusion, prescan, "
+                                  "nonrigid]\n");
   // One fast variant per task is enough to see its keys (a task's variants share its evaluator;
   // pose at 3 DOF writes the most).
   const std::map<std::string, std::string> variant_of = {
       {"planes", "planes.ransac"},     {"objects", "objects.euclidean"}, {"dynamic", "dynamic.framediff"},
       {"track", "track.meanshift"},    {"register", "register.upright_icp"}, {"pose", "pose.icp.3dof"},
       {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}, {"calib", "calib.regional_quadratic"},
-      {"fusion", "fusion.tsdf"},       {"prescan", "prescan.room"}};
+      {"fusion", "fusion.tsdf"},       {"prescan", "prescan.room"},          {"nonrigid", "nonrigid.unified"}};
   std::vector<std::string> globs;
   for (const auto& t : TaskSpecs()) {
     ASSERT_TRUE(variant_of.count(t.name)) << "add a variant of task " << t.name << " to this test";

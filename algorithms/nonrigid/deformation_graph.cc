@@ -194,6 +194,18 @@ Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTran
   return out;
 }
 
+Eigen::Vector3d DeformNormal(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
+                             const Eigen::Vector3d& n) {
+  Eigen::Vector3d out = Eigen::Vector3d::Zero();
+  for (int k = 0; k < DeformationGraph::kNodesPerVertex; ++k) {
+    const int j = graph.vertex_nodes[i][k];
+    if (j < 0) break;
+    out += graph.vertex_weights[i][k] * (transforms[j].a * n);
+  }
+  const double norm = out.norm();
+  return norm > 0 ? Eigen::Vector3d(out / norm) : n;
+}
+
 double RotationEnergy(const std::vector<NodeTransform>& transforms, double det_weight) {
   double e = 0;
   for (const NodeTransform& x : transforms)
@@ -459,6 +471,19 @@ FitReport Solve(ceres::Problem* problem, int iterations, ceres::LinearSolverType
   ceres::Solver::Options so;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = solver;
+  // Eigen's simplicial Cholesky: one thread, the same factor whatever the machine (CHOLMOD's
+  // supernodal factor runs on threaded BLAS, whose spinning threads cost more than they gain on
+  // a few thousand unknowns).
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE))
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+  if (solver == ceres::CGNR) {
+    // Each step's normal equations solved by Jacobi-preconditioned conjugate gradients, to a
+    // residual a thousandth of the start's: the graph's thousands of unknowns factor in tens
+    // of ms, and a warm-started step needs a few dozen products with J.
+    so.preconditioner_type = ceres::JACOBI;
+    so.max_linear_solver_iterations = 100;
+    so.eta = 1e-3;
+  }
   so.max_num_iterations = iterations;
   so.num_threads = 1;
   so.logging_type = ceres::SILENT;
@@ -494,7 +519,7 @@ FitReport Fit(const DeformationGraph& graph, size_t vertices, const FitOptions& 
         problem.AddResidualBlock(deformation::RegularizationCost(o.w_reg, graph.nodes[j], graph.nodes[k]).release(), nullptr,
                                  (*x)[j].a.data(), (*x)[j].t.data(), (*x)[k].t.data());
   if (o.w_data > 0) add_data(&problem);
-  return Solve(&problem, o.iterations, ceres::SPARSE_NORMAL_CHOLESKY, "deformation fit");
+  return Solve(&problem, o.iterations, o.conjugate_gradients ? ceres::CGNR : ceres::SPARSE_NORMAL_CHOLESKY, "deformation fit");
 }
 
 }  // namespace
@@ -577,6 +602,45 @@ SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>&
   return out;
 }
 
+SurfaceNeighbourhoods EuclideanNeighbourhoods(const std::vector<Eigen::Vector3d>& vertices, double radius) {
+  KINSIM_THROW_UNLESS(std::isfinite(radius) && radius >= 0, "surface neighbourhoods: radius ", radius, " m");
+  SurfaceNeighbourhoods out;
+  out.start.reserve(vertices.size() + 1);
+  out.start.push_back(0);
+  if (vertices.empty()) return out;
+  // Cells of the radius: a vertex's neighbours lie in the 27 cells around its own.
+  const double cell = std::max(radius, 1e-6);
+  Eigen::Vector3d lo = vertices[0];
+  for (const Eigen::Vector3d& v : vertices) lo = lo.cwiseMin(v);
+  std::unordered_map<uint64_t, std::vector<int>> cells;
+  const auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<uint64_t>(c.x() & 0x1fffff) << 42) | (static_cast<uint64_t>(c.y() & 0x1fffff) << 21) |
+           static_cast<uint64_t>(c.z() & 0x1fffff);
+  };
+  std::vector<Eigen::Vector3i> cell_of(vertices.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    cell_of[i] = ((vertices[i] - lo) / cell).array().floor().cast<int>();
+    cells[key(cell_of[i])].push_back(static_cast<int>(i));
+  }
+  const double radius2 = radius * radius;
+  std::vector<int> near;
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    near.clear();
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells.find(key(cell_of[i] + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (const int j : it->second)
+            if ((vertices[j] - vertices[i]).squaredNorm() <= radius2) near.push_back(j);
+        }
+    std::sort(near.begin(), near.end());
+    out.vertices.insert(out.vertices.end(), near.begin(), near.end());
+    out.start.push_back(static_cast<int>(out.vertices.size()));
+  }
+  return out;
+}
+
 std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
                                       const SurfaceNeighbourhoods& near, double depth) {
   KINSIM_THROW_UNLESS(std::isfinite(depth) && depth > 0, "self-contacts: depth ", depth, " m");
@@ -608,18 +672,27 @@ std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points
   return out;
 }
 
+namespace {
+/// E_insct's residuals over `contacts`, w times.
+void AddContacts(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
+                 const std::vector<Eigen::Vector3d>& normals, const std::vector<Contact>& contacts, double w,
+                 std::vector<NodeTransform>* x, ceres::Problem* problem) {
+  for (const Contact& c : contacts) {
+    KINSIM_THROW_UNLESS(c.vertex >= 0 && static_cast<size_t>(c.vertex) < vertices.size(), "deformation fit: contact vertex ",
+                        c.vertex, " of ", vertices.size());
+    problem->AddResidualBlock(new deformation::ContactTerm(w, graph, c.vertex, vertices[c.vertex], normals[c.vertex], c), nullptr,
+                              deformation::TargetBlocks(graph, c.vertex, x));
+  }
+}
+}  // namespace
+
 FitReport FitApart(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
                    const std::vector<Eigen::Vector3d>& normals, const std::vector<Contact>& contacts, const FitOptions& o,
                    std::vector<NodeTransform>* x) {
   KINSIM_THROW_UNLESS(normals.size() == vertices.size(), "deformation fit: ", normals.size(), " normals for ", vertices.size(),
                       " vertices");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
-    for (const Contact& c : contacts) {
-      KINSIM_THROW_UNLESS(c.vertex >= 0 && static_cast<size_t>(c.vertex) < vertices.size(), "deformation fit: contact vertex ",
-                          c.vertex, " of ", vertices.size());
-      problem->AddResidualBlock(new deformation::ContactTerm(o.w_data, graph, c.vertex, vertices[c.vertex], normals[c.vertex], c),
-                                nullptr, deformation::TargetBlocks(graph, c.vertex, x));
-    }
+    AddContacts(graph, vertices, normals, contacts, o.w_data, x, problem);
   });
 }
 
@@ -641,13 +714,18 @@ FitReport FitRigidToDistanceField(const std::vector<Eigen::Vector3d>& points, co
 }
 
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices, const TsdfVolume& field,
-                             const FitOptions& o, std::vector<NodeTransform>* x) {
+                             const FitOptions& o, std::vector<NodeTransform>* x, const ApartTerms& apart) {
+  const bool contacts = apart.contacts && !apart.contacts->empty() && apart.weight > 0;
+  if (contacts)
+    KINSIM_THROW_UNLESS(apart.normals && apart.normals->size() == vertices.size(), "deformation fit: ",
+                        apart.normals ? apart.normals->size() : 0, " normals for ", vertices.size(), " vertices");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
     for (size_t i = 0; i < vertices.size(); ++i) {
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
                                 deformation::TargetBlocks(graph, vi, x));
     }
+    if (contacts) AddContacts(graph, vertices, *apart.normals, *apart.contacts, apart.weight, x, problem);
   });
 }
 

@@ -58,6 +58,10 @@ DeformationGraph BuildDeformationGraph(const std::vector<Eigen::Vector3d>& verti
 /// Vertex `i` (at `v` in the reference) under `transforms`.
 Eigen::Vector3d Deform(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
                        const Eigen::Vector3d& v);
+/// Its normal `n` (unit) moved by the same blend of its nodes' A, renormalised (the contact
+/// term's convention).
+Eigen::Vector3d DeformNormal(const DeformationGraph& graph, const std::vector<NodeTransform>& transforms, int i,
+                             const Eigen::Vector3d& n);
 
 /// E_rot = sum_j ||A_j^T A_j - I||_F^2 + det_weight (det A_j - 1)^2.
 double RotationEnergy(const std::vector<NodeTransform>& transforms, double det_weight);
@@ -70,6 +74,9 @@ struct FitOptions {
   double w_reg = 10;        // E_reg's weight
   double w_data = 100;      // the data term's, sum_i ||Deform(v_i) - target_i||^2 (Sumner et al.'s w_con)
   int iterations = 30;      // Levenberg-Marquardt iterations at most
+  /// Each step solved by preconditioned conjugate gradients (inexact, ~6x faster on a
+  /// person's graph) instead of a sparse Cholesky factor.
+  bool conjugate_gradients = false;
   void Check() const;       // throws InputError naming the option out of range
 };
 
@@ -85,10 +92,22 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
                        const std::vector<Eigen::Vector3d>& targets, const FitOptions& options,
                        std::vector<NodeTransform>* transforms);
 
+struct Contact;
+/// E_insct's terms for a fit: each contact's vertex pushed onto the contact's tangent plane
+/// while it intersects (FitApart's term), `weight` times; `normals` are the reference's outward
+/// vertex normals. No contacts: no term.
+struct ApartTerms {
+  const std::vector<Eigen::Vector3d>* normals = nullptr;
+  const std::vector<Contact>* contacts = nullptr;
+  double weight = 0;
+};
+
 /// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts
 /// of Eq. 3: sum_i D(Deform(v_i))^2, D trilinear in the fused observation); w_data weighs it.
+/// With `apart`, E_insct in the same problem (the unified tracker's fit).
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
-                             const class TsdfVolume& field, const FitOptions& options, std::vector<NodeTransform>* transforms);
+                             const class TsdfVolume& field, const FitOptions& options, std::vector<NodeTransform>* transforms,
+                             const ApartTerms& apart = {});
 
 /// Seed 001's intersection check and term (Eq. 6, Fig. 3) for a vertex at `v` with outward
 /// normal `n` and its nearest point `other` (outward normal `other_normal`) on another surface:
@@ -121,6 +140,12 @@ struct SurfaceNeighbourhoods {
 /// InputError on a triangle naming a vertex out of range or a radius < 0.
 SurfaceNeighbourhoods GeodesicNeighbourhoods(const std::vector<Eigen::Vector3d>& vertices,
                                              const std::vector<Eigen::Vector3i>& triangles, double radius = 0.10);
+
+/// The same by straight distance in the reference (vertices within `radius` of each other): for
+/// a reference in the open pose, where no two body parts come near each other but at their
+/// joints, and for meshes whose parts are not welded (the procedural human's capsules overlap
+/// at the joints without sharing vertices). InputError on a radius < 0.
+SurfaceNeighbourhoods EuclideanNeighbourhoods(const std::vector<Eigen::Vector3d>& vertices, double radius = 0.10);
 
 /// A deformed surface's contacts with itself: for each of `points` (the surface's vertices,
 /// deformed; outward `normals`) its nearest other vertex within `depth` outside its reference

@@ -18,5 +18,6 @@ TaskSpec PipelineTask();
 TaskSpec CalibTask();
 TaskSpec FusionTask();
 TaskSpec PrescanTask();
+TaskSpec NonrigidTask();
 
 }  // namespace kinsim::harness

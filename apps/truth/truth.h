@@ -132,6 +132,29 @@ struct PoseView {
 /// where fewer than 50 points are measured are left out.
 std::vector<PoseView> RandomPoseViews(const sim::Scenario& scenario, int o, int count, uint64_t seed);
 
+/// A skinned body's topology: its mesh parts' vertices in one list (part after part), each
+/// vertex's connected component (the procedural human's capsules are closed components that
+/// overlap at the joints), each component's triangles, and the surface vertices: those outside
+/// every other component of the body at t = 0 (a capsule's end inside its neighbour is no
+/// surface anyone can see or fuse).
+struct BodyTopology {
+  std::vector<int> component;                              // per vertex
+  std::vector<std::vector<Eigen::Vector3i>> triangles;     // per component
+  std::vector<int> surface;                                // vertices on the body's surface, ascending
+};
+
+/// The topology of a skinned object's mesh (its posed vertices at t = 0 decide the surface).
+BodyTopology TopologyOf(const sim::Mesh& mesh);
+
+/// How deep `p` lies inside the closed triangle set `triangles` over `vertices` (0 outside):
+/// inside when a ray from p crosses it an odd number of times, the depth the distance to its
+/// nearest triangle (m).
+double DepthInside(const Eigen::Vector3f& p, const std::vector<Eigen::Vector3f>& vertices,
+                   const std::vector<Eigen::Vector3i>& triangles);
+
+/// Skinned object o's vertices at a frame (every mesh part's, in order), world frame.
+void PosedVertices(const sim::FrameTruth& truth, int o, std::vector<Eigen::Vector3f>* points, std::vector<Eigen::Vector3f>* normals);
+
 /// The ground truth of one frame of a scenario's first sensor, each part derived on first use.
 class TruthFrame {
  public:

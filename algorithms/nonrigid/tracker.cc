@@ -1,0 +1,172 @@
+#include "algorithms/nonrigid/tracker.h"
+
+#include <algorithm>
+#include <memory>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "algorithms/fusion/fusion.h"
+#include "algorithms/nonrigid/deformation_graph.h"
+#include "core/check.h"
+
+namespace kinsim::algorithms {
+
+std::vector<ParamField> UnifiedOptions::Fields() {
+  std::vector<ParamField> f = VolumeFields(volume);
+  f.push_back({"margin_m", &margin_m, "depth pixels farther than this from the tracked bodies' box are not fused (m)", AtLeast(0)});
+  f.push_back({"node_spacing_m", &node_spacing_m, "the deformation graph's node spacing (m)", Above(0)});
+  f.push_back({"w_rot", &w_rot, "E_rot's weight", AtLeast(0)});
+  f.push_back({"det_weight", &det_weight, "c in E_rot", AtLeast(0)});
+  f.push_back({"w_reg", &w_reg, "E_reg's weight", AtLeast(0)});
+  f.push_back({"w_dns", &w_dns, "E_dns_pts's weight", Above(0)});
+  f.push_back({"w_insct", &w_insct, "E_insct's weight (0: no intersection term)", AtLeast(0)});
+  f.push_back({"self_radius_m", &self_radius_m, "a body's points nearer than this in the reference never intersect (m)",
+               AtLeast(0)});
+  f.push_back({"contact_depth_m", &contact_depth_m, "how deep a self-contact is searched (m)", Above(0)});
+  f.push_back({"rounds", &rounds, "contact searches per frame, each followed by a fit", In(1, 20)});
+  f.push_back({"iterations", &iterations, "Levenberg-Marquardt iterations per fit", In(1, 200)});
+  f.push_back({"conjugate_gradients", &conjugate_gradients,
+               "each Levenberg-Marquardt step by preconditioned conjugate gradients (off: a sparse Cholesky factor)"});
+  return f;
+}
+
+void UnifiedOptions::Check() const { volume.Check(); }
+
+namespace {
+
+/// Seed 001's tracker without its colour term (tracker.h).
+class UnifiedTracker final : public NonrigidTracker {
+ public:
+  explicit UnifiedTracker(const UnifiedOptions& o) : o_(o) {}
+
+  void Start(const std::vector<BodyReference>& bodies) override {
+    bodies_.clear();
+    for (size_t b = 0; b < bodies.size(); ++b) {
+      const BodyReference& in = bodies[b];
+      KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size(), "nonrigid: body ", b, " has ",
+                          in.vertices.size(), " vertices and ", in.normals.size(), " normals");
+      Body body;
+      body.reference = in.vertices;
+      body.normals = in.normals;
+      GraphOptions g;
+      g.node_spacing_m = o_.node_spacing_m;
+      body.graph = BuildDeformationGraph(in.vertices, g);
+      if (o_.w_insct > 0) body.near = EuclideanNeighbourhoods(in.vertices, o_.self_radius_m);
+      body.x.assign(body.graph.nodes.size(), NodeTransform{});
+      body.current = in.vertices;
+      body.current_normals = in.normals;
+      bodies_.push_back(std::move(body));
+    }
+  }
+
+  void Track(const RigFrame& rig) override {
+    if (bodies_.empty()) return;
+    TsdfVolume field(o_.volume);
+    Observe(rig, &field);
+    FitOptions fit;
+    fit.w_rot = o_.w_rot, fit.det_weight = o_.det_weight, fit.w_reg = o_.w_reg, fit.w_data = o_.w_dns;
+    fit.iterations = o_.iterations;
+    fit.conjugate_gradients = o_.conjugate_gradients;
+    // Constant velocity: each node starts where its last two frames' motion takes it.
+    for (Body& body : bodies_) {
+      if (body.tracked >= 2)
+        for (size_t j = 0; j < body.x.size(); ++j) {
+          const NodeTransform now = body.x[j];
+          body.x[j].a += now.a - body.previous[j].a, body.x[j].t += now.t - body.previous[j].t;
+          body.previous[j] = now;
+        }
+      else
+        body.previous = body.x;
+      ++body.tracked;
+    }
+    // The first round fits every body; a later one only a body that has contacts to push out.
+    for (int round = 0; round < o_.rounds; ++round)
+      for (size_t b = 0; b < bodies_.size(); ++b) {
+        Body& body = bodies_[b];
+        const std::vector<Contact> contacts = o_.w_insct > 0 ? Contacts(b) : std::vector<Contact>{};
+        if (round > 0 && contacts.empty()) continue;
+        FitToDistanceField(body.graph, body.reference, field, fit, &body.x, {&body.normals, &contacts, o_.w_insct});
+        for (size_t i = 0; i < body.reference.size(); ++i) {
+          const int vi = static_cast<int>(i);
+          body.current[i] = Deform(body.graph, body.x, vi, body.reference[i]);
+          body.current_normals[i] = DeformNormal(body.graph, body.x, vi, body.normals[i]);
+        }
+      }
+  }
+
+  const std::vector<Eigen::Vector3d>& Vertices(int b) const override {
+    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
+    return bodies_[b].current;
+  }
+
+ private:
+  struct Body {
+    std::vector<Eigen::Vector3d> reference, normals;
+    DeformationGraph graph;
+    SurfaceNeighbourhoods near;
+    std::vector<NodeTransform> x, previous;  // this frame's (once fitted) and the last one's
+    int tracked = 0;                          // frames fitted
+    std::vector<Eigen::Vector3d> current, current_normals;
+  };
+
+  /// The observation: every sensor's depth pixels within margin_m of the box around the tracked
+  /// bodies, fused into `field`.
+  void Observe(const RigFrame& rig, TsdfVolume* field) {
+    Eigen::Vector3f lo = bodies_[0].current[0].cast<float>(), hi = lo;
+    for (const Body& body : bodies_)
+      for (const Eigen::Vector3d& v : body.current) lo = lo.cwiseMin(v.cast<float>()), hi = hi.cwiseMax(v.cast<float>());
+    lo.array() -= static_cast<float>(o_.margin_m), hi.array() += static_cast<float>(o_.margin_m);
+    for (const RgbdFrame& frame : rig.sensors) {
+      if (frame.depth_m.empty()) continue;
+      masked_ = frame.depth_m;
+      const Eigen::Matrix3f r = frame.world_from_depth.linear().cast<float>();
+      const Eigen::Vector3f t = frame.world_from_depth.translation().cast<float>();
+      tbb::parallel_for(tbb::blocked_range<int>(0, masked_.height(), 8), [&](const tbb::blocked_range<int>& rows) {
+        for (int v = rows.begin(); v < rows.end(); ++v) {
+          float* row = masked_.row(v);
+          for (int u = 0; u < masked_.width(); ++u) {
+            if (!(row[u] > 0.f)) continue;
+            const Eigen::Vector3f p = r * frame.depth_camera.Unproject(u, v, row[u]) + t;
+            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) row[u] = 0.f;
+          }
+        }
+      });
+      field->Integrate(masked_, frame.depth_camera, frame.world_from_depth);
+    }
+  }
+
+  /// Body b's contacts as tracked: with itself (outside each point's reference neighbourhood)
+  /// and with every other body (within the paper's 15 cm).
+  std::vector<Contact> Contacts(size_t b) const {
+    const Body& body = bodies_[b];
+    std::vector<Contact> out = FindSelfContacts(body.current, body.current_normals, body.near, o_.contact_depth_m);
+    for (size_t c = 0; c < bodies_.size(); ++c) {
+      if (c == b) continue;
+      const std::vector<Contact> more =
+          FindContacts(body.current, body.current_normals, bodies_[c].current, bodies_[c].current_normals);
+      out.insert(out.end(), more.begin(), more.end());
+    }
+    return out;
+  }
+
+  UnifiedOptions o_;
+  std::vector<Body> bodies_;
+  Image<float> masked_;  // a sensor's depth near the bodies (reused)
+};
+
+}  // namespace
+
+void RegisterNonrigid(Registry& registry) {
+  AddVariant<NonrigidTracker, UnifiedTracker>(
+      registry, "nonrigid.unified",
+      "seed 001's tracker (Eq. 3 but its colour term): an embedded deformation graph per person fitted by Levenberg-Marquardt "
+      "to the rig's fused distance field with E_rot, E_reg, E_dns_pts and the intersection-proof E_insct",
+      UnifiedOptions{});
+  UnifiedOptions no_insct;
+  no_insct.w_insct = 0;
+  AddVariant<NonrigidTracker, UnifiedTracker>(registry, "nonrigid.unified.no_insct",
+                                              "nonrigid.unified without E_insct (the paper's Figs. 5B and 6B)", no_insct);
+}
+
+}  // namespace kinsim::algorithms

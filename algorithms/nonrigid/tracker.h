@@ -1,0 +1,64 @@
+#pragma once
+/// Task `nonrigid` (seed 001, Sec. 2.2): people tracked through a ten-Kinect rig by an embedded
+/// deformation graph each. A tracker is started on each person's reference surface (world
+/// frame, as the person stands in the first frame it is given), then every frame of the rig
+/// moves the surfaces onto what the sensors see.
+///
+/// `nonrigid.unified` is Eq. 3 without its colour term: per frame the rig's depth maps near the
+/// tracked people are fused into one signed distance field (the observation, part 2's volume),
+/// and each person's graph (Sumner et al.'s, on the reference, by straight distance: built in
+/// the open pose it joins no arm to the chest) is fitted to its zero set, warm-started from the
+/// last frame, with E_rot, E_reg, E_dns_pts and E_insct (Eq. 6: a person's own points farther
+/// than 10 cm apart in the reference, and the points of two people, may not pass through each
+/// other), the contacts found anew at each of a few rounds.
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "algorithms/frame.h"
+#include "algorithms/fusion/tsdf.h"
+#include "algorithms/registry.h"
+
+namespace kinsim::algorithms {
+
+/// A person's reference surface: vertices and outward unit normals, world frame (m).
+struct BodyReference {
+  std::vector<Eigen::Vector3d> vertices, normals;
+};
+
+class NonrigidTracker : public Algorithm {
+ public:
+  static constexpr const char* kTask = "nonrigid";
+  /// Starts tracking `bodies` (their references at the next frame's pose); InputError on a body
+  /// without vertices, normals of another count, or too few vertices for a graph.
+  virtual void Start(const std::vector<BodyReference>& bodies) = 0;
+  /// Moves every body onto the rig's frame (each sensor's depth at its world_from_depth).
+  virtual void Track(const RigFrame& rig) = 0;
+  /// Body b's vertices as tracked, in its reference's order (world frame).
+  virtual const std::vector<Eigen::Vector3d>& Vertices(int b) const = 0;
+};
+
+struct UnifiedOptions {
+  TsdfOptions volume = [] {
+    TsdfOptions v;
+    v.voxel_m = 0.01, v.truncation_m = 0.03, v.max_weight = 16, v.carve = false;
+    return v;
+  }();
+  double margin_m = 0.25;        // depth pixels farther than this from every tracked body's box are not fused
+  double node_spacing_m = 0.06;  // the graph's (a few hundred nodes on a person)
+  double w_rot = 1, det_weight = 100, w_reg = 10, w_dns = 100;
+  double w_insct = 100;          // E_insct's weight; 0 leaves the term out (.no_insct)
+  double self_radius_m = 0.10;   // a person's points nearer than this in the reference never intersect each other
+  double contact_depth_m = 0.03; // how deep a contact is searched
+  int rounds = 3;                // contact searches per frame: the first fit, then one per round with contacts
+  int iterations = 50;           // Levenberg-Marquardt iterations per fit
+  bool conjugate_gradients = true;  // each step by conjugate gradients (FitOptions)
+  std::vector<ParamField> Fields();
+  void Check() const;
+};
+
+void RegisterNonrigid(Registry& registry);
+
+}  // namespace kinsim::algorithms

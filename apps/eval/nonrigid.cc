@@ -1,0 +1,183 @@
+#include "apps/eval/evaluators.h"
+
+#include <algorithm>
+#include <limits>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "algorithms/nonrigid/tracker.h"
+#include "apps/eval/scoring.h"
+#include "core/stats.h"
+#include "metrics/metrics.h"
+
+namespace kinsim::harness {
+namespace {
+
+/// A frame whose mean vertex error exceeds this is lost (the 5 cm).
+constexpr double kLostM = 0.05;
+/// A tracked vertex deeper than this inside a true solid penetrates it (m): tracking noise of a
+/// few mm moves a vertex at the seam of two overlapping parts across the seam.
+constexpr double kToleranceM = 0.005;
+
+bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
+
+/// Non-rigid tracking (seed 001, Sec. 2.2): the variant is started on every person's true
+/// surface vertices at the first frame (a best case: the paper's reference is a fused scan in
+/// the open pose) and tracks them through the rig; each frame, every tracked vertex is scored
+/// against the true position of the vertex it was made from, and against the true solids (the
+/// closed components of every body's posed mesh): a tracked vertex more than kToleranceM inside
+/// a component other than its own, where its true counterpart is not, is a penetration.
+class NonrigidEvaluator final : public TaskEvaluator {
+ public:
+  NonrigidEvaluator(const algorithms::Registry& registry, const algorithms::VariantInfo& variant, const sim::Scenario& scenario)
+      : tracker_(registry.MakeAs<algorithms::NonrigidTracker>(variant.name)) {
+    for (size_t o = 0; o < scenario.objects.size(); ++o)
+      if (IsSkinned(scenario.objects[o])) {
+        bodies_.push_back(static_cast<int>(o)), names_.push_back(scenario.objects[o].name);
+        topology_.push_back(TopologyOf(*scenario.objects[o].mesh));
+      }
+    body_error_.assign(bodies_.size(), 0.0);
+    at_.resize(bodies_.size()), normals_.resize(bodies_.size());
+  }
+
+  void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
+    algorithms::RigFrame rig;
+    rig.sensors.push_back(input);
+    FrameOfRig(rig, truth);
+  }
+
+  void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
+    for (size_t b = 0; b < bodies_.size(); ++b) PosedVertices(truth.truth(), bodies_[b], &at_[b], &normals_[b]);
+    if (!started_) {
+      started_ = true;
+      std::vector<algorithms::BodyReference> references(bodies_.size());
+      for (size_t b = 0; b < bodies_.size(); ++b)
+        for (const int i : topology_[b].surface) {
+          references[b].vertices.push_back(at_[b][i].cast<double>());
+          references[b].normals.push_back(normals_[b][i].cast<double>());
+        }
+      tracker_->Start(references);
+    }
+    frame_ms_.push_back(TimeMs([&] { tracker_->Track(rig); }));
+    Score();
+  }
+
+  void Draw(cv::Mat*) const override {}
+  bool DrawsOnDepth() const override { return true; }
+
+  void Finish(reports::Result* r) const override {
+    std::vector<double> all = errors_;
+    const double frames = static_cast<double>(frame_error_.size());
+    r->metrics["vertex_error_m"] = frames ? Mean(frame_error_) : kNaN;
+    r->metrics["vertex_error_p95_m"] = all.empty() ? kNaN : QuantileInPlace(all, 0.95);
+    r->metrics["vertex_error_max_frame_m"] = frames ? *std::max_element(frame_error_.begin(), frame_error_.end()) : kNaN;
+    r->metrics["lost_frames"] =
+        static_cast<double>(std::count_if(frame_error_.begin(), frame_error_.end(), [](double e) { return e > kLostM; }));
+    r->metrics["penetration_count"] = frames ? penetrations_ / frames : kNaN;
+    r->metrics["penetration_depth_m"] = penetrations_ ? depth_sum_ / penetrations_ : 0.0;
+    r->metrics["penetration_depth_max_m"] = depth_max_;
+    r->per_frame["vertex_error_m"] = frame_error_;
+    r->per_frame["penetration_count"] = frame_penetrations_;
+    for (size_t b = 0; b < bodies_.size(); ++b) r->per_object[names_[b]]["vertex_error_m"] = frames ? body_error_[b] / frames : kNaN;
+  }
+
+ private:
+  static double Mean(const std::vector<double>& v) {
+    double s = 0;
+    for (const double x : v) s += x;
+    return v.empty() ? kNaN : s / v.size();
+  }
+
+  void Score() {
+    // Each component's box at this frame, to test a point against few of them.
+    boxes_.clear();
+    for (size_t b = 0; b < bodies_.size(); ++b)
+      for (size_t c = 0; c < topology_[b].triangles.size(); ++c) {
+        Eigen::AlignedBox3f box;
+        for (const Eigen::Vector3i& t : topology_[b].triangles[c])
+          for (int k = 0; k < 3; ++k) box.extend(at_[b][t[k]]);
+        boxes_.push_back({static_cast<int>(b), static_cast<int>(c), box});
+      }
+    double frame_sum = 0;
+    size_t frame_n = 0;
+    int penetrating = 0;
+    for (size_t b = 0; b < bodies_.size(); ++b) {
+      const std::vector<Eigen::Vector3d>& tracked = tracker_->Vertices(static_cast<int>(b));
+      const std::vector<int>& surface = topology_[b].surface;
+      double body_sum = 0;
+      for (size_t i = 0; i < tracked.size(); ++i) {
+        const int v = surface[i];
+        const double e = (tracked[i] - at_[b][v].cast<double>()).norm();
+        errors_.push_back(e), body_sum += e;
+        const double depth = Depth(b, v, tracked[i].cast<float>());
+        if (depth > kToleranceM && !(Depth(b, v, at_[b][v]) > kToleranceM))
+          ++penetrating, depth_sum_ += depth, depth_max_ = std::max(depth_max_, depth);
+      }
+      frame_sum += body_sum, frame_n += tracked.size();
+      body_error_[b] += tracked.empty() ? 0.0 : body_sum / tracked.size();
+    }
+    frame_error_.push_back(frame_n ? frame_sum / frame_n : kNaN);
+    frame_penetrations_.push_back(penetrating);
+    penetrations_ += penetrating;
+  }
+
+  /// How deep `p`, standing for body b's vertex v, lies inside the true solids but its own
+  /// component (m; 0 outside).
+  double Depth(size_t b, int v, const Eigen::Vector3f& p) const {
+    double deepest = 0;
+    for (const Box& box : boxes_) {
+      if ((box.body == static_cast<int>(b) && box.component == topology_[b].component[v]) || !box.box.contains(p)) continue;
+      deepest = std::max(deepest, DepthInside(p, at_[box.body], topology_[box.body].triangles[box.component]));
+    }
+    return deepest;
+  }
+
+  struct Box {
+    int body, component;
+    Eigen::AlignedBox3f box;
+  };
+
+  std::unique_ptr<algorithms::NonrigidTracker> tracker_;
+  std::vector<int> bodies_;  // scenario objects tracked
+  std::vector<std::string> names_;
+  std::vector<BodyTopology> topology_;  // per body
+  bool started_ = false;
+  std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body: this frame's true vertices (reused)
+  std::vector<Box> boxes_;                                  // this frame's components (reused)
+  std::vector<double> errors_, frame_error_, frame_penetrations_, body_error_;
+  double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0;
+};
+
+std::unique_ptr<TaskEvaluator> MakeNonrigid(const EvaluatorInputs& in) {
+  return std::make_unique<NonrigidEvaluator>(in.registry, in.variant, in.scenario);
+}
+
+}  // namespace
+
+TaskSpec NonrigidTask() {
+  TaskSpec t{"nonrigid",
+             "people tracked through the rig by an embedded deformation graph each (seed 001, Sec. 2.2), started on their "
+             "true surface at the first frame and scored per vertex against the exact skinned truth",
+             false,
+             [](const sim::Scenario& s) {
+               return std::count(s.tasks.begin(), s.tasks.end(), "nonrigid") > 0 && AnyObject(s, IsSkinned);
+             },
+             MakeNonrigid,
+             {{"vertex_error_m", kLower, "m", true,
+               "mean over frames of the mean distance from each tracked vertex to the true position of the vertex it was made from"},
+              {"vertex_error_p95_m", kLower, "m", true, "95th percentile of that distance over every vertex of every frame"},
+              {"vertex_error_max_frame_m", kLower, "m", true, "the worst frame's mean vertex error"},
+              {"lost_frames", kLower, "frames", true, "frames whose mean vertex error exceeds 5 cm"},
+              {"penetration_count", kLower, "", true,
+               "tracked vertices per frame more than 5 mm inside a true solid other than their own (another person, another part "
+               "of their body: a closed component of the posed mesh) where the true vertex is not"},
+              {"penetration_depth_m", kLower, "m", true, "mean depth of those vertices below the solid's surface (0 when none)"},
+              {"penetration_depth_max_m", kLower, "m", true, "the deepest of them"}}};
+  t.takes_rig = true;
+  return t;
+}
+
+}  // namespace kinsim::harness

@@ -1,0 +1,34 @@
+name: fold_arms_tune
+description: The non-rigid tracker's tuning scene (its weights are chosen here, never on fold_arms_ci or fold_arms) - a shorter, stouter person folds their arms in 1.2 s before four calibrated Kinects at 15 frames/s.
+seed: 71
+frames: 24
+fps: 15
+depth_calibration: regional_quadratic
+tasks: [nonrigid]
+sensors:
+  - name: k0
+    noise: statistical
+    pose: {position: [1.6, -1.6, 2.2], look_at: [0.0, 0.0, 1.0]}
+  - name: k1
+    noise: statistical
+    pose: {position: [-1.6, -1.6, 2.2], look_at: [0.0, 0.0, 1.0]}
+  - name: k2
+    noise: statistical
+    pose: {position: [1.6, 1.6, 1.2], look_at: [0.0, 0.0, 1.0]}
+  - name: k3
+    noise: statistical
+    pose: {position: [-1.6, 1.6, 1.2], look_at: [0.0, 0.0, 1.0]}
+objects:
+  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}, material: {color: [0.5, 0.45, 0.4], ir_reflectance: 0.6}}
+  - name: person
+    class: human
+    shape:
+      human:
+        height: 1.68
+        girth: 1.1
+        keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.3, pose: fold_arms}]
+    pose: {position: [0, 0, 0], rotation: {rpy_deg: [0, 0, -75]}}
+    material: {color: [0.6, 0.35, 0.3], ir_reflectance: 0.6}
+lights:
+  - {direction: [0.2, 0.3, -1], intensity: 0.7}
+  - {direction: [-0.4, -0.2, -1], intensity: 0.3}

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""The committed weight sweep of nonrigid.unified (issue 20): E_reg's and E_rot's weights on the
+tuning scene fold_arms_tune only (the ci and full scenes are never tuned on), one kinsim run per
+setting, the table written to reports/sweeps/nonrigid_weights.md.
+
+    scripts/sweep_nonrigid.py [--kinsim build/kinsim] [--seeds 2]
+"""
+import argparse
+import itertools
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+W_REG = [10, 30, 100, 300]
+W_ROT = [1, 10]
+KEYS = ["vertex_error_m", "vertex_error_p95_m", "lost_frames", "penetration_count"]
+
+
+def run(kinsim, seeds, w_reg, w_rot, out):
+    suite = os.path.join(out, "suite.yaml")
+    with open(suite, "w") as f:
+        f.write("name: sweep\nscenarios: [fold_arms_tune]\n")
+    subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", "nonrigid.unified", "--seeds", str(seeds), "--no-images",
+                    "--set", f"nonrigid.unified:w_reg={w_reg}", "--set", f"nonrigid.unified:w_rot={w_rot}", "--out", out],
+                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    results = json.load(open(os.path.join(out, "report.json")))["results"]
+    return {k: sum(r["metrics"][k] for r in results) / len(results) for k in KEYS}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kinsim", default=os.path.join(ROOT, "build", "kinsim"))
+    ap.add_argument("--seeds", type=int, default=2)
+    args = ap.parse_args()
+    rows = []
+    for w_reg, w_rot in itertools.product(W_REG, W_ROT):
+        with tempfile.TemporaryDirectory() as out:
+            m = run(args.kinsim, args.seeds, w_reg, w_rot, out)
+        rows.append((w_reg, w_rot, m))
+        print(w_reg, w_rot, m, file=sys.stderr)
+    best = min(rows, key=lambda r: r[2]["vertex_error_m"])
+    lines = ["# nonrigid.unified: the weight sweep", "",
+             f"`scripts/sweep_nonrigid.py --seeds {args.seeds}` on `fold_arms_tune` (the tuning scene; never fold_arms_ci or "
+             "fold_arms), w_dns = 100, the other options at their defaults. Means over the seeds.", "",
+             "| w_reg | w_rot | vertex_error_m | vertex_error_p95_m | lost_frames | penetration_count |",
+             "|---|---|---|---|---|---|"]
+    for w_reg, w_rot, m in rows:
+        mark = " **(chosen)**" if (w_reg, w_rot) == best[:2] else ""
+        lines.append(f"| {w_reg}{mark} | {w_rot} | {m['vertex_error_m']:.4f} | {m['vertex_error_p95_m']:.4f} | "
+                     f"{m['lost_frames']:.1f} | {m['penetration_count']:.1f} |")
+    lines += ["", f"Chosen: the lowest mean vertex error, w_reg = {best[0]}, w_rot = {best[1]}.", ""]
+    with open(os.path.join(ROOT, "reports", "sweeps", "nonrigid_weights.md"), "w") as f:
+        f.write("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
