@@ -70,8 +70,9 @@ std::vector<double> Track(const sim::Scenario& s, const std::string& variant, in
 }
 
 // A person in the open pose stepping sideways 3 cm a frame (0.9 m/s) for 8 frames: the graph
-// follows a motion larger than the observation's 3 cm band (the constant-velocity start), every
-// vertex of the capsules, inside ones too, within 8 mm on average each frame (2-5 mm measured).
+// follows a motion as large as the observation's 3 cm band (the constant-velocity start), its
+// surface vertices within 8 mm on average each frame (1.9 mm at frame 0 to 4.4 mm at frame 7,
+// measured).
 TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
   const sim::Scenario s = Person("[{t: 0, pose: open}]",
                                  "    motion: {keyframes: [{t: 0, position: [0, -0.12, 0]}, {t: 1, position: [0, 0.78, 0]}]}\n");
