@@ -13,6 +13,7 @@
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/fusion/tsdf.h"
+#include "algorithms/nonrigid/tracker.h"
 #include "apps/open3d_reference.h"
 #include "algorithms/objects/objects.h"
 #include "algorithms/pipelines/pipeline.h"
@@ -24,6 +25,7 @@
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/templates.h"
+#include "apps/truth/truth.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
 #include "core/stats.h"
@@ -419,6 +421,64 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
     std::fprintf(stderr, "bench: Open3D is not built in (libopen3d-dev): no fusion.open3d_* references\n");
   }
   return out;
+}
+
+std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
+  options.Check();
+  // fold_arms_ideal's ten Kinects over the middle of the fold (frames 20-35), rendered up front;
+  // each call tracks the next frame of the sequence played forth and back, so the tracker
+  // always sees a frame next to its last one.
+  const sim::Scenario s = LoadNamedScenario("fold_arms_ideal");
+  int person = -1;
+  for (size_t o = 0; o < s.objects.size() && person < 0; ++o)
+    if (s.objects[o].skin) person = static_cast<int>(o);
+  KINSIM_THROW_UNLESS(person >= 0, "fold_arms_ideal: no person");
+  constexpr int kFirst = 20, kFrames = 16;
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  std::vector<algorithms::RigFrame> rigs(kFrames);
+  algorithms::BodyReference body;
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> out;
+  const std::vector<int> surface = TopologyOf(*s.objects[person].mesh).surface;
+  for (int f = 0; f < kFrames; ++f) {
+    simulator.Render(kFirst + f, s.seed, &truth, &out);
+    algorithms::RigFrame rig = RigOf(s);
+    for (size_t k = 0; k < s.sensors.size(); ++k) rig.sensors[k].depth_m = out[k].ideal.depth_m;
+    rigs[f] = std::move(rig);
+    if (f == 0) {
+      std::vector<Eigen::Vector3f> at, normals;
+      PosedVertices(truth, person, &at, &normals);
+      for (const int i : surface) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
+    }
+  }
+  const auto frame_at = [&](int step) {  // 0 1 ... 15 14 ... 1 0 1 ...
+    const int p = step % (2 * kFrames - 2);
+    return p < kFrames ? p : 2 * kFrames - 2 - p;
+  };
+  auto tracker = algorithms::GlobalRegistry().MakeAs<algorithms::NonrigidTracker>("nonrigid.unified");
+  tracker->Start({body});
+  algorithms::TsdfOptions observation = algorithms::UnifiedOptions{}.volume;
+  int step = 0, observed = 0;
+  size_t sink = 0;
+  Interleaved timer;
+  timer.Add("nonrigid.unified", [&](int) { tracker->Track(rigs[frame_at(++step)]); });
+  // The reference: fusing the same ten maps whole (what the tracker's observation starts from,
+  // before it leaves out all but the person's surroundings).
+  timer.Add("nonrigid.observe_rig10", [&](int) {
+    algorithms::TsdfVolume v(observation);
+    for (const algorithms::RgbdFrame& f : rigs[frame_at(++observed)].sensors) v.Integrate(f.depth_m, f.depth_camera, f.world_from_depth);
+    sink += v.BlockCount();
+  });
+  timer.Run(options.seconds_per_case);
+  if (sink == 0) std::fprintf(stderr, "bench: nothing fused\n");
+  const std::string what = std::to_string(body.vertices.size()) + " surface vertices, " + std::to_string(s.sensors.size()) +
+                           " Kinects, ideal depth";
+  return {Result(timer, "nonrigid.observe_rig10", "",
+                 "the ten depth maps of one fold_arms_ideal frame fused whole into the tracker's observation volume (1 cm, 3 cm "
+                 "band): the reference"),
+          Result(timer, "nonrigid.unified", "nonrigid.observe_rig10",
+                 "one frame of nonrigid.unified on fold_arms_ideal (" + what + "): the observation near the person, the fit, "
+                 "the contact rounds; the paper takes about a minute")};
 }
 
 std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {

@@ -34,6 +34,10 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options);
 /// marching cubes, against render.ideal measured in the same run.
 std::vector<BenchResult> RunFusionBench(const BenchOptions& options);
 
+/// Runs the non-rigid tracking benchmark: a frame of nonrigid.unified on fold_arms_ideal's ten
+/// Kinects, against fusing the same frame's maps whole.
+std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options);
+
 /// Prints the table to stdout and, when `json` is set, writes the bench JSON there.
 void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json);
 

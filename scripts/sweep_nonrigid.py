@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The committed weight sweep of nonrigid.unified (issue 20): E_reg's and E_rot's weights on the
+"""The committed weight sweep of nonrigid.unified (issue 20): E_reg's weight and the reach term's on the
 tuning scene fold_arms_tune only (the ci and full scenes are never tuned on), one kinsim run per
 setting, the table written to reports/sweeps/nonrigid_weights.md.
 
@@ -14,17 +14,17 @@ import sys
 import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-W_REG = [10, 30, 100, 300]
-W_ROT = [1, 10]
+W_REG = [10, 30]
+W_REACH = [0, 0.3, 1, 3]
 KEYS = ["vertex_error_m", "vertex_error_p95_m", "lost_frames", "penetration_count"]
 
 
-def run(kinsim, seeds, w_reg, w_rot, out):
+def run(kinsim, seeds, w_reg, w_reach, out):
     suite = os.path.join(out, "suite.yaml")
     with open(suite, "w") as f:
         f.write("name: sweep\nscenarios: [fold_arms_tune]\n")
     subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", "nonrigid.unified", "--seeds", str(seeds), "--no-images",
-                    "--set", f"nonrigid.unified:w_reg={w_reg}", "--set", f"nonrigid.unified:w_rot={w_rot}", "--out", out],
+                    "--set", f"nonrigid.unified:w_reg={w_reg}", "--set", f"nonrigid.unified:w_reach={w_reach}", "--out", out],
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     results = json.load(open(os.path.join(out, "report.json")))["results"]
     return {k: sum(r["metrics"][k] for r in results) / len(results) for k in KEYS}
@@ -36,22 +36,22 @@ def main():
     ap.add_argument("--seeds", type=int, default=2)
     args = ap.parse_args()
     rows = []
-    for w_reg, w_rot in itertools.product(W_REG, W_ROT):
+    for w_reg, w_reach in itertools.product(W_REG, W_REACH):
         with tempfile.TemporaryDirectory() as out:
-            m = run(args.kinsim, args.seeds, w_reg, w_rot, out)
-        rows.append((w_reg, w_rot, m))
-        print(w_reg, w_rot, m, file=sys.stderr)
+            m = run(args.kinsim, args.seeds, w_reg, w_reach, out)
+        rows.append((w_reg, w_reach, m))
+        print(w_reg, w_reach, m, file=sys.stderr)
     best = min(rows, key=lambda r: r[2]["vertex_error_m"])
     lines = ["# nonrigid.unified: the weight sweep", "",
              f"`scripts/sweep_nonrigid.py --seeds {args.seeds}` on `fold_arms_tune` (the tuning scene; never fold_arms_ci or "
-             "fold_arms), w_dns = 100, the other options at their defaults. Means over the seeds.", "",
-             "| w_reg | w_rot | vertex_error_m | vertex_error_p95_m | lost_frames | penetration_count |",
+             "fold_arms), w_dns = 100, w_rot = 1, the other options at their defaults. Means over the seeds.", "",
+             "| w_reg | w_reach | vertex_error_m | vertex_error_p95_m | lost_frames | penetration_count |",
              "|---|---|---|---|---|---|"]
-    for w_reg, w_rot, m in rows:
-        mark = " **(chosen)**" if (w_reg, w_rot) == best[:2] else ""
-        lines.append(f"| {w_reg}{mark} | {w_rot} | {m['vertex_error_m']:.4f} | {m['vertex_error_p95_m']:.4f} | "
+    for w_reg, w_reach, m in rows:
+        mark = " **(chosen)**" if (w_reg, w_reach) == best[:2] else ""
+        lines.append(f"| {w_reg}{mark} | {w_reach} | {m['vertex_error_m']:.4f} | {m['vertex_error_p95_m']:.4f} | "
                      f"{m['lost_frames']:.1f} | {m['penetration_count']:.1f} |")
-    lines += ["", f"Chosen: the lowest mean vertex error, w_reg = {best[0]}, w_rot = {best[1]}.", ""]
+    lines += ["", f"Chosen: the lowest mean vertex error, w_reg = {best[0]}, w_reach = {best[1]}.", ""]
     with open(os.path.join(ROOT, "reports", "sweeps", "nonrigid_weights.md"), "w") as f:
         f.write("\n".join(lines))
 

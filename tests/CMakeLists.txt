@@ -92,5 +92,5 @@ kinsim_add_test(pose_test
 # Seed 001's tracker on rendered people (a few seconds a test): the accuracy label.
 kinsim_add_test(nonrigid_tracker_test
   SRCS nonrigid_tracker_test.cc
-  LINK_LIBS kinsim_nonrigid kinsim_fusion kinsim_sim kinsim_harness
+  LINK_LIBS kinsim_nonrigid kinsim_fusion kinsim_sim kinsim_harness TBB::tbb
   LABELS accuracy)

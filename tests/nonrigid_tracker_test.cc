@@ -5,6 +5,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include "algorithms/nonrigid/tracker.h"
 #include "algorithms/registry.h"
@@ -37,7 +38,8 @@ sim::Scenario Person(const std::string& keys, const std::string& motion) {
 
 /// Tracks the scenario's person (object 1) over `frames` with `variant`, started on its true
 /// surface vertices; the mean vertex error of each frame (m).
-std::vector<double> Track(const sim::Scenario& s, const std::string& variant, int frames, const algorithms::Params& params = {}) {
+std::vector<double> Track(const sim::Scenario& s, const std::string& variant, int frames, const algorithms::Params& params = {},
+                          std::vector<Eigen::Vector3d>* last = nullptr) {
   sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
   std::unique_ptr<algorithms::NonrigidTracker> tracker = NonrigidRegistry().MakeAs<algorithms::NonrigidTracker>(variant, params);
   sim::FrameTruth truth;
@@ -66,6 +68,7 @@ std::vector<double> Track(const sim::Scenario& s, const std::string& variant, in
     for (size_t i = 0; i < surface.size(); ++i) sum += (tracker->Vertices(0)[i] - at[surface[i]].cast<double>()).norm();
     errors.push_back(sum / surface.size());
   }
+  if (last) *last = tracker->Vertices(0);
   return errors;
 }
 
@@ -78,6 +81,23 @@ TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
                                  "    motion: {keyframes: [{t: 0, position: [0, -0.12, 0]}, {t: 1, position: [0, 0.78, 0]}]}\n");
   const std::vector<double> e = Track(s, "nonrigid.unified", 8);
   for (size_t f = 0; f < e.size(); ++f) EXPECT_LT(e[f], 0.008) << "frame " << f;
+}
+
+// The same vertices to the bit whatever the thread count (the observation is fused on TBB's
+// threads; the fit runs on one).
+TEST(NonrigidTracker, TheSameWhateverTheThreadCount) {
+  const sim::Scenario s = Person("[{t: 0, pose: open}, {t: 0.5, pose: fold_arms}]", "");
+  std::vector<Eigen::Vector3d> one, two;
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    Track(s, "nonrigid.unified", 3, {}, &one);
+  }
+  {
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    Track(s, "nonrigid.unified", 3, {}, &two);
+  }
+  ASSERT_EQ(one.size(), two.size());
+  for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "vertex " << i;
 }
 
 // Bad references are refused with the body named.

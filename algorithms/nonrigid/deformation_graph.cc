@@ -714,18 +714,29 @@ FitReport FitRigidToDistanceField(const std::vector<Eigen::Vector3d>& points, co
 }
 
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices, const TsdfVolume& field,
-                             const FitOptions& o, std::vector<NodeTransform>* x, const ApartTerms& apart) {
-  const bool contacts = apart.contacts && !apart.contacts->empty() && apart.weight > 0;
+                             const FitOptions& o, std::vector<NodeTransform>* x, const ExtraTerms& extra) {
+  const bool contacts = extra.contacts && !extra.contacts->empty() && extra.weight > 0;
   if (contacts)
-    KINSIM_THROW_UNLESS(apart.normals && apart.normals->size() == vertices.size(), "deformation fit: ",
-                        apart.normals ? apart.normals->size() : 0, " normals for ", vertices.size(), " vertices");
+    KINSIM_THROW_UNLESS(extra.normals && extra.normals->size() == vertices.size(), "deformation fit: ",
+                        extra.normals ? extra.normals->size() : 0, " normals for ", vertices.size(), " vertices");
+  const bool targets = extra.targets && extra.target_weight > 0;
+  if (targets)
+    KINSIM_THROW_UNLESS(extra.targets->size() == vertices.size(), "deformation fit: ", extra.targets->size(), " targets for ",
+                        vertices.size(), " vertices");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
     for (size_t i = 0; i < vertices.size(); ++i) {
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
                                 deformation::TargetBlocks(graph, vi, x));
     }
-    if (contacts) AddContacts(graph, vertices, *apart.normals, *apart.contacts, apart.weight, x, problem);
+    if (contacts) AddContacts(graph, vertices, *extra.normals, *extra.contacts, extra.weight, x, problem);
+    if (targets)
+      for (size_t i = 0; i < vertices.size(); ++i) {
+        if (!(*extra.targets)[i].allFinite()) continue;
+        const int vi = static_cast<int>(i);
+        problem->AddResidualBlock(deformation::TargetCost(extra.target_weight, graph, vi, vertices[i], (*extra.targets)[i]).release(),
+                                  nullptr, deformation::TargetBlocks(graph, vi, x));
+      }
   });
 }
 

@@ -93,21 +93,25 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
                        std::vector<NodeTransform>* transforms);
 
 struct Contact;
-/// E_insct's terms for a fit: each contact's vertex pushed onto the contact's tangent plane
-/// while it intersects (FitApart's term), `weight` times; `normals` are the reference's outward
-/// vertex normals. No contacts: no term.
-struct ApartTerms {
+/// More terms for a fit to a distance field. E_insct: each contact's vertex pushed onto the
+/// contact's tangent plane while it intersects (FitApart's term), `weight` times; `normals`
+/// are the reference's outward vertex normals; no contacts, no term. And each vertex with a
+/// finite target pulled onto it (FitToTargets' term), `target_weight` times: the tracker's
+/// reach beyond the field's band.
+struct ExtraTerms {
   const std::vector<Eigen::Vector3d>* normals = nullptr;
   const std::vector<Contact>* contacts = nullptr;
   double weight = 0;
+  const std::vector<Eigen::Vector3d>* targets = nullptr;
+  double target_weight = 0;
 };
 
 /// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts
 /// of Eq. 3: sum_i D(Deform(v_i))^2, D trilinear in the fused observation); w_data weighs it.
-/// With `apart`, E_insct in the same problem (the unified tracker's fit).
+/// With `extra`, E_insct and targets in the same problem (the unified tracker's fit).
 FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Eigen::Vector3d>& vertices,
                              const class TsdfVolume& field, const FitOptions& options, std::vector<NodeTransform>* transforms,
-                             const ApartTerms& apart = {});
+                             const ExtraTerms& extra = {});
 
 /// Seed 001's intersection check and term (Eq. 6, Fig. 3) for a vertex at `v` with outward
 /// normal `n` and its nearest point `other` (outward normal `other_normal`) on another surface:

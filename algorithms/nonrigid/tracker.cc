@@ -1,11 +1,14 @@
 #include "algorithms/nonrigid/tracker.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <memory>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "algorithms/buckets.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/nonrigid/deformation_graph.h"
 #include "core/check.h"
@@ -21,6 +24,8 @@ std::vector<ParamField> UnifiedOptions::Fields() {
   f.push_back({"w_reg", &w_reg, "E_reg's weight", AtLeast(0)});
   f.push_back({"w_dns", &w_dns, "E_dns_pts's weight", Above(0)});
   f.push_back({"w_insct", &w_insct, "E_insct's weight (0: no intersection term)", AtLeast(0)});
+  f.push_back({"w_reach", &w_reach, "the pull of a vertex beyond the band onto the nearest observed surface (0: none)", AtLeast(0)});
+  f.push_back({"reach_m", &reach_m, "how far beyond the band a vertex looks for the observed surface (m)", Above(0)});
   f.push_back({"self_radius_m", &self_radius_m, "a body's points nearer than this in the reference never intersect (m)",
                AtLeast(0)});
   f.push_back({"contact_depth_m", &contact_depth_m, "how deep a self-contact is searched (m)", Above(0)});
@@ -80,13 +85,18 @@ class UnifiedTracker final : public NonrigidTracker {
         body.previous = body.x;
       ++body.tracked;
     }
-    // The first round fits every body; a later one only a body that has contacts to push out.
+    Reach(field);
+    // The first round fits every body; a later one only a body that has contacts to push out or
+    // vertices beyond the band to pull in.
+    std::vector<Eigen::Vector3d> targets;
     for (int round = 0; round < o_.rounds; ++round)
       for (size_t b = 0; b < bodies_.size(); ++b) {
         Body& body = bodies_[b];
         const std::vector<Contact> contacts = o_.w_insct > 0 ? Contacts(b) : std::vector<Contact>{};
-        if (round > 0 && contacts.empty()) continue;
-        FitToDistanceField(body.graph, body.reference, field, fit, &body.x, {&body.normals, &contacts, o_.w_insct});
+        const int beyond = Targets(body, field, &targets);
+        if (round > 0 && contacts.empty() && beyond == 0) continue;
+        FitToDistanceField(body.graph, body.reference, field, fit, &body.x,
+                           {&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach});
         for (size_t i = 0; i < body.reference.size(); ++i) {
           const int vi = static_cast<int>(i);
           body.current[i] = Deform(body.graph, body.x, vi, body.reference[i]);
@@ -136,6 +146,42 @@ class UnifiedTracker final : public NonrigidTracker {
     }
   }
 
+  /// The observed surface beyond the band's reach: the field's zero crossings (marching cubes)
+  /// with their outward normals (the field's gradient), for Targets.
+  void Reach(const TsdfVolume& field) {
+    surface_.clear(), surface_normals_.clear();
+    if (!(o_.w_reach > 0)) return;
+    for (const Eigen::Vector3f& p : field.ExtractMesh().vertices) {
+      double d = 0;
+      Eigen::Vector3d g;
+      if (!field.Sample(p.cast<double>(), &d, &g) || !(g.norm() > 0)) continue;
+      surface_.push_back(p), surface_normals_.push_back(g.normalized().cast<float>());
+    }
+    grid_.Build(surface_, static_cast<float>(o_.reach_m));
+  }
+
+  /// Each vertex of `body` as tracked that lies outside the field's band (no value there, or
+  /// within a tenth of the truncation of its edge) gets the nearest observed surface point
+  /// within reach_m whose normal is within 60 degrees of its own; the others NaN. Returns how
+  /// many got one.
+  int Targets(const Body& body, const TsdfVolume& field, std::vector<Eigen::Vector3d>* targets) const {
+    targets->assign(body.current.size(), Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    if (surface_.empty()) return 0;
+    const double edge = 0.9 * field.options().truncation_m;
+    const float reach2 = static_cast<float>(o_.reach_m * o_.reach_m);
+    int count = 0;
+    for (size_t i = 0; i < body.current.size(); ++i) {
+      double d = 0;
+      Eigen::Vector3d g;
+      if (field.Sample(body.current[i], &d, &g) && std::abs(d) < edge) continue;
+      const Eigen::Vector3f n = body.current_normals[i].cast<float>();
+      const int k = grid_.Nearest(body.current[i].cast<float>(), reach2, [&](int k) { return surface_normals_[k].dot(n) > 0.5f; });
+      if (k < 0) continue;
+      (*targets)[i] = surface_[k].cast<double>(), ++count;
+    }
+    return count;
+  }
+
   /// Body b's contacts as tracked: with itself (outside each point's reference neighbourhood)
   /// and with every other body (within the paper's 15 cm).
   std::vector<Contact> Contacts(size_t b) const {
@@ -152,6 +198,8 @@ class UnifiedTracker final : public NonrigidTracker {
 
   UnifiedOptions o_;
   std::vector<Body> bodies_;
+  std::vector<Eigen::Vector3f> surface_, surface_normals_;  // this frame's observed surface (Reach)
+  BucketGrid grid_;                                         // over surface_
   Image<float> masked_;  // a sensor's depth near the bodies (reused)
 };
 

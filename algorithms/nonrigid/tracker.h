@@ -50,6 +50,9 @@ struct UnifiedOptions {
   double node_spacing_m = 0.06;  // the graph's (a few hundred nodes on a person)
   double w_rot = 1, det_weight = 100, w_reg = 10, w_dns = 100;
   double w_insct = 100;          // E_insct's weight; 0 leaves the term out (.no_insct)
+  /// A vertex outside the observation's band is pulled (this weight) onto the nearest observed
+  /// surface point within reach_m facing its way: the band alone gives no pull beyond 3 cm.
+  double w_reach = 1, reach_m = 0.10;
   double self_radius_m = 0.10;   // a person's points nearer than this in the reference never intersect each other
   double contact_depth_m = 0.03; // how deep a contact is searched
   int rounds = 3;                // contact searches per frame: the first fit, then one per round with contacts
