@@ -642,9 +642,10 @@ SurfaceNeighbourhoods EuclideanNeighbourhoods(const std::vector<Eigen::Vector3d>
 }
 
 std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                                      const SurfaceNeighbourhoods& near, double depth) {
+                                      const SurfaceNeighbourhoods& near, double depth, const std::vector<uint8_t>* use) {
   KINSIM_THROW_UNLESS(std::isfinite(depth) && depth > 0, "self-contacts: depth ", depth, " m");
-  KINSIM_THROW_UNLESS(points.size() == normals.size() && near.start.size() == points.size() + 1,
+  KINSIM_THROW_UNLESS(points.size() == normals.size() && near.start.size() == points.size() + 1 &&
+                          (!use || use->size() == points.size()),
                       "self-contacts: ", normals.size(), " normals and ", near.start.size() - 1, " neighbourhoods for ",
                       points.size(), " points");
   std::vector<Contact> out;
@@ -655,8 +656,9 @@ std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points
   grid.Build(cloud, static_cast<float>(depth));
   const float depth2 = static_cast<float>(depth * depth);
   for (size_t i = 0; i < points.size(); ++i) {
+    if (use && !(*use)[i]) continue;
     const int self = static_cast<int>(i);
-    const int j = grid.Nearest(cloud[i], depth2, [&](int k) { return !near.Contains(self, k); });
+    const int j = grid.Nearest(cloud[i], depth2, [&](int k) { return (!use || (*use)[k]) && !near.Contains(self, k); });
     if (j < 0) continue;
     // On one surface the nearest vertex outside the neighbourhood need not be a closest point:
     // on any convex part IntersectionTerm's condition holds for every chord, and a thin part's
@@ -719,12 +721,15 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
   if (contacts)
     KINSIM_THROW_UNLESS(extra.normals && extra.normals->size() == vertices.size(), "deformation fit: ",
                         extra.normals ? extra.normals->size() : 0, " normals for ", vertices.size(), " vertices");
+  KINSIM_THROW_UNLESS(!extra.observed || extra.observed->size() == vertices.size(), "deformation fit: ",
+                      extra.observed ? extra.observed->size() : 0, " observed flags for ", vertices.size(), " vertices");
   const bool targets = extra.targets && extra.target_weight > 0;
   if (targets)
     KINSIM_THROW_UNLESS(extra.targets->size() == vertices.size(), "deformation fit: ", extra.targets->size(), " targets for ",
                         vertices.size(), " vertices");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
     for (size_t i = 0; i < vertices.size(); ++i) {
+      if (extra.observed && !(*extra.observed)[i]) continue;
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
                                 deformation::TargetBlocks(graph, vi, x));

@@ -10,6 +10,7 @@
 /// vertex sum to 1. Node neighbours are the nodes that share a vertex (Sumner et al.'s rule).
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/Core>
@@ -104,6 +105,9 @@ struct ExtraTerms {
   double weight = 0;
   const std::vector<Eigen::Vector3d>* targets = nullptr;
   double target_weight = 0;
+  /// Per vertex, 0 where the field's term leaves it out (a vertex inside the body, carried by
+  /// the graph alone); null: every vertex.
+  const std::vector<uint8_t>* observed = nullptr;
 };
 
 /// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts
@@ -160,8 +164,10 @@ SurfaceNeighbourhoods EuclideanNeighbourhoods(const std::vector<Eigen::Vector3d>
 /// alone holds for any two points, and a thin part's far side has its near side behind its
 /// tangent plane. `depth` (not the 15 cm search of contacts between surfaces) bounds how far a
 /// tracked frame can sink into itself. InputError on mismatched sizes or depth <= 0.
+/// `use`, when given, leaves out the points where it is 0 (neither searched from nor found).
 std::vector<Contact> FindSelfContacts(const std::vector<Eigen::Vector3d>& points, const std::vector<Eigen::Vector3d>& normals,
-                                      const SurfaceNeighbourhoods& near, double depth = 0.03);
+                                      const SurfaceNeighbourhoods& near, double depth = 0.03,
+                                      const std::vector<uint8_t>* use = nullptr);
 
 /// Fits `transforms` with E_rot, E_reg and w_data times E_insct over `contacts` (each vertex
 /// pushed onto its contact's tangent plane while it intersects; the contacts held fixed, as an

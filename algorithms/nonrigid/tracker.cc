@@ -49,11 +49,14 @@ class UnifiedTracker final : public NonrigidTracker {
     bodies_.clear();
     for (size_t b = 0; b < bodies.size(); ++b) {
       const BodyReference& in = bodies[b];
-      KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size(), "nonrigid: body ", b, " has ",
-                          in.vertices.size(), " vertices and ", in.normals.size(), " normals");
+      KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size() &&
+                              (in.observed.empty() || in.observed.size() == in.vertices.size()),
+                          "nonrigid: body ", b, " has ", in.vertices.size(), " vertices, ", in.normals.size(), " normals and ",
+                          in.observed.size(), " observed flags");
       Body body;
       body.reference = in.vertices;
       body.normals = in.normals;
+      body.observed = in.observed.empty() ? std::vector<uint8_t>(in.vertices.size(), 1) : in.observed;
       GraphOptions g;
       g.node_spacing_m = o_.node_spacing_m;
       body.graph = BuildDeformationGraph(in.vertices, g);
@@ -96,7 +99,7 @@ class UnifiedTracker final : public NonrigidTracker {
         const int beyond = Targets(body, field, &targets);
         if (round > 0 && contacts.empty() && beyond == 0) continue;
         FitToDistanceField(body.graph, body.reference, field, fit, &body.x,
-                           {&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach});
+                           {&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach, &body.observed});
         for (size_t i = 0; i < body.reference.size(); ++i) {
           const int vi = static_cast<int>(i);
           body.current[i] = Deform(body.graph, body.x, vi, body.reference[i]);
@@ -115,6 +118,7 @@ class UnifiedTracker final : public NonrigidTracker {
     std::vector<Eigen::Vector3d> reference, normals;
     DeformationGraph graph;
     SurfaceNeighbourhoods near;
+    std::vector<uint8_t> observed;            // per vertex: fitted to the observation
     std::vector<NodeTransform> x, previous;  // this frame's (once fitted) and the last one's
     int tracked = 0;                          // frames fitted
     std::vector<Eigen::Vector3d> current, current_normals;
@@ -173,7 +177,7 @@ class UnifiedTracker final : public NonrigidTracker {
     for (size_t i = 0; i < body.current.size(); ++i) {
       double d = 0;
       Eigen::Vector3d g;
-      if (field.Sample(body.current[i], &d, &g) && std::abs(d) < edge) continue;
+      if (!body.observed[i] || (field.Sample(body.current[i], &d, &g) && std::abs(d) < edge)) continue;
       const Eigen::Vector3f n = body.current_normals[i].cast<float>();
       const int k = grid_.Nearest(body.current[i].cast<float>(), reach2, [&](int k) { return surface_normals_[k].dot(n) > 0.5f; });
       if (k < 0) continue;
@@ -186,12 +190,23 @@ class UnifiedTracker final : public NonrigidTracker {
   /// and with every other body (within the paper's 15 cm).
   std::vector<Contact> Contacts(size_t b) const {
     const Body& body = bodies_[b];
-    std::vector<Contact> out = FindSelfContacts(body.current, body.current_normals, body.near, o_.contact_depth_m);
+    std::vector<Contact> out = FindSelfContacts(body.current, body.current_normals, body.near, o_.contact_depth_m, &body.observed);
+    const auto seen = [](const Body& of, std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3d>* normals) {
+      std::vector<int> index;
+      for (size_t i = 0; i < of.current.size(); ++i)
+        if (of.observed[i]) points->push_back(of.current[i]), normals->push_back(of.current_normals[i]), index.push_back(static_cast<int>(i));
+      return index;
+    };
+    std::vector<Eigen::Vector3d> points, normals;
+    const std::vector<int> index = bodies_.size() > 1 ? seen(body, &points, &normals) : std::vector<int>{};
     for (size_t c = 0; c < bodies_.size(); ++c) {
       if (c == b) continue;
-      const std::vector<Contact> more =
-          FindContacts(body.current, body.current_normals, bodies_[c].current, bodies_[c].current_normals);
-      out.insert(out.end(), more.begin(), more.end());
+      std::vector<Eigen::Vector3d> others, other_normals;
+      seen(bodies_[c], &others, &other_normals);
+      for (Contact contact : FindContacts(points, normals, others, other_normals)) {
+        contact.vertex = index[contact.vertex];
+        out.push_back(contact);
+      }
     }
     return out;
   }

@@ -12,6 +12,7 @@
 /// than 10 cm apart in the reference, and the points of two people, may not pass through each
 /// other), the contacts found anew at each of a few rounds.
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -23,16 +24,20 @@
 
 namespace kinsim::algorithms {
 
-/// A person's reference surface: vertices and outward unit normals, world frame (m).
+/// A person's reference: vertices and outward unit normals, world frame (m), and per vertex
+/// whether it is on the surface the sensors see (`observed`; empty: every vertex). A vertex
+/// off it (a part's end inside its neighbour) is carried by the graph and fitted to nothing.
 struct BodyReference {
   std::vector<Eigen::Vector3d> vertices, normals;
+  std::vector<uint8_t> observed;
 };
 
 class NonrigidTracker : public Algorithm {
  public:
   static constexpr const char* kTask = "nonrigid";
   /// Starts tracking `bodies` (their references at the next frame's pose); InputError on a body
-  /// without vertices, normals of another count, or too few vertices for a graph.
+  /// without vertices, normals or observed flags of another count, or too few vertices for a
+  /// graph.
   virtual void Start(const std::vector<BodyReference>& bodies) = 0;
   /// Moves every body onto the rig's frame (each sensor's depth at its world_from_depth).
   virtual void Track(const RigFrame& rig) = 0;

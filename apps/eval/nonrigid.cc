@@ -40,7 +40,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
         topology_.push_back(TopologyOf(*scenario.objects[o].mesh));
       }
     body_error_.assign(bodies_.size(), 0.0);
-    at_.resize(bodies_.size()), normals_.resize(bodies_.size());
+    at_.resize(bodies_.size()), normals_.resize(bodies_.size()), tracked_.resize(bodies_.size());
   }
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
@@ -54,11 +54,12 @@ class NonrigidEvaluator final : public TaskEvaluator {
     if (!started_) {
       started_ = true;
       std::vector<algorithms::BodyReference> references(bodies_.size());
-      for (size_t b = 0; b < bodies_.size(); ++b)
-        for (const int i : topology_[b].surface) {
-          references[b].vertices.push_back(at_[b][i].cast<double>());
-          references[b].normals.push_back(normals_[b][i].cast<double>());
-        }
+      for (size_t b = 0; b < bodies_.size(); ++b) {
+        algorithms::BodyReference& r = references[b];
+        for (size_t i = 0; i < at_[b].size(); ++i) r.vertices.push_back(at_[b][i].cast<double>()), r.normals.push_back(normals_[b][i].cast<double>());
+        r.observed.assign(at_[b].size(), 0);
+        for (const int i : topology_[b].surface) r.observed[i] = 1;
+      }
       tracker_->Start(references);
     }
     frame_ms_.push_back(TimeMs([&] { tracker_->Track(rig); }));
@@ -79,66 +80,81 @@ class NonrigidEvaluator final : public TaskEvaluator {
     r->metrics["penetration_count"] = frames ? penetrations_ / frames : kNaN;
     r->metrics["penetration_depth_m"] = penetrations_ ? depth_sum_ / penetrations_ : 0.0;
     r->metrics["penetration_depth_max_m"] = depth_max_;
+    r->metrics["self_intersection_count"] = frames ? self_penetrations_ / frames : kNaN;
     r->per_frame["vertex_error_m"] = frame_error_;
     r->per_frame["penetration_count"] = frame_penetrations_;
     for (size_t b = 0; b < bodies_.size(); ++b) r->per_object[names_[b]]["vertex_error_m"] = frames ? body_error_[b] / frames : kNaN;
   }
 
  private:
+  struct Box {
+    int body, component;
+    Eigen::AlignedBox3f box;
+  };
+
   static double Mean(const std::vector<double>& v) {
     double s = 0;
     for (const double x : v) s += x;
     return v.empty() ? kNaN : s / v.size();
   }
 
-  void Score() {
-    // Each component's box at this frame, to test a point against few of them.
-    boxes_.clear();
+  /// Each component's box in `at` (per body, its vertices), to test a point against few of them.
+  void Boxes(const std::vector<std::vector<Eigen::Vector3f>>& at, std::vector<Box>* boxes) const {
+    boxes->clear();
     for (size_t b = 0; b < bodies_.size(); ++b)
       for (size_t c = 0; c < topology_[b].triangles.size(); ++c) {
         Eigen::AlignedBox3f box;
         for (const Eigen::Vector3i& t : topology_[b].triangles[c])
-          for (int k = 0; k < 3; ++k) box.extend(at_[b][t[k]]);
-        boxes_.push_back({static_cast<int>(b), static_cast<int>(c), box});
+          for (int k = 0; k < 3; ++k) box.extend(at[b][t[k]]);
+        boxes->push_back({static_cast<int>(b), static_cast<int>(c), box});
       }
-    double frame_sum = 0;
-    size_t frame_n = 0;
-    int penetrating = 0;
+  }
+
+  void Score() {
     for (size_t b = 0; b < bodies_.size(); ++b) {
       const std::vector<Eigen::Vector3d>& tracked = tracker_->Vertices(static_cast<int>(b));
+      tracked_[b].resize(tracked.size());
+      for (size_t i = 0; i < tracked.size(); ++i) tracked_[b][i] = tracked[i].cast<float>();
+    }
+    Boxes(at_, &boxes_);
+    Boxes(tracked_, &tracked_boxes_);
+    double frame_sum = 0;
+    size_t frame_n = 0;
+    int penetrating = 0, self = 0;
+    for (size_t b = 0; b < bodies_.size(); ++b) {
       const std::vector<int>& surface = topology_[b].surface;
       double body_sum = 0;
-      for (size_t i = 0; i < tracked.size(); ++i) {
-        const int v = surface[i];
-        const double e = (tracked[i] - at_[b][v].cast<double>()).norm();
+      for (const int v : surface) {
+        const Eigen::Vector3f& p = tracked_[b][v];
+        const double e = (p - at_[b][v]).cast<double>().norm();
         errors_.push_back(e), body_sum += e;
-        const double depth = Depth(b, v, tracked[i].cast<float>());
-        if (depth > kToleranceM && !(Depth(b, v, at_[b][v]) > kToleranceM))
+        const double depth = Depth(at_, boxes_, b, v, p, false);
+        if (depth > kToleranceM && !(Depth(at_, boxes_, b, v, at_[b][v], false) > kToleranceM))
           ++penetrating, depth_sum_ += depth, depth_max_ = std::max(depth_max_, depth);
+        self += Depth(tracked_, tracked_boxes_, b, v, p, true) > kToleranceM && !(Depth(at_, boxes_, b, v, at_[b][v], true) > kToleranceM);
       }
-      frame_sum += body_sum, frame_n += tracked.size();
-      body_error_[b] += tracked.empty() ? 0.0 : body_sum / tracked.size();
+      frame_sum += body_sum, frame_n += surface.size();
+      body_error_[b] += surface.empty() ? 0.0 : body_sum / surface.size();
     }
     frame_error_.push_back(frame_n ? frame_sum / frame_n : kNaN);
     frame_penetrations_.push_back(penetrating);
     penetrations_ += penetrating;
+    self_penetrations_ += self;
   }
 
-  /// How deep `p`, standing for body b's vertex v, lies inside the true solids but its own
-  /// component (m; 0 outside).
-  double Depth(size_t b, int v, const Eigen::Vector3f& p) const {
+  /// How deep `p`, standing for body b's vertex v, lies inside the solids of `at` (the closed
+  /// components of every body there, `boxes` theirs; of body b alone when `own_body`) but its
+  /// own component (m; 0 outside).
+  double Depth(const std::vector<std::vector<Eigen::Vector3f>>& at, const std::vector<Box>& boxes, size_t b, int v,
+               const Eigen::Vector3f& p, bool own_body) const {
     double deepest = 0;
-    for (const Box& box : boxes_) {
+    for (const Box& box : boxes) {
+      if (own_body && box.body != static_cast<int>(b)) continue;
       if ((box.body == static_cast<int>(b) && box.component == topology_[b].component[v]) || !box.box.contains(p)) continue;
-      deepest = std::max(deepest, DepthInside(p, at_[box.body], topology_[box.body].triangles[box.component]));
+      deepest = std::max(deepest, DepthInside(p, at[box.body], topology_[box.body].triangles[box.component]));
     }
     return deepest;
   }
-
-  struct Box {
-    int body, component;
-    Eigen::AlignedBox3f box;
-  };
 
   std::unique_ptr<algorithms::NonrigidTracker> tracker_;
   std::vector<int> bodies_;  // scenario objects tracked
@@ -146,9 +162,10 @@ class NonrigidEvaluator final : public TaskEvaluator {
   std::vector<BodyTopology> topology_;  // per body
   bool started_ = false;
   std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body: this frame's true vertices (reused)
-  std::vector<Box> boxes_;                                  // this frame's components (reused)
+  std::vector<std::vector<Eigen::Vector3f>> tracked_;      // per body: this frame's tracked vertices (reused)
+  std::vector<Box> boxes_, tracked_boxes_;                  // this frame's components, true and tracked (reused)
   std::vector<double> errors_, frame_error_, frame_penetrations_, body_error_;
-  double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0;
+  double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0, self_penetrations_ = 0;
 };
 
 std::unique_ptr<TaskEvaluator> MakeNonrigid(const EvaluatorInputs& in) {
@@ -175,7 +192,11 @@ TaskSpec NonrigidTask() {
                "tracked vertices per frame more than 5 mm inside a true solid other than their own (another person, another part "
                "of their body: a closed component of the posed mesh) where the true vertex is not"},
               {"penetration_depth_m", kLower, "m", true, "mean depth of those vertices below the solid's surface (0 when none)"},
-              {"penetration_depth_max_m", kLower, "m", true, "the deepest of them"}}};
+              {"penetration_depth_max_m", kLower, "m", true, "the deepest of them"},
+              {"self_intersection_count", kLower, "", true,
+               "tracked surface vertices per frame more than 5 mm inside another part of their own tracked body (the tracked "
+               "mesh's closed components: the model passing through itself, what E_insct forbids) where the true vertex is not "
+               "inside its own body (a bent joint's)"}}};
   t.takes_rig = true;
   return t;
 }
