@@ -87,6 +87,7 @@ class UnifiedTracker final : public NonrigidTracker {
       else
         body.previous = body.x;
       ++body.tracked;
+      Update(&body);
     }
     Reach(field);
     // The first round fits every body; a later one only a body that has contacts to push out or
@@ -100,11 +101,7 @@ class UnifiedTracker final : public NonrigidTracker {
         if (round > 0 && contacts.empty() && beyond == 0) continue;
         FitToDistanceField(body.graph, body.reference, field, fit, &body.x,
                            {&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach, &body.observed});
-        for (size_t i = 0; i < body.reference.size(); ++i) {
-          const int vi = static_cast<int>(i);
-          body.current[i] = Deform(body.graph, body.x, vi, body.reference[i]);
-          body.current_normals[i] = DeformNormal(body.graph, body.x, vi, body.normals[i]);
-        }
+        Update(&body);
       }
   }
 
@@ -123,6 +120,15 @@ class UnifiedTracker final : public NonrigidTracker {
     int tracked = 0;                          // frames fitted
     std::vector<Eigen::Vector3d> current, current_normals;
   };
+
+  /// The body's vertices and normals under its transforms.
+  static void Update(Body* body) {
+    for (size_t i = 0; i < body->reference.size(); ++i) {
+      const int vi = static_cast<int>(i);
+      body->current[i] = Deform(body->graph, body->x, vi, body->reference[i]);
+      body->current_normals[i] = DeformNormal(body->graph, body->x, vi, body->normals[i]);
+    }
+  }
 
   /// The observation: every sensor's depth pixels within margin_m of the box around the tracked
   /// bodies, fused into `field`.

@@ -60,7 +60,8 @@ struct UnifiedOptions {
   double w_reach = 1, reach_m = 0.10;
   double self_radius_m = 0.10;   // a person's points nearer than this in the reference never intersect each other
   double contact_depth_m = 0.03; // how deep a contact is searched
-  int rounds = 3;                // contact searches per frame: the first fit, then one per round with contacts
+  int rounds = 1;                // fits per frame, contacts and reach targets found anew before each (after the first,
+                                 // only for a body with some): 3 cost twice the time for no gain on fold_arms_tune
   int iterations = 50;           // Levenberg-Marquardt iterations per fit
   bool conjugate_gradients = true;  // each step by conjugate gradients (FitOptions)
   std::vector<ParamField> Fields();
