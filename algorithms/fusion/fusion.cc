@@ -19,8 +19,7 @@ std::vector<ParamField> VolumeFields(TsdfOptions& v) {
           {"depth_max_m", &v.depth_max_m, "farther depth pixels are not fused (m)", Above(0)},
           {"max_incidence_deg", &v.max_incidence_deg, "pixels seeing their surface more steeply weigh steep_weight (90: none)",
            InOpenClosed(0, 90)},
-          {"steep_weight", &v.steep_weight, "the weight of a steep pixel's observation", InOpenClosed(0, 1)},
-          {"carve", &v.carve, "voxels in front of a pixel's truncation band take the truncation (off: only the band is updated)"}};
+          {"steep_weight", &v.steep_weight, "the weight of a steep pixel's observation", InOpenClosed(0, 1)}};
 }
 
 std::vector<ParamField> TsdfFusionOptions::Fields() {

@@ -290,7 +290,6 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
   const float cx = static_cast<float>(camera.cx), cy = static_cast<float>(camera.cy);
   const float max_weight = static_cast<float>(o_.max_weight), inv_trunc = 1.f / trunc;
   const float steep_weight = static_cast<float>(o_.steep_weight);
-  const bool carve = o_.carve;
   tbb::parallel_for(tbb::blocked_range<size_t>(0, update.size(), 4), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i < range.end(); ++i) {
       Block& b = blocks_[update[i]];
@@ -321,7 +320,7 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
             if (!(d > 0.f) || d > depth_max) continue;
             d = Bilinear(depth, uf, vf, d, trunc);
             const float sdf = (d - pz[x]) * ray[x];
-            if (sdf < -trunc || (!carve && sdf > trunc)) continue;
+            if (sdf < -trunc) continue;
             const int k = VoxelIndex(x, y, z);
             const float wt = b.weight[k], add = steep_(u, v) ? steep_weight : 1.f, sum = wt + add;
             b.tsdf[k] = (b.tsdf[k] * wt + add * std::min(1.f, sdf * inv_trunc)) / sum;

@@ -47,11 +47,6 @@ struct TsdfOptions {
   /// front sees. 90 weighs every pixel alike.
   double max_incidence_deg = 75;
   double steep_weight = 0.05;  // in (0, 1]
-  /// Voxels in front of a pixel's truncation band take the truncation (Curless and Levoy's
-  /// space carving). Off, only the band is updated: a part thinner than the truncation seen
-  /// from both sides (an arm between two Kinects) is not eaten from behind by the far view's
-  /// free space.
-  bool carve = true;
   void Check() const;          // throws InputError naming the option out of range
 };
 

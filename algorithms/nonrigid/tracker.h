@@ -48,7 +48,7 @@ class NonrigidTracker : public Algorithm {
 struct UnifiedOptions {
   TsdfOptions volume = [] {
     TsdfOptions v;
-    v.voxel_m = 0.01, v.truncation_m = 0.03, v.max_weight = 16, v.carve = false;
+    v.voxel_m = 0.01, v.truncation_m = 0.03, v.max_weight = 16;
     return v;
   }();
   double margin_m = 0.25;        // depth pixels farther than this from every tracked body's box are not fused
