@@ -24,12 +24,13 @@ constexpr double kToleranceM = 0.005;
 
 bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
 
-/// Non-rigid tracking (seed 001, Sec. 2.2): the variant is started on every person's true
-/// surface vertices at the first frame (a best case: the paper's reference is a fused scan in
-/// the open pose) and tracks them through the rig; each frame, every tracked vertex is scored
-/// against the true position of the vertex it was made from, and against the true solids (the
-/// closed components of every body's posed mesh): a tracked vertex more than kToleranceM inside
-/// a component other than its own, where its true counterpart is not, is a penetration.
+/// Non-rigid tracking (seed 001, Sec. 2.2): the variant is started on every person's true mesh
+/// at the first frame, its surface vertices flagged observed (a best case: the paper's
+/// reference is a fused scan in the open pose), and tracks it through the rig; each frame,
+/// every tracked surface vertex is scored against the true position of the vertex it was made
+/// from, against the true solids (the closed components of every body's posed mesh: more than
+/// kToleranceM inside one other than its own, where its true counterpart is not, is a
+/// penetration) and against the tracked body's own other components (a self-intersection).
 class NonrigidEvaluator final : public TaskEvaluator {
  public:
   NonrigidEvaluator(const algorithms::Registry& registry, const algorithms::VariantInfo& variant, const sim::Scenario& scenario)
