@@ -20,10 +20,12 @@
 #include "apps/paths.h"
 #include "apps/regress.h"
 #include "apps/templates.h"
+#include "apps/truth/truth.h"
 #include "metrics/metrics.h"
 #include "apps/runner.h"
 #include "core/atomic_file.h"
 #include "core/rng.h"
+#include "sim/human.h"
 #include "tests/test_util.h"
 
 namespace kinsim::harness {
@@ -1003,6 +1005,45 @@ TEST(Bundled, EveryScenarioLoadsAndEverySuiteResolves) {
     EXPECT_FALSE(listed.empty()) << suite;
     for (const auto& p : listed) EXPECT_TRUE(std::filesystem::exists(p)) << suite << ": " << p;
   }
+}
+
+// The non-rigid task's true solids: a point's depth inside a closed cube (the distance to its
+// nearest face; 0 outside), and the procedural human's surface: one closed component per
+// capsule, the capsule ends inside a neighbour left out, every vertex kept outside the others.
+TEST(Solids, DepthInsideAClosedMeshAndTheHumansSurface) {
+  std::vector<Eigen::Vector3f> cube;
+  for (int i = 0; i < 8; ++i) cube.emplace_back(i & 1 ? 1.f : -1.f, i & 2 ? 1.f : -1.f, i & 4 ? 1.f : -1.f);
+  const std::vector<Eigen::Vector3i> faces = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                                              {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  EXPECT_NEAR(DepthInside({0, 0, 0.5f}, cube, faces), 0.5, 1e-6);
+  EXPECT_NEAR(DepthInside({0.9f, 0.2f, -0.1f}, cube, faces), 0.1, 1e-6);
+  EXPECT_EQ(DepthInside({0, 0, 1.5f}, cube, faces), 0.0);
+  EXPECT_EQ(DepthInside({3, -2, 0.3f}, cube, faces), 0.0);
+
+  sim::HumanSpec spec;
+  spec.keys = {sim::HumanKey{0.0, "open", {}}};
+  sim::Mesh mesh;
+  sim::MakeHuman(spec, &mesh);
+  const BodyTopology t = TopologyOf(mesh);
+  const std::vector<Eigen::Vector3f>& at = mesh.parts[0].positions;
+  EXPECT_EQ(t.triangles.size(), sim::HumanJointNames().size());  // a capsule per joint
+  EXPECT_LT(t.surface.size(), at.size());
+  EXPECT_GT(t.surface.size(), at.size() / 2);  // 2373 of 3682: the torso's capsules overlap deeply
+  std::vector<bool> on(at.size(), false);
+  for (const int i : t.surface) on[i] = true;
+  int hidden = 0;
+  for (size_t i = 0; i < at.size(); ++i) {
+    double deepest = 0;
+    for (size_t c = 0; c < t.triangles.size(); ++c)
+      if (static_cast<int>(c) != t.component[i]) deepest = std::max(deepest, DepthInside(at[i], at, t.triangles[c]));
+    if (on[i]) {
+      EXPECT_EQ(deepest, 0.0) << "surface vertex " << i;
+    } else {
+      EXPECT_GT(deepest, 0.0) << "hidden vertex " << i;
+      ++hidden;
+    }
+  }
+  EXPECT_EQ(hidden, static_cast<int>(at.size() - t.surface.size()));
 }
 
 TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
