@@ -425,6 +425,24 @@ void Dumbbell(int around, std::vector<Eigen::Vector3d>* v, std::vector<Eigen::Ve
 // Without the rule (a neighbourhood of the vertex alone) the inner side of the bent neck, whose
 // two halves overlap at the kink, adds contacts between points a few centimetres apart along
 // it (8).
+// Straight-distance neighbourhoods (the tracker's, on an open-pose reference): points 4 cm
+// apart on a line, each with those within 10 cm (two either side) and itself, ascending; a
+// negative radius refused.
+TEST(DeformationGraph, EuclideanNeighbourhoodsHoldThePointsWithinTheRadius) {
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 12; ++i) line.emplace_back(0.04 * i, 0.3, -0.2);
+  const algorithms::SurfaceNeighbourhoods near = algorithms::EuclideanNeighbourhoods(line, 0.10);
+  ASSERT_EQ(near.start.size(), line.size() + 1);
+  for (int i = 0; i < 12; ++i) {
+    std::vector<int> expected;
+    for (int j = std::max(0, i - 2); j <= std::min(11, i + 2); ++j) expected.push_back(j);
+    EXPECT_EQ(std::vector<int>(near.vertices.begin() + near.start[i], near.vertices.begin() + near.start[i + 1]), expected) << i;
+    EXPECT_TRUE(near.Contains(i, i));
+    EXPECT_FALSE(near.Contains(i, (i + 3) % 12));
+  }
+  EXPECT_THROW(algorithms::EuclideanNeighbourhoods(line, -0.1), InputError);
+}
+
 TEST(DeformationGraph, SelfContactsOnlyBetweenPointsFarApartAlongTheSurface) {
   std::vector<Eigen::Vector3d> v, n;
   std::vector<Eigen::Vector3i> t;
