@@ -109,6 +109,10 @@ class UnifiedTracker final : public NonrigidTracker {
     KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
     return bodies_[b].current;
   }
+  const DeformationGraph& Graph(int b) const override {
+    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
+    return bodies_[b].graph;
+  }
 
  private:
   struct Body {

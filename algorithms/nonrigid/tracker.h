@@ -20,6 +20,7 @@
 
 #include "algorithms/frame.h"
 #include "algorithms/fusion/tsdf.h"
+#include "algorithms/nonrigid/deformation_graph.h"
 #include "algorithms/registry.h"
 
 namespace kinsim::algorithms {
@@ -43,6 +44,8 @@ class NonrigidTracker : public Algorithm {
   virtual void Track(const RigFrame& rig) = 0;
   /// Body b's vertices as tracked, in its reference's order (world frame).
   virtual const std::vector<Eigen::Vector3d>& Vertices(int b) const = 0;
+  /// Body b's deformation graph (its nodes' vertices index the reference).
+  virtual const DeformationGraph& Graph(int b) const = 0;
 };
 
 struct UnifiedOptions {

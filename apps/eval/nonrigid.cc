@@ -39,6 +39,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
       if (IsSkinned(scenario.objects[o])) {
         bodies_.push_back(static_cast<int>(o)), names_.push_back(scenario.objects[o].name);
         topology_.push_back(TopologyOf(*scenario.objects[o].mesh));
+        skins_.push_back(scenario.objects[o].skin.get());
       }
     body_error_.assign(bodies_.size(), 0.0);
     at_.resize(bodies_.size()), normals_.resize(bodies_.size()), tracked_.resize(bodies_.size());
@@ -62,6 +63,15 @@ class NonrigidEvaluator final : public TaskEvaluator {
         for (const int i : topology_[b].surface) r.observed[i] = 1;
       }
       tracker_->Start(references);
+      // Fig. 4's measure: the share of graph edges between nodes on different body parts.
+      // A skin without part labels (a file's) has none.
+      double share = 0;
+      for (size_t b = 0; b < bodies_.size(); ++b) {
+        std::vector<int> part;
+        for (const std::vector<uint8_t>& labels : skins_[b]->vertex_part) part.insert(part.end(), labels.begin(), labels.end());
+        share += part.size() == at_[b].size() ? algorithms::CrossPartEdgeShare(tracker_->Graph(static_cast<int>(b)), part) : kNaN;
+      }
+      cross_part_share_ = share / bodies_.size();
     }
     frame_ms_.push_back(TimeMs([&] { tracker_->Track(rig); }));
     Score();
@@ -82,6 +92,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
     r->metrics["penetration_depth_m"] = penetrations_ ? depth_sum_ / penetrations_ : 0.0;
     r->metrics["penetration_depth_max_m"] = depth_max_;
     r->metrics["self_intersection_count"] = frames ? self_penetrations_ / frames : kNaN;
+    r->metrics["graph_cross_part_share"] = cross_part_share_;
     r->per_frame["vertex_error_m"] = frame_error_;
     r->per_frame["penetration_count"] = frame_penetrations_;
     for (size_t b = 0; b < bodies_.size(); ++b) r->per_object[names_[b]]["vertex_error_m"] = frames ? body_error_[b] / frames : kNaN;
@@ -161,12 +172,13 @@ class NonrigidEvaluator final : public TaskEvaluator {
   std::vector<int> bodies_;  // scenario objects tracked
   std::vector<std::string> names_;
   std::vector<BodyTopology> topology_;  // per body
+  std::vector<const sim::Skin*> skins_;  // per body: its body-part labels
   bool started_ = false;
   std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body: this frame's true vertices (reused)
   std::vector<std::vector<Eigen::Vector3f>> tracked_;      // per body: this frame's tracked vertices (reused)
   std::vector<Box> boxes_, tracked_boxes_;                  // this frame's components, true and tracked (reused)
   std::vector<double> errors_, frame_error_, frame_penetrations_, body_error_;
-  double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0, self_penetrations_ = 0;
+  double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0, self_penetrations_ = 0, cross_part_share_ = kNaN;
 };
 
 std::unique_ptr<TaskEvaluator> MakeNonrigid(const EvaluatorInputs& in) {
@@ -197,7 +209,10 @@ TaskSpec NonrigidTask() {
               {"self_intersection_count", kLower, "", true,
                "tracked surface vertices per frame more than 5 mm inside another part of their own tracked body (the tracked "
                "mesh's closed components: the model passing through itself, what E_insct forbids) where the true vertex is not "
-               "inside its own body (a bent joint's)"}}};
+               "inside its own body (a bent joint's)"},
+              {"graph_cross_part_share", kLower, "", false,
+               "share of the deformation graph's edges whose nodes lie on different body parts (seed 001's Fig. 4: a graph "
+               "built with the arms folded joins arm and chest), mean over the people"}}};
   t.takes_rig = true;
   return t;
 }
