@@ -439,16 +439,19 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   algorithms::BodyReference body;
   sim::FrameTruth truth;
   std::vector<sim::SensorFrame> out;
-  const std::vector<int> surface = TopologyOf(*s.objects[person].mesh).surface;
+  const BodyTopology topology = TopologyOf(*s.objects[person].mesh);
   for (int f = 0; f < kFrames; ++f) {
     simulator.Render(kFirst + f, s.seed, &truth, &out);
     algorithms::RigFrame rig = RigOf(s);
     for (size_t k = 0; k < s.sensors.size(); ++k) rig.sensors[k].depth_m = out[k].ideal.depth_m;
     rigs[f] = std::move(rig);
     if (f == 0) {
+      // As the task's evaluator starts it: every vertex, those on the surface observed.
       std::vector<Eigen::Vector3f> at, normals;
       PosedVertices(truth, person, &at, &normals);
-      for (const int i : surface) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
+      for (size_t i = 0; i < at.size(); ++i) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
+      body.observed.assign(at.size(), 0);
+      for (const int i : topology.surface) body.observed[i] = 1;
     }
   }
   const auto frame_at = [&](int step) {  // 0 1 ... 15 14 ... 1 0 1 ...
@@ -471,14 +474,14 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   });
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: nothing fused\n");
-  const std::string what = std::to_string(body.vertices.size()) + " surface vertices, " + std::to_string(s.sensors.size()) +
-                           " Kinects, ideal depth";
+  const std::string what = std::to_string(body.vertices.size()) + " vertices, " + std::to_string(topology.surface.size()) +
+                           " on the surface, " + std::to_string(s.sensors.size()) + " Kinects, ideal depth";
   return {Result(timer, "nonrigid.observe_rig10", "",
                  "the ten depth maps of one fold_arms_ideal frame fused whole into the tracker's observation volume (1 cm, 3 cm "
                  "band): the reference"),
           Result(timer, "nonrigid.unified", "nonrigid.observe_rig10",
                  "one frame of nonrigid.unified on fold_arms_ideal (" + what + "): the observation near the person, the fit, "
-                 "the contact rounds; the paper takes about a minute")};
+                 "the contacts; the paper takes about a minute")};
 }
 
 std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {

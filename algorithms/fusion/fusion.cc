@@ -103,16 +103,7 @@ class TsdfFusion final : public Fusion {
     if (frame.depth_m.empty()) return;  // no image: nothing to fuse
     const Image<float>* depth = &frame.depth_m;
     if (!static_.empty()) {
-      masked_ = frame.depth_m;
-      const Eigen::Matrix3f r = frame.world_from_depth.linear().cast<float>();
-      const Eigen::Vector3f t = frame.world_from_depth.translation().cast<float>();
-      tbb::parallel_for(tbb::blocked_range<int>(0, masked_.height(), 8), [&](const tbb::blocked_range<int>& rows) {
-        for (int v = rows.begin(); v < rows.end(); ++v) {
-          float* row = masked_.row(v);
-          for (int u = 0; u < masked_.width(); ++u)
-            if (row[u] > 0.f && static_.Near(r * frame.depth_camera.Unproject(u, v, row[u]) + t)) row[u] = 0.f;
-        }
-      });
+      MaskDepth(frame, [&](const Eigen::Vector3f& p) { return static_.Near(p); }, &masked_);
       depth = &masked_;
     }
     const bool colour = !frame.rgb.empty();

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include "algorithms/frame.h"
 #include "algorithms/fusion/tsdf.h"
@@ -28,6 +30,23 @@ class Fusion : public Algorithm {
   /// The surface fused so far, with its colour.
   virtual ColoredMesh Mesh() const = 0;
 };
+
+/// `frame`'s depth into `out` (its buffer reused) with every pixel whose point, in the world
+/// frame, `drop` holds for set to 0 (no return): a fusion's leaving out of what it should not
+/// fuse. Rows on TBB's threads; `drop(const Eigen::Vector3f&)` is called once per valid pixel.
+template <class Drop>
+void MaskDepth(const RgbdFrame& frame, const Drop& drop, Image<float>* out) {
+  *out = frame.depth_m;
+  const Eigen::Matrix3f r = frame.world_from_depth.linear().cast<float>();
+  const Eigen::Vector3f t = frame.world_from_depth.translation().cast<float>();
+  tbb::parallel_for(tbb::blocked_range<int>(0, out->height(), 8), [&](const tbb::blocked_range<int>& rows) {
+    for (int v = rows.begin(); v < rows.end(); ++v) {
+      float* row = out->row(v);
+      for (int u = 0; u < out->width(); ++u)
+        if (row[u] > 0.f && drop(Eigen::Vector3f(r * frame.depth_camera.Unproject(u, v, row[u]) + t))) row[u] = 0.f;
+    }
+  });
+}
 
 /// The volume's options as a variant lists them (fusion.tsdf's, prescan.room's).
 std::vector<ParamField> VolumeFields(TsdfOptions& volume);

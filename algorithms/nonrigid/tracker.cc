@@ -5,9 +5,6 @@
 #include <limits>
 #include <memory>
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include "algorithms/buckets.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/nonrigid/deformation_graph.h"
@@ -141,21 +138,10 @@ class UnifiedTracker final : public NonrigidTracker {
     for (const Body& body : bodies_)
       for (const Eigen::Vector3d& v : body.current) lo = lo.cwiseMin(v.cast<float>()), hi = hi.cwiseMax(v.cast<float>());
     lo.array() -= static_cast<float>(o_.margin_m), hi.array() += static_cast<float>(o_.margin_m);
+    const auto outside = [&](const Eigen::Vector3f& p) { return (p.array() < lo.array()).any() || (p.array() > hi.array()).any(); };
     for (const RgbdFrame& frame : rig.sensors) {
       if (frame.depth_m.empty()) continue;
-      masked_ = frame.depth_m;
-      const Eigen::Matrix3f r = frame.world_from_depth.linear().cast<float>();
-      const Eigen::Vector3f t = frame.world_from_depth.translation().cast<float>();
-      tbb::parallel_for(tbb::blocked_range<int>(0, masked_.height(), 8), [&](const tbb::blocked_range<int>& rows) {
-        for (int v = rows.begin(); v < rows.end(); ++v) {
-          float* row = masked_.row(v);
-          for (int u = 0; u < masked_.width(); ++u) {
-            if (!(row[u] > 0.f)) continue;
-            const Eigen::Vector3f p = r * frame.depth_camera.Unproject(u, v, row[u]) + t;
-            if ((p.array() < lo.array()).any() || (p.array() > hi.array()).any()) row[u] = 0.f;
-          }
-        }
-      });
+      MaskDepth(frame, outside, &masked_);
       field->Integrate(masked_, frame.depth_camera, frame.world_from_depth);
     }
   }

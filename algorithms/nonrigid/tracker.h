@@ -7,10 +7,12 @@
 /// `nonrigid.unified` is Eq. 3 without its colour term: per frame the rig's depth maps near the
 /// tracked people are fused into one signed distance field (the observation, part 2's volume),
 /// and each person's graph (Sumner et al.'s, on the reference, by straight distance: built in
-/// the open pose it joins no arm to the chest) is fitted to its zero set, warm-started from the
-/// last frame, with E_rot, E_reg, E_dns_pts and E_insct (Eq. 6: a person's own points farther
-/// than 10 cm apart in the reference, and the points of two people, may not pass through each
-/// other), the contacts found anew at each of a few rounds.
+/// the open pose it joins no arm to the chest) is fitted to its zero set, started where the last
+/// two frames' motion takes each node, with E_rot, E_reg, E_dns_pts, E_insct (Eq. 6: a person's
+/// own points farther than 10 cm apart in the reference, and the points of two people, may not
+/// pass through each other) and a pull of the vertices beyond the field's band onto the nearest
+/// observed surface; contacts and those targets are found from the predicted pose before each
+/// fit (`rounds` of them).
 
 #include <cstdint>
 #include <memory>
