@@ -25,6 +25,7 @@
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/templates.h"
+#include "apps/truth/symmetry.h"
 #include "apps/truth/truth.h"
 #include "core/atomic_file.h"
 #include "core/check.h"
@@ -425,18 +426,20 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options) {
 
 std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   options.Check();
-  // fold_arms_ideal's ten Kinects over the middle of the fold (frames 20-35), rendered up front;
-  // each call tracks the next frame of the sequence played forth and back, so the tracker
-  // always sees a frame next to its last one.
-  const sim::Scenario s = LoadNamedScenario("fold_arms_ideal");
+  // move_chair_teapot_ideal's ten Kinects over frames 20-35 (the arms coming down while the
+  // chair and the teapot move), rendered up front; each call tracks the next frame of the
+  // sequence played forth and back, so the tracker always sees a frame next to its last one.
+  const char* scene = "move_chair_teapot_ideal";
+  const sim::Scenario s = LoadNamedScenario(scene);
   int person = -1;
   for (size_t o = 0; o < s.objects.size() && person < 0; ++o)
     if (s.objects[o].skin) person = static_cast<int>(o);
-  KINSIM_THROW_UNLESS(person >= 0, "fold_arms_ideal: no person");
+  KINSIM_THROW_UNLESS(person >= 0, scene, ": no person");
   constexpr int kFirst = 20, kFrames = 16;
   sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
   std::vector<algorithms::RigFrame> rigs(kFrames);
   algorithms::BodyReference body;
+  std::vector<algorithms::RigidReference> models;
   sim::FrameTruth truth;
   std::vector<sim::SensorFrame> out;
   const BodyTopology topology = TopologyOf(*s.objects[person].mesh);
@@ -446,12 +449,18 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
     for (size_t k = 0; k < s.sensors.size(); ++k) rig.sensors[k].depth_m = out[k].ideal.depth_m;
     rigs[f] = std::move(rig);
     if (f == 0) {
-      // As the task's evaluator starts it: every vertex, those on the surface observed.
+      // As the task's evaluator starts it: every vertex, those on the surface observed; every
+      // other object but the background a semi-static model, points 2 cm apart.
       std::vector<Eigen::Vector3f> at, normals;
       PosedVertices(truth, person, &at, &normals);
       for (size_t i = 0; i < at.size(); ++i) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
       body.observed.assign(at.size(), 0);
       for (const int i : topology.surface) body.observed[i] = 1;
+      for (size_t o = 0; o < s.objects.size(); ++o) {
+        if (!IsSemiStatic(s.objects[o])) continue;
+        algorithms::RigidReference& m = models.emplace_back();
+        WorldSurface(s.objects[o], 0.02f, truth.world_from_object[o], &m.points, &m.normals);
+      }
     }
   }
   const auto frame_at = [&](int step) {  // 0 1 ... 15 14 ... 1 0 1 ...
@@ -459,14 +468,14 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
     return p < kFrames ? p : 2 * kFrames - 2 - p;
   };
   auto tracker = algorithms::GlobalRegistry().MakeAs<algorithms::NonrigidTracker>("nonrigid.unified");
-  tracker->Start({body});
+  tracker->Start({body}, models);
   algorithms::TsdfOptions observation = algorithms::UnifiedOptions{}.volume;
   int step = 0, observed = 0;
   size_t sink = 0;
   Interleaved timer;
   timer.Add("nonrigid.unified", [&](int) { tracker->Track(rigs[frame_at(++step)]); });
   // The reference: fusing the same ten maps whole (what the tracker's observation starts from,
-  // before it leaves out all but the person's surroundings).
+  // before it leaves out all but the surroundings of the people and models).
   timer.Add("nonrigid.observe_rig10", [&](int) {
     algorithms::TsdfVolume v(observation);
     for (const algorithms::RgbdFrame& f : rigs[frame_at(++observed)].sensors) v.Integrate(f.depth_m, f.depth_camera, f.world_from_depth);
@@ -474,14 +483,18 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   });
   timer.Run(options.seconds_per_case);
   if (sink == 0) std::fprintf(stderr, "bench: nothing fused\n");
+  size_t points = 0;
+  for (const auto& m : models) points += m.points.size();
   const std::string what = std::to_string(body.vertices.size()) + " vertices, " + std::to_string(topology.surface.size()) +
-                           " on the surface, " + std::to_string(s.sensors.size()) + " Kinects, ideal depth";
+                           " on the surface, " + std::to_string(tracker->Graph(0).nodes.size()) + " nodes; " +
+                           std::to_string(models.size()) + " semi-static models of " + std::to_string(points) + " points; " +
+                           std::to_string(s.sensors.size()) + " Kinects, ideal depth";
   return {Result(timer, "nonrigid.observe_rig10", "",
-                 "the ten depth maps of one fold_arms_ideal frame fused whole into the tracker's observation volume (1 cm, 3 cm "
+                 std::string("the ten depth maps of one ") + scene + " frame fused whole into the tracker's observation volume (1 cm, 3 cm "
                  "band): the reference"),
           Result(timer, "nonrigid.unified", "nonrigid.observe_rig10",
-                 "one frame of nonrigid.unified on fold_arms_ideal (" + what + "): the observation near the person, the fit, "
-                 "the contacts; the paper takes about a minute")};
+                 std::string("one frame of nonrigid.unified on ") + scene + " (" + what + "): the observation, the rigid and the "
+                 "non-rigid fits, the contacts; the paper takes about a minute")};
 }
 
 std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {

@@ -128,6 +128,21 @@ def furniture(out):
         sofa.box((x, -0.1, 0.55), (0.2, 0.6, 0.3))
     sofa.write(os.path.join(out, "sofa.obj"), "sofa: 1.8 m wide, back towards +y")
 
+    # Seed 001's teapot (Fig. 9): a tapered body with a lid, a spout towards +x and a handle
+    # towards -x, closed parts that only touch, so that it has one pose (no symmetry).
+    teapot = Obj()
+    teapot.group = "body"
+    teapot.cylinder((0, 0, 0), 0.08, 0.07, 0.12)
+    teapot.group = "lid"
+    teapot.cylinder((0, 0, 0.12), 0.04, 0.03, 0.03, segments=16)
+    teapot.group = "spout"
+    teapot.box((0.1075, 0, 0.07), (0.065, 0.025, 0.025))
+    teapot.group = "handle"
+    teapot.box((-0.0925, 0, 0.1), (0.035, 0.015, 0.015))
+    teapot.box((-0.0925, 0, 0.04), (0.035, 0.015, 0.015))
+    teapot.box((-0.1175, 0, 0.07), (0.015, 0.015, 0.075))
+    teapot.write(os.path.join(out, "teapot.obj"), "teapot: 0.26 m from spout to handle, 0.15 m tall")
+
     box = Obj()
     box.box((0, 0, 0.15), (0.4, 0.3, 0.3))
     box.write(os.path.join(out, "box.obj"), "cardboard box 0.4 x 0.3 x 0.3 m")

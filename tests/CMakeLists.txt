@@ -94,3 +94,4 @@ kinsim_add_test(nonrigid_tracker_test
   SRCS nonrigid_tracker_test.cc
   LINK_LIBS kinsim_nonrigid kinsim_fusion kinsim_sim kinsim_harness TBB::tbb
   LABELS accuracy)
+target_compile_definitions(nonrigid_tracker_test PRIVATE ${KINSIM_TEST_DEFS})

@@ -285,7 +285,7 @@ const std::map<std::string, TaskDriver>& Drivers() {
             }
           auto out = DigestStream();
           auto a = r.MakeAs<NonrigidTracker>(info.name);
-          a->Start({body});
+          a->Start({body}, {});
           for (const auto& f : frames) {
             RigFrame rig;
             rig.sensors.push_back(f);

@@ -9,9 +9,11 @@
 
 #include "algorithms/nonrigid/tracker.h"
 #include "algorithms/registry.h"
+#include "apps/truth/symmetry.h"
 #include "apps/truth/truth.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
+#include "tests/test_util.h"
 
 namespace kinsim {
 namespace {
@@ -25,15 +27,29 @@ const algorithms::Registry& NonrigidRegistry() {
   return r;
 }
 
-/// Four ideal Kinects about the origin and a person doing `keys` while moving by `motion`.
-sim::Scenario Person(const std::string& keys, const std::string& motion) {
+/// Four ideal Kinects about the origin and a person doing `keys` while moving by `motion`, then
+/// the objects `more` (YAML list items).
+sim::Scenario Person(const std::string& keys, const std::string& motion, const std::string& more = "") {
   std::string yaml = "name: t\nfps: 30\nsensors:\n";
   const char* at[] = {"[1.6, -1.6, 2.2]", "[-1.6, -1.6, 2.2]", "[1.6, 1.6, 1.2]", "[-1.6, 1.6, 1.2]"};
   for (int k = 0; k < 4; ++k)
     yaml += "  - {name: k" + std::to_string(k) + ", noise: ideal, pose: {position: " + at[k] + ", look_at: [0, 0, 1]}}\n";
   yaml += "objects:\n  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}}\n"
-          "  - name: person\n    class: human\n    shape: {human: {height: 1.75, keyframes: " + keys + "}}\n" + motion;
-  return sim::ParseScenario(yaml, "t.yaml");
+          "  - name: person\n    class: human\n    shape: {human: {height: 1.75, keyframes: " + keys + "}}\n" + motion + more;
+  return sim::ParseScenario(yaml, kinsim::testing::SourceDir() / "scenarios" / "t.yaml");
+}
+
+/// The rig's frame as rendered: each sensor's depth at its true pose.
+algorithms::RigFrame RigOf(const sim::Scenario& s, const std::vector<sim::SensorFrame>& out, const sim::FrameTruth& truth) {
+  algorithms::RigFrame rig;
+  for (size_t k = 0; k < s.sensors.size(); ++k) {
+    algorithms::RgbdFrame frame;
+    frame.depth_m = out[k].noisy.depth_m;
+    frame.depth_camera = s.sensors[k].params.depth;
+    frame.world_from_depth = truth.world_from_depth[k];
+    rig.sensors.push_back(std::move(frame));
+  }
+  return rig;
 }
 
 /// Tracks the scenario's person (object 1) over `frames` with `variant`, started on its true
@@ -53,17 +69,9 @@ std::vector<double> Track(const sim::Scenario& s, const std::string& variant, in
     if (f == 0) {
       algorithms::BodyReference body;
       for (const int i : surface) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
-      tracker->Start({body});
+      tracker->Start({body}, {});
     }
-    algorithms::RigFrame rig;
-    for (size_t k = 0; k < s.sensors.size(); ++k) {
-      algorithms::RgbdFrame frame;
-      frame.depth_m = out[k].noisy.depth_m;
-      frame.depth_camera = s.sensors[k].params.depth;
-      frame.world_from_depth = truth.world_from_depth[k];
-      rig.sensors.push_back(std::move(frame));
-    }
-    tracker->Track(rig);
+    tracker->Track(RigOf(s, out, truth));
     double sum = 0;
     for (size_t i = 0; i < surface.size(); ++i) sum += (tracker->Vertices(0)[i] - at[surface[i]].cast<double>()).norm();
     errors.push_back(sum / surface.size());
@@ -83,6 +91,17 @@ TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
   for (size_t f = 0; f < e.size(); ++f) EXPECT_LT(e[f], 0.008) << "frame " << f;
 }
 
+// Arms swung down from the open pose in 0.3 s (the hands at 3.6 m/s, 12 cm a frame) that then
+// stop: each node keeps its last motion only where that fits the observation better than
+// staying, so the arms are not thrown past their surface (the mean vertex error stays under
+// 2 cm: 1.55 cm measured after the stop; carrying every node's motion on, it climbs to 6.7 cm
+// within five frames).
+TEST(NonrigidTracker, FollowsLimbsThatStop) {
+  const sim::Scenario s = Person("[{t: 0, pose: open}, {t: 0.05, pose: open}, {t: 0.35, pose: stand}]", "");
+  const std::vector<double> e = Track(s, "nonrigid.unified", 16);
+  for (size_t f = 0; f < e.size(); ++f) EXPECT_LT(e[f], 0.02) << "frame " << f;
+}
+
 // The same vertices to the bit whatever the thread count (the observation is fused on TBB's
 // threads; the fit runs on one).
 TEST(NonrigidTracker, TheSameWhateverTheThreadCount) {
@@ -100,12 +119,59 @@ TEST(NonrigidTracker, TheSameWhateverTheThreadCount) {
   for (size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "vertex " << i;
 }
 
+// A chair sliding 1.5 cm and turning 1.5 degrees a frame beside a person standing still: its
+// rigid motion is followed within 3 mm (at the chair's centre) and 0.5 degrees each frame, and
+// the person is not dragged along (its vertices within 5 mm). Measured: 0.4 mm, 0.22 degrees
+// (frame 1, falling to 0.08), 2.6 mm.
+TEST(NonrigidTracker, FollowsASemiStaticModel) {
+  const sim::Scenario s =
+      Person("[{t: 0, pose: open}]", "    pose: {position: [0, 0.45, 0], rotation: {rpy_deg: [0, 0, -90]}}\n",
+             "  - name: chair\n    class: dynamic\n    shape: {mesh: {file: meshes/chair.obj}}\n"
+             "    motion: {keyframes: [{t: 0, position: [-0.2, -0.3, 0]}, {t: 1, position: [0.25, -0.3, 0], rotation: {rpy_deg: [0, 0, 45]}}]}\n");
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  auto tracker = NonrigidRegistry().MakeAs<algorithms::NonrigidTracker>("nonrigid.unified");
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> out;
+  const std::vector<int> surface = harness::TopologyOf(*s.objects[1].mesh).surface;
+  std::vector<Eigen::Vector3f> normals;
+  const std::vector<Eigen::Vector3f> samples = harness::SurfaceSamples(s.objects[2], 0.02f, &normals);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3f> at, at_normals;
+  Eigen::Isometry3d start;
+  for (int f = 0; f < 8; ++f) {
+    simulator.Render(f, 3, &truth, &out);
+    harness::PosedVertices(truth, 1, &at, &at_normals);
+    if (f == 0) {
+      algorithms::BodyReference body;
+      for (const int i : surface) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(at_normals[i].cast<double>());
+      algorithms::RigidReference chair;
+      start = truth.world_from_object[2];
+      for (size_t i = 0; i < samples.size(); ++i) {
+        chair.points.push_back(start * samples[i].cast<double>()), chair.normals.push_back(start.linear() * normals[i].cast<double>());
+        centre += chair.points.back() / static_cast<double>(samples.size());
+      }
+      tracker->Start({body}, {chair});
+    }
+    tracker->Track(RigOf(s, out, truth));
+    const Eigen::Isometry3d motion = truth.world_from_object[2] * start.inverse();
+    const algorithms::RigidMotion& est = tracker->Motion(0);
+    EXPECT_LT((est.rotation * centre + est.translation - motion * centre).norm(), 0.003) << "frame " << f;
+    EXPECT_LT(est.rotation.angularDistance(Eigen::Quaterniond(motion.linear())) * 180 / M_PI, 0.5) << "frame " << f;
+    double sum = 0;
+    for (size_t i = 0; i < surface.size(); ++i) sum += (tracker->Vertices(0)[i] - at[surface[i]].cast<double>()).norm();
+    EXPECT_LT(sum / surface.size(), 0.005) << "frame " << f;
+  }
+}
+
 // Bad references are refused with the body named.
 TEST(NonrigidTracker, RefusesABodyWithoutNormals) {
   std::unique_ptr<algorithms::NonrigidTracker> tracker = NonrigidRegistry().MakeAs<algorithms::NonrigidTracker>("nonrigid.unified");
   algorithms::BodyReference body;
   body.vertices = {Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX()};
-  EXPECT_THROW(tracker->Start({body}), InputError);
+  EXPECT_THROW(tracker->Start({body}, {}), InputError);
+  algorithms::RigidReference model;
+  model.points = {Eigen::Vector3d::Zero()};
+  EXPECT_THROW(tracker->Start({}, {model}), InputError);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ std::vector<ParamField> UnifiedOptions::Fields() {
   f.push_back({"contact_depth_m", &contact_depth_m, "how deep a self-contact is searched (m)", Above(0)});
   f.push_back({"rounds", &rounds, "contact searches per frame, each followed by a fit", In(1, 20)});
   f.push_back({"iterations", &iterations, "Levenberg-Marquardt iterations per fit", In(1, 200)});
+  f.push_back({"stay_ratio", &stay_ratio, "a node stays put instead of moving on when that costs less than this share of moving", AtLeast(0)});
   f.push_back({"conjugate_gradients", &conjugate_gradients,
                "each Levenberg-Marquardt step by preconditioned conjugate gradients (off: a sparse Cholesky factor)"});
   return f;
@@ -42,8 +43,17 @@ class UnifiedTracker final : public NonrigidTracker {
  public:
   explicit UnifiedTracker(const UnifiedOptions& o) : o_(o) {}
 
-  void Start(const std::vector<BodyReference>& bodies) override {
-    bodies_.clear();
+  void Start(const std::vector<BodyReference>& bodies, const std::vector<RigidReference>& rigids) override {
+    bodies_.clear(), rigids_.clear();
+    for (size_t r = 0; r < rigids.size(); ++r) {
+      const RigidReference& in = rigids[r];
+      KINSIM_THROW_UNLESS(!in.points.empty() && in.normals.size() == in.points.size(), "nonrigid: semi-static model ", r, " has ",
+                          in.points.size(), " points and ", in.normals.size(), " normals");
+      Rigid rigid;
+      rigid.reference = in.points, rigid.normals = in.normals;
+      rigid.current = in.points, rigid.current_normals = in.normals;
+      rigids_.push_back(std::move(rigid));
+    }
     for (size_t b = 0; b < bodies.size(); ++b) {
       const BodyReference& in = bodies[b];
       KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size() &&
@@ -66,25 +76,36 @@ class UnifiedTracker final : public NonrigidTracker {
   }
 
   void Track(const RigFrame& rig) override {
-    if (bodies_.empty()) return;
+    if (bodies_.empty() && rigids_.empty()) return;
     TsdfVolume field(o_.volume);
     Observe(rig, &field);
     FitOptions fit;
     fit.w_rot = o_.w_rot, fit.det_weight = o_.det_weight, fit.w_reg = o_.w_reg, fit.w_data = o_.w_dns;
     fit.iterations = o_.iterations;
     fit.conjugate_gradients = o_.conjugate_gradients;
-    // Constant velocity: each node starts where its last two frames' motion takes it.
+    // Each node starts where its last two frames' motion takes it, or where it is, whichever
+    // puts the vertices it mostly carries nearer the observed surface: a limb that stops (or
+    // turns back) would be thrown a frame's motion past its surface.
     for (Body& body : bodies_) {
-      if (body.tracked >= 2)
-        for (size_t j = 0; j < body.x.size(); ++j) {
-          const NodeTransform now = body.x[j];
-          body.x[j].a += now.a - body.previous[j].a, body.x[j].t += now.t - body.previous[j].t;
-          body.previous[j] = now;
-        }
-      else
-        body.previous = body.x;
+      if (body.tracked >= 2) Predict(field, &body);
+      else body.previous = body.x;
       ++body.tracked;
       Update(&body);
+    }
+    // The rigid block first (tracker.h), from where its last frame's motion takes it.
+    for (Rigid& rigid : rigids_) {
+      const RigidMotion now = rigid.motion;
+      if (rigid.tracked >= 2) {
+        const Eigen::Quaterniond turn = now.rotation * rigid.previous.rotation.conjugate();
+        rigid.motion.rotation = (turn * now.rotation).normalized();
+        rigid.motion.translation = turn * (now.translation - rigid.previous.translation) + now.translation;
+      }
+      rigid.previous = now;
+      ++rigid.tracked;
+      FitRigidToDistanceField(rigid.reference, field, fit, &rigid.motion);
+      for (size_t i = 0; i < rigid.reference.size(); ++i)
+        rigid.current[i] = rigid.motion.rotation * rigid.reference[i] + rigid.motion.translation,
+        rigid.current_normals[i] = rigid.motion.rotation * rigid.normals[i];
     }
     Reach(field);
     // The first round fits every body; a later one only a body that has contacts to push out or
@@ -110,6 +131,10 @@ class UnifiedTracker final : public NonrigidTracker {
     KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
     return bodies_[b].graph;
   }
+  const RigidMotion& Motion(int r) const override {
+    KINSIM_DEMAND(r >= 0 && static_cast<size_t>(r) < rigids_.size());
+    return rigids_[r].motion;
+  }
 
  private:
   struct Body {
@@ -121,6 +146,41 @@ class UnifiedTracker final : public NonrigidTracker {
     int tracked = 0;                          // frames fitted
     std::vector<Eigen::Vector3d> current, current_normals;
   };
+  struct Rigid {
+    std::vector<Eigen::Vector3d> reference, normals;
+    RigidMotion motion, previous;  // this frame's (once fitted) and the last one's
+    int tracked = 0;
+    std::vector<Eigen::Vector3d> current, current_normals;
+  };
+
+  /// The start of a frame's fit (Track): each node's transform moved on by its last motion
+  /// where that fits the field better than staying.
+  void Predict(const TsdfVolume& field, Body* body) {
+    const size_t nodes = body->x.size();
+    const double far = field.options().truncation_m;
+    // Per node, the data cost of the vertices it weighs most, staying (0) and moving (1).
+    cost_.assign(2 * nodes, 0.0);
+    moved_.resize(nodes);
+    for (size_t j = 0; j < nodes; ++j) {
+      moved_[j] = body->x[j];
+      moved_[j].a += body->x[j].a - body->previous[j].a, moved_[j].t += body->x[j].t - body->previous[j].t;
+    }
+    for (int k = 0; k < 2; ++k) {
+      const std::vector<NodeTransform>& x = k == 0 ? body->x : moved_;
+      for (size_t i = 0; i < body->reference.size(); ++i) {
+        if (!body->observed[i]) continue;
+        const int vi = static_cast<int>(i);
+        double d = far;
+        Eigen::Vector3d g;
+        if (!field.Sample(Deform(body->graph, x, vi, body->reference[i]), &d, &g)) d = far;
+        cost_[2 * body->graph.vertex_nodes[i][0] + k] += std::min(d * d, far * far);
+      }
+    }
+    for (size_t j = 0; j < nodes; ++j) {
+      body->previous[j] = body->x[j];
+      if (!(cost_[2 * j] < o_.stay_ratio * cost_[2 * j + 1])) body->x[j] = moved_[j];
+    }
+  }
 
   /// The body's vertices and normals under its transforms.
   static void Update(Body* body) {
@@ -134,9 +194,12 @@ class UnifiedTracker final : public NonrigidTracker {
   /// The observation: every sensor's depth pixels within margin_m of the box around the tracked
   /// bodies, fused into `field`.
   void Observe(const RigFrame& rig, TsdfVolume* field) {
-    Eigen::Vector3f lo = bodies_[0].current[0].cast<float>(), hi = lo;
-    for (const Body& body : bodies_)
-      for (const Eigen::Vector3d& v : body.current) lo = lo.cwiseMin(v.cast<float>()), hi = hi.cwiseMax(v.cast<float>());
+    Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+    const auto extend = [&](const std::vector<Eigen::Vector3d>& points) {
+      for (const Eigen::Vector3d& v : points) lo = lo.cwiseMin(v.cast<float>()), hi = hi.cwiseMax(v.cast<float>());
+    };
+    for (const Body& body : bodies_) extend(body.current);
+    for (const Rigid& rigid : rigids_) extend(rigid.current);
     lo.array() -= static_cast<float>(o_.margin_m), hi.array() += static_cast<float>(o_.margin_m);
     const auto outside = [&](const Eigen::Vector3f& p) { return (p.array() < lo.array()).any() || (p.array() > hi.array()).any(); };
     for (const RgbdFrame& frame : rig.sensors) {
@@ -182,8 +245,8 @@ class UnifiedTracker final : public NonrigidTracker {
     return count;
   }
 
-  /// Body b's contacts as tracked: with itself (outside each point's reference neighbourhood)
-  /// and with every other body (within the paper's 15 cm).
+  /// Body b's contacts as tracked: with itself (outside each point's reference neighbourhood),
+  /// with every other body and every semi-static model as placed (within the paper's 15 cm).
   std::vector<Contact> Contacts(size_t b) const {
     const Body& body = bodies_[b];
     std::vector<Contact> out = FindSelfContacts(body.current, body.current_normals, body.near, o_.contact_depth_m, &body.observed);
@@ -194,7 +257,12 @@ class UnifiedTracker final : public NonrigidTracker {
       return index;
     };
     std::vector<Eigen::Vector3d> points, normals;
-    const std::vector<int> index = bodies_.size() > 1 ? seen(body, &points, &normals) : std::vector<int>{};
+    const std::vector<int> index = bodies_.size() > 1 || !rigids_.empty() ? seen(body, &points, &normals) : std::vector<int>{};
+    for (const Rigid& rigid : rigids_)
+      for (Contact contact : FindContacts(points, normals, rigid.current, rigid.current_normals)) {
+        contact.vertex = index[contact.vertex];
+        out.push_back(contact);
+      }
     for (size_t c = 0; c < bodies_.size(); ++c) {
       if (c == b) continue;
       std::vector<Eigen::Vector3d> others, other_normals;
@@ -209,9 +277,12 @@ class UnifiedTracker final : public NonrigidTracker {
 
   UnifiedOptions o_;
   std::vector<Body> bodies_;
+  std::vector<Rigid> rigids_;
   std::vector<Eigen::Vector3f> surface_, surface_normals_;  // this frame's observed surface (Reach)
   BucketGrid grid_;                                         // over surface_
   Image<float> masked_;  // a sensor's depth near the bodies (reused)
+  std::vector<double> cost_;            // Predict's per node costs (reused)
+  std::vector<NodeTransform> moved_;    // Predict's moved transforms (reused)
 };
 
 }  // namespace

@@ -7,12 +7,19 @@
 /// `nonrigid.unified` is Eq. 3 without its colour term: per frame the rig's depth maps near the
 /// tracked people are fused into one signed distance field (the observation, part 2's volume),
 /// and each person's graph (Sumner et al.'s, on the reference, by straight distance: built in
-/// the open pose it joins no arm to the chest) is fitted to its zero set, started where the last
-/// two frames' motion takes each node, with E_rot, E_reg, E_dns_pts, E_insct (Eq. 6: a person's
+/// the open pose it joins no arm to the chest) is fitted to its zero set, each node started
+/// where the last two frames' motion takes it unless staying put fits the field better there
+/// (a limb that stops or turns back), with E_rot, E_reg, E_dns_pts, E_insct (Eq. 6: a person's
 /// own points farther than 10 cm apart in the reference, and the points of two people, may not
 /// pass through each other) and a pull of the vertices beyond the field's band onto the nearest
 /// observed surface; contacts and those targets are found from the predicted pose before each
 /// fit (`rounds` of them).
+///
+/// Semi-static models (chairs, tables, a teapot: Eq. 1) move rigidly. Each round, each model's
+/// R, T is fitted first to the same field from its constant-velocity prediction (E_dns_pts on
+/// its points alone), then the people with E_insct against every model's surface as placed:
+/// a block-coordinate pass over Eq. 3's unknowns, the well-observed rigid block before the
+/// soft one, so a person yields to a chair rather than the chair to the person.
 
 #include <cstdint>
 #include <memory>
@@ -35,19 +42,27 @@ struct BodyReference {
   std::vector<uint8_t> observed;
 };
 
+/// A semi-static model's reference: points on its surface with their outward unit normals,
+/// world frame (m), as it stands in the first frame it is given.
+struct RigidReference {
+  std::vector<Eigen::Vector3d> points, normals;
+};
+
 class NonrigidTracker : public Algorithm {
  public:
   static constexpr const char* kTask = "nonrigid";
-  /// Starts tracking `bodies` (their references at the next frame's pose); InputError on a body
-  /// without vertices, normals or observed flags of another count, or too few vertices for a
-  /// graph.
-  virtual void Start(const std::vector<BodyReference>& bodies) = 0;
+  /// Starts tracking `bodies` and the semi-static models `rigids` (their references at the next
+  /// frame's pose); InputError on a body or model without vertices, normals or observed flags
+  /// of another count, or a body with too few vertices for a graph.
+  virtual void Start(const std::vector<BodyReference>& bodies, const std::vector<RigidReference>& rigids) = 0;
   /// Moves every body onto the rig's frame (each sensor's depth at its world_from_depth).
   virtual void Track(const RigFrame& rig) = 0;
   /// Body b's vertices as tracked, in its reference's order (world frame).
   virtual const std::vector<Eigen::Vector3d>& Vertices(int b) const = 0;
   /// Body b's deformation graph (its nodes' vertices index the reference).
   virtual const DeformationGraph& Graph(int b) const = 0;
+  /// Model r's motion since its reference (world frame: p_now = rotation p_reference + translation).
+  virtual const RigidMotion& Motion(int r) const = 0;
 };
 
 struct UnifiedOptions {
@@ -68,6 +83,7 @@ struct UnifiedOptions {
   int rounds = 1;                // fits per frame, contacts and reach targets found anew before each (after the first,
                                  // only for a body with some): 3 cost twice the time for no gain on fold_arms_tune
   int iterations = 50;           // Levenberg-Marquardt iterations per fit
+  double stay_ratio = 1;            // a node stays put when its vertices' data cost there is below this share of moving on's
   bool conjugate_gradients = true;  // each step by conjugate gradients (FitOptions)
   std::vector<ParamField> Fields();
   void Check() const;

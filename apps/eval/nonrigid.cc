@@ -10,6 +10,7 @@
 
 #include "algorithms/nonrigid/tracker.h"
 #include "apps/eval/scoring.h"
+#include "apps/truth/symmetry.h"
 #include "core/stats.h"
 #include "metrics/metrics.h"
 
@@ -22,7 +23,18 @@ constexpr double kLostM = 0.05;
 /// few mm moves a vertex at the seam of two overlapping parts across the seam.
 constexpr double kToleranceM = 0.005;
 
+/// A semi-static model's surface points are this far apart (m).
+constexpr float kRigidSpacingM = 0.02f;
+
 bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
+
+/// A rigid object's mesh vertices at `pose`, in triangle-index order.
+void MeshVertices(const sim::Mesh& mesh, const Eigen::Isometry3d& pose, std::vector<Eigen::Vector3f>* out) {
+  out->clear();
+  const Eigen::Isometry3f p = pose.cast<float>();
+  for (const sim::MeshPart& part : mesh.parts)
+    for (const Eigen::Vector3f& v : part.positions) out->push_back(p * v);
+}
 
 /// Non-rigid tracking (seed 001, Sec. 2.2): the variant is started on every person's true mesh
 /// at the first frame, its surface vertices flagged observed (a best case: the paper's
@@ -31,6 +43,9 @@ bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
 /// from, against the true solids (the closed components of every body's posed mesh: more than
 /// kToleranceM inside one other than its own, where its true counterpart is not, is a
 /// penetration) and against the tracked body's own other components (a self-intersection).
+/// Every other object but the background is a semi-static model, started on its true surface
+/// (points 2 cm apart) and scored by its motion's rotation and translation error (the latter
+/// at its centre); its closed components are true solids too.
 class NonrigidEvaluator final : public TaskEvaluator {
  public:
   NonrigidEvaluator(const algorithms::Registry& registry, const algorithms::VariantInfo& variant, const sim::Scenario& scenario)
@@ -41,8 +56,20 @@ class NonrigidEvaluator final : public TaskEvaluator {
         topology_.push_back(TopologyOf(*scenario.objects[o].mesh));
         skins_.push_back(scenario.objects[o].skin.get());
       }
+    for (size_t o = 0; o < scenario.objects.size(); ++o)
+      if (IsSemiStatic(scenario.objects[o])) {
+        const sim::ObjectSpec& spec = scenario.objects[o];
+        Rigid r;
+        r.object = static_cast<int>(o);
+        std::vector<Eigen::Vector3d> points, normals;
+        WorldSurface(spec, kRigidSpacingM, Eigen::Isometry3d::Identity(), &points, &normals);
+        for (const Eigen::Vector3d& p : points) r.centre += p / static_cast<double>(points.size());
+        rigids_.push_back(std::move(r)), names_.push_back(spec.name), topology_.push_back(SolidTopology(*spec.mesh));
+      }
     body_error_.assign(bodies_.size(), 0.0);
-    at_.resize(bodies_.size()), normals_.resize(bodies_.size()), tracked_.resize(bodies_.size());
+    at_.resize(bodies_.size() + rigids_.size()), normals_.resize(bodies_.size()), tracked_.resize(bodies_.size());
+    rigid_error_.assign(rigids_.size(), {0.0, 0.0});
+    scenario_ = &scenario;
   }
 
   void Frame(const algorithms::RgbdFrame& input, TruthFrame& truth) override {
@@ -53,8 +80,17 @@ class NonrigidEvaluator final : public TaskEvaluator {
 
   void FrameOfRig(const algorithms::RigFrame& rig, TruthFrame& truth) override {
     for (size_t b = 0; b < bodies_.size(); ++b) PosedVertices(truth.truth(), bodies_[b], &at_[b], &normals_[b]);
+    for (size_t r = 0; r < rigids_.size(); ++r)
+      MeshVertices(*scenario_->objects[rigids_[r].object].mesh, truth.truth().world_from_object[rigids_[r].object],
+                   &at_[bodies_.size() + r]);
     if (!started_) {
       started_ = true;
+      std::vector<algorithms::RigidReference> models(rigids_.size());
+      for (size_t r = 0; r < rigids_.size(); ++r) {
+        Rigid& rigid = rigids_[r];
+        rigid.world_from_start = truth.truth().world_from_object[rigid.object];
+        WorldSurface(scenario_->objects[rigid.object], kRigidSpacingM, rigid.world_from_start, &models[r].points, &models[r].normals);
+      }
       std::vector<algorithms::BodyReference> references(bodies_.size());
       for (size_t b = 0; b < bodies_.size(); ++b) {
         algorithms::BodyReference& r = references[b];
@@ -62,7 +98,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
         r.observed.assign(at_[b].size(), 0);
         for (const int i : topology_[b].surface) r.observed[i] = 1;
       }
-      tracker_->Start(references);
+      tracker_->Start(references, models);
       // Fig. 4's measure: the share of graph edges between nodes on different body parts.
       // A skin without part labels (a file's) has none.
       double share = 0;
@@ -75,6 +111,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
     }
     frame_ms_.push_back(TimeMs([&] { tracker_->Track(rig); }));
     Score();
+    ScoreRigid(truth.truth());
   }
 
   void Draw(cv::Mat*) const override {}
@@ -93,16 +130,52 @@ class NonrigidEvaluator final : public TaskEvaluator {
     r->metrics["penetration_depth_max_m"] = depth_max_;
     r->metrics["self_intersection_count"] = frames ? self_penetrations_ / frames : kNaN;
     r->metrics["graph_cross_part_share"] = cross_part_share_;
+    double rotation = 0, translation = 0;
+    for (size_t m = 0; m < rigids_.size(); ++m) {
+      const double mr = frames ? rigid_error_[m].first / frames : kNaN, mt = frames ? rigid_error_[m].second / frames : kNaN;
+      rotation += mr, translation += mt;
+      r->per_object[names_[bodies_.size() + m]]["rigid_rotation_error_deg"] = mr;
+      r->per_object[names_[bodies_.size() + m]]["rigid_translation_error_m"] = mt;
+    }
+    r->metrics["rigid_rotation_error_deg"] = rigids_.empty() ? kNaN : rotation / rigids_.size();
+    r->metrics["rigid_translation_error_m"] = rigids_.empty() ? kNaN : translation / rigids_.size();
     r->per_frame["vertex_error_m"] = frame_error_;
     r->per_frame["penetration_count"] = frame_penetrations_;
+    if (!rigids_.empty()) {
+      r->per_frame["rigid_rotation_error_deg"] = frame_rotation_;
+      r->per_frame["rigid_translation_error_m"] = frame_translation_;
+    }
     for (size_t b = 0; b < bodies_.size(); ++b) r->per_object[names_[b]]["vertex_error_m"] = frames ? body_error_[b] / frames : kNaN;
   }
 
  private:
   struct Box {
-    int body, component;
+    int body, component;  // body: a person, or bodies_.size() + a semi-static model
     Eigen::AlignedBox3f box;
   };
+  struct Rigid {
+    int object = 0;                                   // in the scenario
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // its surface samples' mean, object frame
+    Eigen::Isometry3d world_from_start = Eigen::Isometry3d::Identity();
+  };
+
+  /// Each model's tracked motion against its true one since the first frame: the rotation's
+  /// angle (deg) and where each puts the model's centre.
+  void ScoreRigid(const sim::FrameTruth& truth) {
+    if (rigids_.empty()) return;
+    double rotation = 0, translation = 0;
+    for (size_t m = 0; m < rigids_.size(); ++m) {
+      const Rigid& rigid = rigids_[m];
+      const algorithms::RigidMotion& est = tracker_->Motion(static_cast<int>(m));
+      const Eigen::Isometry3d motion = truth.world_from_object[rigid.object] * rigid.world_from_start.inverse();
+      const Eigen::Vector3d centre = rigid.world_from_start * rigid.centre;
+      const Eigen::Quaterniond q(motion.linear());
+      const double r = est.rotation.angularDistance(q) * 180 / M_PI;
+      const double t = (est.rotation * centre + est.translation - motion * centre).norm();
+      rigid_error_[m].first += r, rigid_error_[m].second += t, rotation += r, translation += t;
+    }
+    frame_rotation_.push_back(rotation / rigids_.size()), frame_translation_.push_back(translation / rigids_.size());
+  }
 
   static double Mean(const std::vector<double>& v) {
     double s = 0;
@@ -113,7 +186,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
   /// Each component's box in `at` (per body, its vertices), to test a point against few of them.
   void Boxes(const std::vector<std::vector<Eigen::Vector3f>>& at, std::vector<Box>* boxes) const {
     boxes->clear();
-    for (size_t b = 0; b < bodies_.size(); ++b)
+    for (size_t b = 0; b < at.size(); ++b)
       for (size_t c = 0; c < topology_[b].triangles.size(); ++c) {
         Eigen::AlignedBox3f box;
         for (const Eigen::Vector3i& t : topology_[b].triangles[c])
@@ -155,8 +228,8 @@ class NonrigidEvaluator final : public TaskEvaluator {
   }
 
   /// How deep `p`, standing for body b's vertex v, lies inside the solids of `at` (the closed
-  /// components of every body there, `boxes` theirs; of body b alone when `own_body`) but its
-  /// own component (m; 0 outside).
+  /// components of every body and model there, `boxes` theirs; of body b alone when
+  /// `own_body`) but its own component (m; 0 outside).
   double Depth(const std::vector<std::vector<Eigen::Vector3f>>& at, const std::vector<Box>& boxes, size_t b, int v,
                const Eigen::Vector3f& p, bool own_body) const {
     double deepest = 0;
@@ -169,15 +242,18 @@ class NonrigidEvaluator final : public TaskEvaluator {
   }
 
   std::unique_ptr<algorithms::NonrigidTracker> tracker_;
+  const sim::Scenario* scenario_ = nullptr;
   std::vector<int> bodies_;  // scenario objects tracked
-  std::vector<std::string> names_;
-  std::vector<BodyTopology> topology_;  // per body
+  std::vector<Rigid> rigids_;
+  std::vector<std::string> names_;       // per body, then per model
+  std::vector<BodyTopology> topology_;  // per body, then per model
   std::vector<const sim::Skin*> skins_;  // per body: its body-part labels
   bool started_ = false;
-  std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body: this frame's true vertices (reused)
+  std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body (then per model, at_): this frame's true vertices (reused)
+  std::vector<std::pair<double, double>> rigid_error_;     // per model: the sums over frames of its rotation (deg) and centre (m) errors
   std::vector<std::vector<Eigen::Vector3f>> tracked_;      // per body: this frame's tracked vertices (reused)
   std::vector<Box> boxes_, tracked_boxes_;                  // this frame's components, true and tracked (reused)
-  std::vector<double> errors_, frame_error_, frame_penetrations_, body_error_;
+  std::vector<double> errors_, frame_error_, frame_penetrations_, body_error_, frame_rotation_, frame_translation_;
   double penetrations_ = 0, depth_sum_ = 0, depth_max_ = 0, self_penetrations_ = 0, cross_part_share_ = kNaN;
 };
 
@@ -212,7 +288,12 @@ TaskSpec NonrigidTask() {
                "inside its own body (a bent joint's)"},
               {"graph_cross_part_share", kLower, "", false,
                "share of the deformation graph's edges whose nodes lie on different body parts (seed 001's Fig. 4: a graph "
-               "built with the arms folded joins arm and chest), mean over the people"}}};
+               "built with the arms folded joins arm and chest), mean over the people"},
+              {"rigid_rotation_error_deg", kLower, "deg", true,
+               "semi-static models (every object but the background and the people, Eq. 1): mean over frames and models of the "
+               "angle between the tracked and the true rotation since the first frame"},
+              {"rigid_translation_error_m", kLower, "m", true,
+               "the same of the distance between where the tracked and the true motion put the model's centre"}}};
   t.takes_rig = true;
   return t;
 }

@@ -59,6 +59,18 @@ BodyTopology TopologyOf(const sim::Mesh& mesh) {
   return out;
 }
 
+BodyTopology SolidTopology(const sim::Mesh& mesh) {
+  BodyTopology out;
+  out.triangles.resize(1);
+  for (const sim::MeshPart& part : mesh.parts) {
+    const int offset = static_cast<int>(out.component.size());
+    for (const auto& t : part.triangles) out.triangles[0].push_back(t.cast<int>() + Eigen::Vector3i::Constant(offset));
+    out.component.resize(out.component.size() + part.positions.size(), 0);
+  }
+  for (size_t i = 0; i < out.component.size(); ++i) out.surface.push_back(static_cast<int>(i));
+  return out;
+}
+
 void PosedVertices(const sim::FrameTruth& truth, int o, std::vector<Eigen::Vector3f>* points, std::vector<Eigen::Vector3f>* normals) {
   points->clear(), normals->clear();
   const Eigen::Isometry3f pose = truth.world_from_object[o].cast<float>();

@@ -8,16 +8,30 @@
 
 namespace kinsim::harness {
 
-std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m) {
+std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m, std::vector<Eigen::Vector3f>* normals) {
   std::vector<Eigen::Vector3f> samples;
+  if (normals) normals->clear();
   for (const auto& part : o.mesh->parts)
     for (const auto& t : part.triangles) {
       const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
       const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
       for (int i = 0; i <= n; ++i)
         for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
+      if (normals) normals->resize(samples.size(), (b - a).cross(c - a).normalized());
     }
   return samples;
+}
+
+bool IsSemiStatic(const sim::ObjectSpec& o) { return !o.skin && o.object_class != sim::ObjectClass::kBackground && o.mesh; }
+
+void WorldSurface(const sim::ObjectSpec& o, float spacing_m, const Eigen::Isometry3d& world_from_object,
+                  std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3d>* normals) {
+  points->clear(), normals->clear();
+  std::vector<Eigen::Vector3f> n;
+  const std::vector<Eigen::Vector3f> p = SurfaceSamples(o, spacing_m, &n);
+  for (size_t i = 0; i < p.size(); ++i)
+    if (n[i].allFinite())
+      points->push_back(world_from_object * p[i].cast<double>()), normals->push_back(world_from_object.linear() * n[i].cast<double>());
 }
 
 Symmetry SymmetryOf(const sim::ObjectSpec& object) {

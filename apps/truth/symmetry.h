@@ -19,8 +19,19 @@ struct Symmetry {
 };
 
 /// Points on every triangle of an object's mesh (object frame), about `spacing_m` apart, its
-/// vertices included.
-std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m);
+/// vertices included; with `normals`, each point's triangle's unit normal (by its winding,
+/// outward on a closed mesh) there too.
+std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spacing_m,
+                                            std::vector<Eigen::Vector3f>* normals = nullptr);
+
+/// Whether the non-rigid task tracks object `o` as a semi-static model (seed 001's Eq. 1):
+/// every object with a mesh but the background and the skinned people.
+bool IsSemiStatic(const sim::ObjectSpec& o);
+
+/// SurfaceSamples with normals at `world_from_object`, without a degenerate triangle's points
+/// (no normal): a semi-static model's reference as the non-rigid task starts it.
+void WorldSurface(const sim::ObjectSpec& o, float spacing_m, const Eigen::Isometry3d& world_from_object,
+                  std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3d>* normals);
 
 /// The object's symmetries from its whole surface (a template, seen from above, lacks its
 /// underside, and a box stood on its end is the same box either way up).

@@ -145,6 +145,11 @@ struct BodyTopology {
 
 /// The topology of a skinned object's mesh (its posed vertices at t = 0 decide the surface).
 BodyTopology TopologyOf(const sim::Mesh& mesh);
+/// A rigid object's mesh as one solid: every triangle in one component, every vertex surface.
+/// Its faces need not share vertices (a box's faces each carry their own normal), and its
+/// closed parts may touch (a chair's legs under its seat): a ray's crossings of them all still
+/// tell inside from out.
+BodyTopology SolidTopology(const sim::Mesh& mesh);
 
 /// How deep `p` lies inside the closed triangle set `triangles` over `vertices` (0 outside):
 /// inside when a ray from p crosses it an odd number of times, the depth the distance to its

@@ -1,0 +1,74 @@
+name: move_chair_teapot
+description: Seed 001 Fig. 9 - semi-static models moved in the ten-Kinect room, each Kinect depth-calibrated (regional quadratic), statistical noise with interference, 30 frames/s - a chair slides 35 cm and turns 40 degrees, a teapot slides 30 cm along the table and turns 90 degrees, while a person beside them lowers their arms and folds them. The objects move by themselves (nobody carries them).
+seed: 72
+frames: 60
+fps: 30
+depth_calibration: regional_quadratic
+tasks: [nonrigid]
+sensors:
+  - name: k0
+    noise: statistical
+    pose: {position: [-1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k1
+    noise: statistical
+    pose: {position: [1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k2
+    noise: statistical
+    pose: {position: [1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k3
+    noise: statistical
+    pose: {position: [-1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k4
+    noise: statistical
+    pose: {position: [0.00, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k5
+    noise: statistical
+    pose: {position: [0.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k6
+    noise: statistical
+    pose: {position: [-1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k7
+    noise: statistical
+    pose: {position: [1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k8
+    noise: statistical
+    pose: {position: [-1.00, -2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k9
+    noise: statistical
+    pose: {position: [1.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+objects:
+  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}, material: {color: [0.5, 0.45, 0.4], ir_reflectance: 0.6}}
+  - name: person
+    class: human
+    shape:
+      human:
+        height: 1.75
+        keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.0, pose: stand}, {t: 2.0, pose: fold_arms}]
+    pose: {position: [0, 0.6, 0], rotation: {rpy_deg: [0, 0, -90]}}
+    material: {color: [0.6, 0.35, 0.3], ir_reflectance: 0.6}
+  - name: table
+    class: stationary
+    shape: {mesh: {file: meshes/table.obj}}
+    pose: {position: [0.35, -0.45, 0]}
+    material: {color: [0.5, 0.35, 0.2], ir_reflectance: 0.7}
+  - name: teapot
+    class: dynamic
+    shape: {mesh: {file: meshes/teapot.obj}}
+    material: {color: [0.85, 0.85, 0.8], ir_reflectance: 0.8}
+    motion:
+      keyframes:
+        - {t: 0.0, position: [0.1, -0.45, 0.76]}
+        - {t: 0.1, position: [0.1, -0.45, 0.76]}
+        - {t: 1.9, position: [0.4, -0.35, 0.76], rotation: {rpy_deg: [0, 0, 90]}}
+  - name: chair
+    class: dynamic
+    shape: {mesh: {file: meshes/chair.obj}}
+    material: {color: [0.45, 0.3, 0.2], ir_reflectance: 0.7}
+    motion:
+      keyframes:
+        - {t: 0.0, position: [-0.8, 0.05, 0]}
+        - {t: 0.1, position: [-0.8, 0.05, 0]}
+        - {t: 1.9, position: [-0.5, -0.1, 0], rotation: {rpy_deg: [0, 0, 40]}}
+lights:
+  - {direction: [0.2, 0.3, -1], intensity: 0.7}
+  - {direction: [-0.4, -0.2, -1], intensity: 0.3}

@@ -1,0 +1,59 @@
+name: sit_chair_tune
+description: "The tuning scene for sit_chair (another person, chair and step): weights are chosen here, never on sit_chair."
+seed: 76
+frames: 60
+fps: 30
+depth_calibration: regional_quadratic
+tasks: [nonrigid]
+sensors:
+  - name: k0
+    noise: statistical
+    pose: {position: [-1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k1
+    noise: statistical
+    pose: {position: [1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k2
+    noise: statistical
+    pose: {position: [1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k3
+    noise: statistical
+    pose: {position: [-1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k4
+    noise: statistical
+    pose: {position: [0.00, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k5
+    noise: statistical
+    pose: {position: [0.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k6
+    noise: statistical
+    pose: {position: [-1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k7
+    noise: statistical
+    pose: {position: [1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k8
+    noise: statistical
+    pose: {position: [-1.00, -2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k9
+    noise: statistical
+    pose: {position: [1.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+objects:
+  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}, material: {color: [0.5, 0.45, 0.4], ir_reflectance: 0.6}}
+  - name: chair
+    class: stationary
+    shape: {mesh: {file: meshes/chair.obj}}
+    pose: {position: [0.1, 0.25, 0], rotation: {rpy_deg: [0, 0, 8]}}
+    material: {color: [0.45, 0.3, 0.2], ir_reflectance: 0.7}
+  - name: person
+    class: human
+    shape:
+      human:
+        height: 1.74
+        girth: 1.0
+        seat: 0.47
+        keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 0.5, pose: stand}, {t: 1.8, pose: sit}]
+    pose: {position: [0.12, -0.12, 0], rotation: {rpy_deg: [0, 0, -84]}}
+    material: {color: [0.6, 0.35, 0.3], ir_reflectance: 0.6}
+    motion: {keyframes: [{t: 0.5, position: [0.12, -0.12, 0], rotation: {rpy_deg: [0, 0, -84]}}, {t: 1.8, position: [0.12, 0.33, 0], rotation: {rpy_deg: [0, 0, -82]}}]}
+lights:
+  - {direction: [0.2, 0.3, -1], intensity: 0.7}
+  - {direction: [-0.4, -0.2, -1], intensity: 0.3}
