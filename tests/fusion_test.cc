@@ -80,6 +80,47 @@ TEST(Tsdf, APlaneTwoMetresAwayIsMeshedWithinAMillimetreFacingTheCamera) {
   EXPECT_EQ(weight, 1.f);
 }
 
+// Half a wall seen (the left half of the image): across the edge of what was observed, a cell
+// with some corners unobserved has no value when all eight are asked for, and with
+// sample_coverage 0.5 the blend of the observed ones, exact for the wall's distance, with the
+// gradient of that blend (central differences agree).
+TEST(Tsdf, SampleBlendsTheObservedCornersOfAPartlySeenCell) {
+  const PinholeCamera k;
+  Image<float> depth(k.width, k.height);
+  for (int v = 0; v < k.height; ++v)
+    for (int u = 0; u < k.width / 2; ++u) depth(u, v) = 2.f;
+  TsdfOptions all, part;
+  part.sample_coverage = 0.5;
+  TsdfVolume whole(all), partial(part);
+  whole.Integrate(depth, k, Eigen::Isometry3d::Identity());
+  partial.Integrate(depth, k, Eigen::Isometry3d::Identity());
+  int edge = 0;
+  for (double x = -0.03; x < 0.03; x += 0.0005) {
+    const Eigen::Vector3d p(x, 0.0023, 1.9837);
+    double d1 = 0, d2 = 0;
+    Eigen::Vector3d g1, g2;
+    const bool one = whole.Sample(p, &d1, &g1), two = partial.Sample(p, &d2, &g2);
+    if (one) {  // all eight observed: the same either way
+      ASSERT_TRUE(two);
+      EXPECT_EQ(d1, d2);
+      EXPECT_EQ(g1, g2);
+    }
+    if (one || !two) continue;
+    ++edge;
+    EXPECT_NEAR(d2, 2.0 - p.z(), 1e-4) << "x " << x;
+    for (int axis = 0; axis < 3; ++axis) {
+      const Eigen::Vector3d h = 1e-5 * Eigen::Vector3d::Unit(axis);
+      double dp = 0, dm = 0;
+      Eigen::Vector3d g;
+      ASSERT_TRUE(partial.Sample(p + h, &dp, &g) && partial.Sample(p - h, &dm, &g));
+      EXPECT_NEAR(g2[axis], (dp - dm) / 2e-5, 1e-3) << "x " << x << " axis " << axis;
+    }
+  }
+  EXPECT_GT(edge, 0) << "no partly seen cell found";
+  part.sample_coverage = 0;
+  EXPECT_THROW(part.Check(), InputError);
+}
+
 TEST(Tsdf, ASphereFromSixViewsIsMeshedWithinAMillimetreAndClosed) {
   const ColoredMesh mesh = FusedSphere().ExtractMesh();
   ASSERT_GT(mesh.vertices.size(), 5000u);

@@ -166,6 +166,9 @@ TEST(DeformationGraph, AnalyticJacobiansAgreeWithNumericOnes) {
   }
   for (int i = 0; i < static_cast<int>(v.size()); i += 17)
     check(*algorithms::deformation::TargetCost(3, g, i, v[i], Twist(v[i], 40)), algorithms::deformation::TargetBlocks(g, i, &x));
+  for (int i = 0; i < static_cast<int>(v.size()); i += 23)
+    check(*algorithms::deformation::PlaneCost(3, g, i, v[i], Twist(v[i], 40), Eigen::Vector3d(0.6, -0.48, 0.64)),
+          algorithms::deformation::TargetBlocks(g, i, &x));
 }
 
 // Fitted to a twisted cylinder's exact points from the identity, every vertex lands within

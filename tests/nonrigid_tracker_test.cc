@@ -1,5 +1,6 @@
 // Seed 001's tracker (task nonrigid) on rendered people: known motions recovered within bounds.
 #include <cmath>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -87,8 +88,10 @@ std::vector<double> Track(const sim::Scenario& s, const std::string& variant, in
 TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
   const sim::Scenario s = Person("[{t: 0, pose: open}]",
                                  "    motion: {keyframes: [{t: 0, position: [0, -0.12, 0]}, {t: 1, position: [0, 0.78, 0]}]}\n");
-  const std::vector<double> e = Track(s, "nonrigid.unified", 8);
-  for (size_t f = 0; f < e.size(); ++f) EXPECT_LT(e[f], 0.008) << "frame " << f;
+  for (const char* variant : {"nonrigid.unified", "nonrigid.point_to_plane"}) {
+    const std::vector<double> e = Track(s, variant, 8);
+    for (size_t f = 0; f < e.size(); ++f) EXPECT_LT(e[f], 0.008) << variant << " frame " << f;
+  }
 }
 
 // Arms swung down from the open pose in 0.3 s (the hands at 3.6 m/s, 12 cm a frame) that then
@@ -161,6 +164,58 @@ TEST(NonrigidTracker, FollowsASemiStaticModel) {
     for (size_t i = 0; i < surface.size(); ++i) sum += (tracker->Vertices(0)[i] - at[surface[i]].cast<double>()).norm();
     EXPECT_LT(sum / surface.size(), 0.005) << "frame " << f;
   }
+}
+
+// A person standing still whose left hand starts 2 cm deep inside a semi-static model that no
+// sensor sees (a box given to the tracker only, so nothing moves it): in three frames
+// nonrigid.unified pushes a third of the hand's vertices inside out onto the box's faces
+// (37 -> 25 measured: E_insct acts on those that face into the box, Eq. 6's condition, against
+// the data term that holds the hand where it is seen); nonrigid.separate, which tracks each
+// alone, leaves all 37 inside.
+TEST(NonrigidTracker, APersonIsPushedOutOfAModelOnlyWhenTrackedJointly) {
+  const sim::Scenario s = Person("[{t: 0, pose: open}]", "    pose: {rotation: {rpy_deg: [0, 0, -90]}}\n");
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> out;
+  simulator.Render(0, 3, &truth, &out);
+  std::vector<Eigen::Vector3f> at, at_normals;
+  harness::PosedVertices(truth, 1, &at, &at_normals);
+  const std::vector<int> surface = harness::TopologyOf(*s.objects[1].mesh).surface;
+  algorithms::BodyReference body;
+  for (const int i : surface) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(at_normals[i].cast<double>());
+  // The hand: the surface vertex farthest along -x (the person faces -y, arms spread along x).
+  Eigen::Vector3d hand = body.vertices[0];
+  for (const Eigen::Vector3d& v : body.vertices)
+    if (v.x() < hand.x()) hand = v;
+  // A 20 cm box whose +x face lies 2 cm inside the hand's tip, sampled 1 cm apart.
+  const Eigen::Vector3d lo = hand + Eigen::Vector3d(-0.18, -0.10, -0.10), hi = hand + Eigen::Vector3d(0.02, 0.10, 0.10);
+  algorithms::RigidReference box;
+  for (int axis = 0; axis < 3; ++axis)
+    for (const double side : {0.0, 1.0})
+      for (double a = 0; a <= 1.0001; a += 0.05)
+        for (double b = 0; b <= 1.0001; b += 0.05) {
+          Eigen::Vector3d p, n = Eigen::Vector3d::Zero();
+          const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+          p[axis] = side ? hi[axis] : lo[axis];
+          p[i] = lo[i] + a * (hi[i] - lo[i]), p[j] = lo[j] + b * (hi[j] - lo[j]);
+          n[axis] = side ? 1 : -1;
+          box.points.push_back(p), box.normals.push_back(n);
+        }
+  const auto inside = [&](const std::vector<Eigen::Vector3d>& vertices) {
+    int n = 0;
+    for (const Eigen::Vector3d& v : vertices) n += (v.array() > lo.array() + 0.005).all() && (v.array() < hi.array() - 0.005).all();
+    return n;
+  };
+  ASSERT_GT(inside(body.vertices), 10);
+  std::map<std::string, int> left;
+  for (const char* variant : {"nonrigid.unified", "nonrigid.separate"}) {
+    auto tracker = NonrigidRegistry().MakeAs<algorithms::NonrigidTracker>(variant);
+    tracker->Start({body}, {box});
+    for (int f = 0; f < 3; ++f) tracker->Track(RigOf(s, out, truth));
+    left[variant] = inside(tracker->Vertices(0));
+  }
+  EXPECT_LT(left["nonrigid.unified"], 0.8 * left["nonrigid.separate"]);
+  EXPECT_GT(left["nonrigid.separate"], 10);
 }
 
 // Bad references are refused with the body named.

@@ -151,6 +151,8 @@ void TsdfOptions::Check() const {
                       "max_incidence_deg: expected a number in (0, 90] (got ", max_incidence_deg, ")");
   KINSIM_THROW_UNLESS(std::isfinite(steep_weight) && steep_weight > 0 && steep_weight <= 1,
                       "steep_weight: expected a number in (0, 1] (got ", steep_weight, ")");
+  KINSIM_THROW_UNLESS(std::isfinite(sample_coverage) && sample_coverage > 0 && sample_coverage <= 1,
+                      "sample_coverage: expected a number in (0, 1] (got ", sample_coverage, ")");
 }
 
 TsdfVolume::TsdfVolume(const TsdfOptions& options) : o_(options) { o_.Check(); }
@@ -351,15 +353,21 @@ bool TsdfVolume::Sample(const Eigen::Vector3d& world, double* distance, Eigen::V
   const Eigen::Vector3d f = q - lo;
   const int x0 = static_cast<int>(lo.x()), y0 = static_cast<int>(lo.y()), z0 = static_cast<int>(lo.z());
   double value[8];
+  int observed = 0;  // a bit per corner
   for (int c = 0; c < 8; ++c) {
     const int gx = x0 + (c & 1), gy = y0 + (c >> 1 & 1), gz = z0 + (c >> 2);
     const int bx = FloorDiv(gx, kB), by = FloorDiv(gy, kB), bz = FloorDiv(gz, kB);
     const Block* b = Find(bx, by, bz);
-    if (!b) return false;
-    const int k = VoxelIndex(gx - kB * bx, gy - kB * by, gz - kB * bz);
-    if (!(b->weight[k] > 0.f)) return false;
+    const int k = b ? VoxelIndex(gx - kB * bx, gy - kB * by, gz - kB * bz) : 0;
+    if (!b || !(b->weight[k] > 0.f)) {
+      if (o_.sample_coverage >= 1) return false;
+      value[c] = 0;
+      continue;
+    }
     value[c] = b->tsdf[k] * o_.truncation_m;
+    observed |= 1 << c;
   }
+  if (observed != 0xff) return SampleObserved(value, observed, f, distance, gradient);
   const auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
   // Along x, then y, then z; the gradient from the same corners' differences.
   const double v00 = lerp(value[0], value[1], f.x()), v10 = lerp(value[2], value[3], f.x());
@@ -371,6 +379,25 @@ bool TsdfVolume::Sample(const Eigen::Vector3d& world, double* distance, Eigen::V
   const double dy = lerp(v10 - v00, v11 - v01, f.z());
   const double dz = v1 - v0;
   *gradient = Eigen::Vector3d(dx, dy, dz) / o_.voxel_m;
+  return true;
+}
+
+bool TsdfVolume::SampleObserved(const double* value, int observed, const Eigen::Vector3d& f, double* distance,
+                                Eigen::Vector3d* gradient) const {
+  // D = N / W over the observed corners c, N = sum w_c v_c, W = sum w_c, w_c trilinear.
+  double n = 0, w = 0;
+  Eigen::Vector3d dn = Eigen::Vector3d::Zero(), dw = Eigen::Vector3d::Zero();
+  for (int c = 0; c < 8; ++c) {
+    if (!(observed >> c & 1)) continue;
+    const double sx = c & 1 ? 1 : -1, sy = c >> 1 & 1 ? 1 : -1, sz = c >> 2 ? 1 : -1;
+    const double wx = c & 1 ? f.x() : 1 - f.x(), wy = c >> 1 & 1 ? f.y() : 1 - f.y(), wz = c >> 2 ? f.z() : 1 - f.z();
+    const Eigen::Vector3d dwc(sx * wy * wz, wx * sy * wz, wx * wy * sz);
+    const double wc = wx * wy * wz;
+    n += wc * value[c], w += wc, dn += dwc * value[c], dw += dwc;
+  }
+  if (!(w >= o_.sample_coverage) || !(w > 0)) return false;
+  *distance = n / w;
+  *gradient = (dn * w - dw * n) / (w * w * o_.voxel_m);
   return true;
 }
 

@@ -47,6 +47,11 @@ struct TsdfOptions {
   /// front sees. 90 weighs every pixel alike.
   double max_incidence_deg = 75;
   double steep_weight = 0.05;  // in (0, 1]
+  /// Sample's: the share of the trilinear weight at a point that its cell's observed corners
+  /// must carry for a value there, in (0, 1]. 1 takes all eight; less interpolates over the
+  /// observed ones alone, renormalised, where a sparse observation (the holes that ten
+  /// Kinects' interfering patterns leave) observed only some.
+  double sample_coverage = 1;
   void Check() const;          // throws InputError naming the option out of range
 };
 
@@ -80,7 +85,9 @@ class TsdfVolume {
   std::pair<float, float> At(const Eigen::Vector3d& world) const;
 
   /// The signed distance (m) at `world`, trilinear between the eight voxel centres around it,
-  /// and its gradient (per m); false (outputs untouched) unless all eight were observed.
+  /// and its gradient (per m); false (outputs untouched) unless all eight were observed, or
+  /// with sample_coverage < 1, unless the observed ones carry that share of the weight (then
+  /// the trilinear blend of those alone, and its exact gradient).
   bool Sample(const Eigen::Vector3d& world, double* distance, Eigen::Vector3d* gradient) const;
 
   size_t BlockCount() const { return blocks_.size(); }
@@ -89,6 +96,9 @@ class TsdfVolume {
   static constexpr int kBlock = 8;  // voxels per block edge
 
  private:
+  /// Sample's blend over the corners set in `observed` (a bit per corner) at cell fraction `f`.
+  bool SampleObserved(const double* value, int observed, const Eigen::Vector3d& f, double* distance,
+                      Eigen::Vector3d* gradient) const;
   struct Block {
     float tsdf[kBlock * kBlock * kBlock];    // in [-1, 1], units of the truncation
     float weight[kBlock * kBlock * kBlock];  // 0 = never observed

@@ -21,6 +21,9 @@ std::unique_ptr<ceres::CostFunction> RegularizationCost(double w, const Eigen::V
 /// TargetBlocks): 3 residuals, times sqrt(w).
 std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                 const Eigen::Vector3d& target);
+/// The same onto the plane through `q` with unit normal `n`: 1 residual, sqrt(w) n . (Deform(v) - q).
+std::unique_ptr<ceres::CostFunction> PlaneCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                               const Eigen::Vector3d& q, const Eigen::Vector3d& n);
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* transforms);
 /// Vertex `vertex` (at `v`) against the signed distance field `field`: 1 residual, sqrt(w)
 /// D(Deform(v)), the truncation with no pull where the field has no value (blocks as

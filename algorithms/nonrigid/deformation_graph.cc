@@ -353,6 +353,23 @@ class TargetTerm final : public VertexTerm<3> {
   Eigen::Vector3d target_;
 };
 
+/// sqrt(w) n . (p - q): the vertex onto the tangent plane of its corresponding point q.
+class PlaneTerm final : public VertexTerm<1> {
+ public:
+  PlaneTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const Eigen::Vector3d& q,
+            const Eigen::Vector3d& n)
+      : VertexTerm(graph, vertex, v), s_(std::sqrt(w)), q_(q), n_(n) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    r[0] = s_ * n_.dot(Position(p) - q_);
+    if (jac) Jacobians(s_ * n_.transpose(), jac);
+    return true;
+  }
+
+ private:
+  double s_;
+  Eigen::Vector3d q_, n_;
+};
+
 /// sqrt(w) D(p); the truncation with no pull where the field has no value.
 class DistanceTerm final : public VertexTerm<1> {
  public:
@@ -448,6 +465,10 @@ std::unique_ptr<ceres::CostFunction> TargetCost(double w, const DeformationGraph
 std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                   const TsdfVolume& field) {
   return std::make_unique<DistanceTerm>(w, graph, vertex, v, field);
+}
+std::unique_ptr<ceres::CostFunction> PlaneCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                               const Eigen::Vector3d& q, const Eigen::Vector3d& n) {
+  return std::make_unique<PlaneTerm>(w, graph, vertex, v, q, n);
 }
 std::unique_ptr<ceres::CostFunction> RigidDistanceCost(double w, const Eigen::Vector3d& p, const TsdfVolume& field) {
   return std::make_unique<RigidDistanceTerm>(w, p, field);
@@ -727,8 +748,10 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
   if (targets)
     KINSIM_THROW_UNLESS(extra.targets->size() == vertices.size(), "deformation fit: ", extra.targets->size(), " targets for ",
                         vertices.size(), " vertices");
+  KINSIM_THROW_UNLESS(!extra.target_normals || (extra.targets && extra.target_normals->size() == extra.targets->size()),
+                      "deformation fit: target normals without a target each");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
-    for (size_t i = 0; i < vertices.size(); ++i) {
+    for (size_t i = 0; i < vertices.size() && extra.field; ++i) {
       if (extra.observed && !(*extra.observed)[i]) continue;
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
@@ -739,8 +762,12 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
       for (size_t i = 0; i < vertices.size(); ++i) {
         if (!(*extra.targets)[i].allFinite()) continue;
         const int vi = static_cast<int>(i);
-        problem->AddResidualBlock(deformation::TargetCost(extra.target_weight, graph, vi, vertices[i], (*extra.targets)[i]).release(),
-                                  nullptr, deformation::TargetBlocks(graph, vi, x));
+        const Eigen::Vector3d& q = (*extra.targets)[i];
+        problem->AddResidualBlock(
+            (extra.target_normals ? deformation::PlaneCost(extra.target_weight, graph, vi, vertices[i], q, (*extra.target_normals)[i])
+                                  : deformation::TargetCost(extra.target_weight, graph, vi, vertices[i], q))
+                .release(),
+            nullptr, deformation::TargetBlocks(graph, vi, x));
       }
   });
 }

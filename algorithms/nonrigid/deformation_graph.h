@@ -108,6 +108,11 @@ struct ExtraTerms {
   /// Per vertex, 0 where the field's term leaves it out (a vertex inside the body, carried by
   /// the graph alone); null: every vertex.
   const std::vector<uint8_t>* observed = nullptr;
+  /// With the targets, a unit normal each: then each vertex is pulled onto its target's tangent
+  /// plane (point-to-plane, as DynamicFusion's data term) rather than onto the point.
+  const std::vector<Eigen::Vector3d>* target_normals = nullptr;
+  /// The field's E_dns_pts term; off, the targets are the only data term.
+  bool field = true;
 };
 
 /// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts

@@ -14,6 +14,9 @@ namespace kinsim::algorithms {
 
 std::vector<ParamField> UnifiedOptions::Fields() {
   std::vector<ParamField> f = VolumeFields(volume);
+  f.push_back({"sample_coverage", &volume.sample_coverage,
+               "the share of a point's trilinear weight its observed voxels must carry for a distance there (1: all eight)",
+               InOpenClosed(0, 1)});
   f.push_back({"margin_m", &margin_m, "depth pixels farther than this from the tracked bodies' box are not fused (m)", AtLeast(0)});
   f.push_back({"node_spacing_m", &node_spacing_m, "the deformation graph's node spacing (m)", Above(0)});
   f.push_back({"w_rot", &w_rot, "E_rot's weight", AtLeast(0)});
@@ -21,6 +24,11 @@ std::vector<ParamField> UnifiedOptions::Fields() {
   f.push_back({"w_reg", &w_reg, "E_reg's weight", AtLeast(0)});
   f.push_back({"w_dns", &w_dns, "E_dns_pts's weight", Above(0)});
   f.push_back({"w_insct", &w_insct, "E_insct's weight (0: no intersection term)", AtLeast(0)});
+  f.push_back({"point_to_plane", &point_to_plane,
+               "data term: each vertex onto the tangent plane of its nearest measured depth point (DynamicFusion's) instead of "
+               "the fused field's distance"});
+  f.push_back({"match_m", &match_m, "how far a vertex looks for its measured point (point_to_plane; m)", Above(0)});
+  f.push_back({"joint", &joint, "E_insct between people and semi-static models too (off: each tracked alone, its own kept)"});
   f.push_back({"w_reach", &w_reach, "the pull of a vertex beyond the band onto the nearest observed surface (0: none)", AtLeast(0)});
   f.push_back({"reach_m", &reach_m, "how far beyond the band a vertex looks for the observed surface (m)", Above(0)});
   f.push_back({"self_radius_m", &self_radius_m, "a body's points nearer than this in the reference never intersect (m)",
@@ -107,18 +115,26 @@ class UnifiedTracker final : public NonrigidTracker {
         rigid.current[i] = rigid.motion.rotation * rigid.reference[i] + rigid.motion.translation,
         rigid.current_normals[i] = rigid.motion.rotation * rigid.normals[i];
     }
-    Reach(field);
+    if (o_.point_to_plane)
+      Measured(field);
+    else
+      Reach(field);
     // The first round fits every body; a later one only a body that has contacts to push out or
-    // vertices beyond the band to pull in.
-    std::vector<Eigen::Vector3d> targets;
+    // vertices beyond the band to pull in (the point-to-plane baseline: every body, its
+    // correspondences found anew, as ICP iterates).
+    std::vector<Eigen::Vector3d> targets, target_normals;
     for (int round = 0; round < o_.rounds; ++round)
       for (size_t b = 0; b < bodies_.size(); ++b) {
         Body& body = bodies_[b];
         const std::vector<Contact> contacts = o_.w_insct > 0 ? Contacts(b) : std::vector<Contact>{};
-        const int beyond = Targets(body, field, &targets);
-        if (round > 0 && contacts.empty() && beyond == 0) continue;
-        FitToDistanceField(body.graph, body.reference, field, fit, &body.x,
-                           {&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach, &body.observed});
+        ExtraTerms extra{&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach, &body.observed};
+        if (o_.point_to_plane) {
+          Correspond(body, &targets, &target_normals);
+          extra.target_weight = o_.w_dns, extra.target_normals = &target_normals, extra.field = false;
+        } else if (Targets(body, field, &targets) == 0 && round > 0 && contacts.empty()) {
+          continue;
+        }
+        FitToDistanceField(body.graph, body.reference, field, fit, &body.x, extra);
         Update(&body);
       }
   }
@@ -194,6 +210,7 @@ class UnifiedTracker final : public NonrigidTracker {
   /// The observation: every sensor's depth pixels within margin_m of the box around the tracked
   /// bodies, fused into `field`.
   void Observe(const RigFrame& rig, TsdfVolume* field) {
+    surface_.clear(), surface_normals_.clear();
     Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
     const auto extend = [&](const std::vector<Eigen::Vector3d>& points) {
       for (const Eigen::Vector3d& v : points) lo = lo.cwiseMin(v.cast<float>()), hi = hi.cwiseMax(v.cast<float>());
@@ -206,6 +223,42 @@ class UnifiedTracker final : public NonrigidTracker {
       if (frame.depth_m.empty()) continue;
       MaskDepth(frame, outside, &masked_);
       field->Integrate(masked_, frame.depth_camera, frame.world_from_depth);
+      if (!o_.point_to_plane) continue;
+      for (int v = 0; v < masked_.height(); ++v)
+        for (int u = 0; u < masked_.width(); ++u)
+          if (masked_(u, v) > 0)
+            surface_.push_back((frame.world_from_depth * frame.depth_camera.Unproject3d(u, v, masked_(u, v))).cast<float>());
+    }
+  }
+
+  /// The point-to-plane baseline's measurements: every depth pixel Observe kept, as a world
+  /// point, with the field's gradient there as its normal (a pixel's neighbours are mostly
+  /// holes where the Kinects interfere); pixels where the field has none are dropped.
+  void Measured(const TsdfVolume& field) {
+    size_t kept = 0;
+    surface_normals_.clear();
+    for (const Eigen::Vector3f& p : surface_) {
+      double d = 0;
+      Eigen::Vector3d g;
+      if (!field.Sample(p.cast<double>(), &d, &g) || !(g.norm() > 0)) continue;
+      surface_[kept++] = p, surface_normals_.push_back(g.normalized().cast<float>());
+    }
+    surface_.resize(kept);
+    grid_.Build(surface_, static_cast<float>(o_.match_m));
+  }
+
+  /// Each observed vertex of `body` as tracked gets the nearest measured point within match_m
+  /// whose normal is within 60 degrees of its own, and that normal; the others NaN.
+  void Correspond(const Body& body, std::vector<Eigen::Vector3d>* targets, std::vector<Eigen::Vector3d>* normals) const {
+    const Eigen::Vector3d none = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    targets->assign(body.current.size(), none), normals->assign(body.current.size(), Eigen::Vector3d::UnitZ());
+    if (surface_.empty()) return;
+    const float match2 = static_cast<float>(o_.match_m * o_.match_m);
+    for (size_t i = 0; i < body.current.size(); ++i) {
+      if (!body.observed[i]) continue;
+      const Eigen::Vector3f n = body.current_normals[i].cast<float>();
+      const int k = grid_.Nearest(body.current[i].cast<float>(), match2, [&](int k) { return surface_normals_[k].dot(n) > 0.5f; });
+      if (k >= 0) (*targets)[i] = surface_[k].cast<double>(), (*normals)[i] = surface_normals_[k].cast<double>();
     }
   }
 
@@ -250,6 +303,7 @@ class UnifiedTracker final : public NonrigidTracker {
   std::vector<Contact> Contacts(size_t b) const {
     const Body& body = bodies_[b];
     std::vector<Contact> out = FindSelfContacts(body.current, body.current_normals, body.near, o_.contact_depth_m, &body.observed);
+    if (!o_.joint) return out;
     const auto seen = [](const Body& of, std::vector<Eigen::Vector3d>* points, std::vector<Eigen::Vector3d>* normals) {
       std::vector<int> index;
       for (size_t i = 0; i < of.current.size(); ++i)
@@ -278,7 +332,7 @@ class UnifiedTracker final : public NonrigidTracker {
   UnifiedOptions o_;
   std::vector<Body> bodies_;
   std::vector<Rigid> rigids_;
-  std::vector<Eigen::Vector3f> surface_, surface_normals_;  // this frame's observed surface (Reach)
+  std::vector<Eigen::Vector3f> surface_, surface_normals_;  // this frame's observed surface (Reach; Measured's points)
   BucketGrid grid_;                                         // over surface_
   Image<float> masked_;  // a sensor's depth near the bodies (reused)
   std::vector<double> cost_;            // Predict's per node costs (reused)
@@ -297,6 +351,21 @@ void RegisterNonrigid(Registry& registry) {
   no_insct.w_insct = 0;
   AddVariant<NonrigidTracker, UnifiedTracker>(registry, "nonrigid.unified.no_insct",
                                               "nonrigid.unified without E_insct (the paper's Figs. 5B and 6B)", no_insct);
+  UnifiedOptions plane;
+  plane.point_to_plane = true;
+  plane.rounds = 3;
+  AddVariant<NonrigidTracker, UnifiedTracker>(
+      registry, "nonrigid.point_to_plane",
+      "the field's usual alternative: the same graph, E_rot, E_reg and E_insct, with DynamicFusion's data term (each vertex onto "
+      "the tangent plane of its nearest measured depth point within 5 cm, three rounds of re-association) in place of E_dns_pts",
+      plane);
+  UnifiedOptions separate;
+  separate.joint = false;
+  AddVariant<NonrigidTracker, UnifiedTracker>(
+      registry, "nonrigid.separate",
+      "nonrigid.unified with each person and semi-static model tracked alone in the same observation: no intersection term "
+      "between them (a person's own kept), as trackers of one object at a time do",
+      separate);
 }
 
 }  // namespace kinsim::algorithms

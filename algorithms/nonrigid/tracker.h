@@ -69,12 +69,16 @@ struct UnifiedOptions {
   TsdfOptions volume = [] {
     TsdfOptions v;
     v.voxel_m = 0.01, v.truncation_m = 0.03, v.max_weight = 16;
+    v.sample_coverage = 0.5;  // reports/sweeps/nonrigid_observation.md
     return v;
   }();
   double margin_m = 0.25;        // depth pixels farther than this from every tracked body's box are not fused
   double node_spacing_m = 0.06;  // the graph's (a few hundred nodes on a person)
   double w_rot = 1, det_weight = 100, w_reg = 10, w_dns = 100;
   double w_insct = 100;          // E_insct's weight; 0 leaves the term out (.no_insct)
+  bool point_to_plane = false;   // DynamicFusion's data term instead of E_dns_pts (nonrigid.point_to_plane)
+  double match_m = 0.05;         // its correspondences' reach
+  bool joint = true;             // E_insct between people and models too; off, each is tracked alone (nonrigid.separate)
   /// A vertex outside the observation's band is pulled (this weight) onto the nearest observed
   /// surface point within reach_m facing its way: the band alone gives no pull beyond 3 cm.
   double w_reach = 1, reach_m = 0.10;
