@@ -83,8 +83,8 @@ std::vector<double> Track(const sim::Scenario& s, const std::string& variant, in
 
 // A person in the open pose stepping sideways 3 cm a frame (0.9 m/s) for 8 frames: the graph
 // follows a motion as large as the observation's 3 cm band (the constant-velocity start), its
-// surface vertices within 8 mm on average each frame (1.9 mm at frame 0 to 4.4 mm at frame 7,
-// measured).
+// surface vertices within 8 mm on average each frame (measured: nonrigid.unified 2.3 to 7.4 mm,
+// the point-to-plane baseline 1.6 to 4.4 mm).
 TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
   const sim::Scenario s = Person("[{t: 0, pose: open}]",
                                  "    motion: {keyframes: [{t: 0, position: [0, -0.12, 0]}, {t: 1, position: [0, 0.78, 0]}]}\n");
@@ -97,7 +97,7 @@ TEST(NonrigidTracker, FollowsAPersonSteppingSideways) {
 // Arms swung down from the open pose in 0.3 s (the hands at 3.6 m/s, 12 cm a frame) that then
 // stop: each node keeps its last motion only where that fits the observation better than
 // staying, so the arms are not thrown past their surface (the mean vertex error stays under
-// 2 cm: 1.55 cm measured after the stop; carrying every node's motion on, it climbs to 6.7 cm
+// 2 cm: 1.25 cm measured after the stop; carrying every node's motion on, it climbs to 6.7 cm
 // within five frames).
 TEST(NonrigidTracker, FollowsLimbsThatStop) {
   const sim::Scenario s = Person("[{t: 0, pose: open}, {t: 0.05, pose: open}, {t: 0.35, pose: stand}]", "");
@@ -124,8 +124,8 @@ TEST(NonrigidTracker, TheSameWhateverTheThreadCount) {
 
 // A chair sliding 1.5 cm and turning 1.5 degrees a frame beside a person standing still: its
 // rigid motion is followed within 3 mm (at the chair's centre) and 0.5 degrees each frame, and
-// the person is not dragged along (its vertices within 5 mm). Measured: 0.4 mm, 0.22 degrees
-// (frame 1, falling to 0.08), 2.6 mm.
+// the person is not dragged along (its vertices within 5 mm). Measured: 0.4 mm, 0.16 degrees
+// (frame 1, falling to 0.07), 4.1 mm.
 TEST(NonrigidTracker, FollowsASemiStaticModel) {
   const sim::Scenario s =
       Person("[{t: 0, pose: open}]", "    pose: {position: [0, 0.45, 0], rotation: {rpy_deg: [0, 0, -90]}}\n",
