@@ -1,0 +1,61 @@
+name: two_people
+description: Seed 001 Fig. 8 - two people one behind the other in the ten-Kinect room (each Kinect depth-calibrated, statistical noise with interference, 30 frames/s) - the one in front folds their arms while the one behind lowers theirs and steps aside, each hiding the other from the Kinects along the room's axis.
+seed: 78
+frames: 60
+fps: 30
+depth_calibration: regional_quadratic
+tasks: [nonrigid]
+sensors:
+  - name: k0
+    noise: statistical
+    pose: {position: [-1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k1
+    noise: statistical
+    pose: {position: [1.85, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k2
+    noise: statistical
+    pose: {position: [1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k3
+    noise: statistical
+    pose: {position: [-1.85, 2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k4
+    noise: statistical
+    pose: {position: [0.00, -2.35, 2.60], look_at: [0.00, 0.00, 0.9]}
+  - name: k5
+    noise: statistical
+    pose: {position: [0.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k6
+    noise: statistical
+    pose: {position: [-1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k7
+    noise: statistical
+    pose: {position: [1.85, 0.00, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k8
+    noise: statistical
+    pose: {position: [-1.00, -2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+  - name: k9
+    noise: statistical
+    pose: {position: [1.00, 2.35, 1.00], look_at: [0.00, 0.00, 0.9]}
+objects:
+  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}, material: {color: [0.5, 0.45, 0.4], ir_reflectance: 0.6}}
+  - name: front
+    class: human
+    shape:
+      human:
+        height: 1.72
+        keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.9, pose: fold_arms}]
+    pose: {position: [0, -0.45, 0], rotation: {rpy_deg: [0, 0, -90]}}
+    material: {color: [0.6, 0.35, 0.3], ir_reflectance: 0.6}
+  - name: behind
+    class: human
+    shape:
+      human:
+        height: 1.8
+        girth: 1.05
+        keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.2, pose: stand}]
+    pose: {position: [0, 0.5, 0], rotation: {rpy_deg: [0, 0, -90]}}
+    material: {color: [0.3, 0.4, 0.6], ir_reflectance: 0.6}
+    motion: {keyframes: [{t: 1.0, position: [0, 0.5, 0], rotation: {rpy_deg: [0, 0, -90]}}, {t: 2.0, position: [0.35, 0.5, 0], rotation: {rpy_deg: [0, 0, -90]}}]}
+lights:
+  - {direction: [0.2, 0.3, -1], intensity: 0.7}
+  - {direction: [-0.4, -0.2, -1], intensity: 0.3}
