@@ -357,7 +357,8 @@ void RegisterNonrigid(Registry& registry) {
   AddVariant<NonrigidTracker, UnifiedTracker>(
       registry, "nonrigid.point_to_plane",
       "the field's usual alternative: the same graph, E_rot, E_reg and E_insct, with DynamicFusion's data term (each vertex onto "
-      "the tangent plane of its nearest measured depth point within 5 cm, three rounds of re-association) in place of E_dns_pts",
+      "the tangent plane of its nearest measured depth point within 5 cm, three rounds of re-association) in place of E_dns_pts; "
+      "semi-static models fitted as in nonrigid.unified",
       plane);
   UnifiedOptions separate;
   separate.joint = false;
