@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The committed weight sweep of nonrigid.unified (issue 20): E_reg's weight and the reach term's on the
 tuning scene fold_arms_tune only (the ci and full scenes are never tuned on), one kinsim run per
-setting, the table written to reports/sweeps/nonrigid_weights.md.
+setting, the table written to reports/sweeps/nonrigid_weights.md (its later sections, from the first "## ", are
+kept as they are: the rounds and carving comparisons, measured by hand).
 
     scripts/sweep_nonrigid.py [--kinsim build/kinsim] [--seeds 2]
 """
@@ -52,8 +53,14 @@ def main():
         lines.append(f"| {w_reg}{mark} | {w_reach} | {m['vertex_error_m']:.4f} | {m['vertex_error_p95_m']:.4f} | "
                      f"{m['lost_frames']:.1f} | {m['penetration_count']:.1f} |")
     lines += ["", f"Chosen: the lowest mean vertex error, w_reg = {best[0]}, w_reach = {best[1]}.", ""]
-    with open(os.path.join(ROOT, "reports", "sweeps", "nonrigid_weights.md"), "w") as f:
-        f.write("\n".join(lines))
+    path = os.path.join(ROOT, "reports", "sweeps", "nonrigid_weights.md")
+    kept = ""
+    if os.path.exists(path):
+        old = open(path).read()
+        if "\n## " in old:
+            kept = old[old.index("\n## ") + 1:]
+    with open(path, "w") as f:
+        f.write("\n".join(lines) + ("\n" + kept if kept else ""))
 
 
 if __name__ == "__main__":
