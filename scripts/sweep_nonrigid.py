@@ -20,14 +20,21 @@ W_REACH = [0, 0.3, 1, 3]
 KEYS = ["vertex_error_m", "vertex_error_p95_m", "lost_frames", "penetration_count"]
 
 
-def run(kinsim, seeds, w_reg, w_reach, out):
+def kinsim_run(kinsim, scenes, seeds, overrides, out):
+    """One `kinsim run` of nonrigid.unified on `scenes` with `overrides` (option -> value) in `out`; its results."""
     suite = os.path.join(out, "suite.yaml")
     with open(suite, "w") as f:
-        f.write("name: sweep\nscenarios: [fold_arms_tune]\n")
+        f.write("name: sweep\nscenarios: [%s]\n" % ", ".join(scenes))
+    sets = []
+    for k, v in overrides.items():
+        sets += ["--set", f"nonrigid.unified:{k}={v}"]
     subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", "nonrigid.unified", "--seeds", str(seeds), "--no-images",
-                    "--set", f"nonrigid.unified:w_reg={w_reg}", "--set", f"nonrigid.unified:w_reach={w_reach}", "--out", out],
-                   check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    results = json.load(open(os.path.join(out, "report.json")))["results"]
+                    *sets, "--out", out], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return json.load(open(os.path.join(out, "report.json")))["results"]
+
+
+def run(kinsim, seeds, w_reg, w_reach, out):
+    results = kinsim_run(kinsim, ["fold_arms_tune"], seeds, {"w_reg": w_reg, "w_reach": w_reach}, out)
     return {k: sum(r["metrics"][k] for r in results) / len(results) for k in KEYS}
 
 

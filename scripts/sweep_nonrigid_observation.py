@@ -7,11 +7,12 @@ table written to reports/sweeps/nonrigid_observation.md.
     scripts/sweep_nonrigid_observation.py [--kinsim build/kinsim] [--seeds 2]
 """
 import argparse
-import json
 import os
-import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from sweep_nonrigid import kinsim_run  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = ["sit_chair_tune", "fold_arms_tune"]
@@ -27,15 +28,7 @@ KEYS = ["vertex_error_m", "lost_frames", "self_intersection_count"]
 
 
 def run(kinsim, seeds, overrides, out):
-    suite = os.path.join(out, "suite.yaml")
-    with open(suite, "w") as f:
-        f.write("name: sweep\nscenarios: [%s]\n" % ", ".join(SCENES))
-    sets = []
-    for k, v in overrides.items():
-        sets += ["--set", f"nonrigid.unified:{k}={v}"]
-    subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", "nonrigid.unified", "--seeds", str(seeds), "--no-images",
-                    *sets, "--out", out], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    results = json.load(open(os.path.join(out, "report.json")))["results"]
+    results = kinsim_run(kinsim, SCENES, seeds, overrides, out)
     return {s: [r["metrics"] for r in results if r["scenario"] == s] for s in SCENES}
 
 
