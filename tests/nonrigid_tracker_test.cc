@@ -40,16 +40,11 @@ sim::Scenario Person(const std::string& keys, const std::string& motion, const s
   return sim::ParseScenario(yaml, kinsim::testing::SourceDir() / "scenarios" / "t.yaml");
 }
 
-/// The rig's frame as rendered: each sensor's depth at its true pose.
+/// The rig's frame as rendered (the harness's frames): each sensor's depth at its true pose.
 algorithms::RigFrame RigOf(const sim::Scenario& s, const std::vector<sim::SensorFrame>& out, const sim::FrameTruth& truth) {
-  algorithms::RigFrame rig;
-  for (size_t k = 0; k < s.sensors.size(); ++k) {
-    algorithms::RgbdFrame frame;
-    frame.depth_m = out[k].noisy.depth_m;
-    frame.depth_camera = s.sensors[k].params.depth;
-    frame.world_from_depth = truth.world_from_depth[k];
-    rig.sensors.push_back(std::move(frame));
-  }
+  algorithms::RigFrame rig = harness::RigOf(s);
+  for (size_t k = 0; k < s.sensors.size(); ++k)
+    rig.sensors[k].depth_m = out[k].noisy.depth_m, rig.sensors[k].world_from_depth = truth.world_from_depth[k];
   return rig;
 }
 
