@@ -459,7 +459,7 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
       for (size_t o = 0; o < s.objects.size(); ++o) {
         if (!IsSemiStatic(s.objects[o])) continue;
         algorithms::RigidReference& m = models.emplace_back();
-        WorldSurface(s.objects[o], 0.02f, truth.world_from_object[o], &m.points, &m.normals);
+        WorldSurface(s.objects[o], kSemiStaticSpacingM, truth.world_from_object[o], &m.points, &m.normals);
       }
     }
   }

@@ -23,9 +23,6 @@ constexpr double kLostM = 0.05;
 /// few mm moves a vertex at the seam of two overlapping parts across the seam.
 constexpr double kToleranceM = 0.005;
 
-/// A semi-static model's surface points are this far apart (m).
-constexpr float kRigidSpacingM = 0.02f;
-
 bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
 
 /// A rigid object's mesh vertices at `pose`, in triangle-index order.
@@ -59,12 +56,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
     for (size_t o = 0; o < scenario.objects.size(); ++o)
       if (IsSemiStatic(scenario.objects[o])) {
         const sim::ObjectSpec& spec = scenario.objects[o];
-        Rigid r;
-        r.object = static_cast<int>(o);
-        std::vector<Eigen::Vector3d> points, normals;
-        WorldSurface(spec, kRigidSpacingM, Eigen::Isometry3d::Identity(), &points, &normals);
-        for (const Eigen::Vector3d& p : points) r.centre += p / static_cast<double>(points.size());
-        rigids_.push_back(std::move(r)), names_.push_back(spec.name), topology_.push_back(SolidTopology(*spec.mesh));
+        rigids_.push_back({static_cast<int>(o)}), names_.push_back(spec.name), topology_.push_back(SolidTopology(*spec.mesh));
       }
     body_error_.assign(bodies_.size(), 0.0);
     at_.resize(bodies_.size() + rigids_.size()), normals_.resize(bodies_.size()), tracked_.resize(bodies_.size());
@@ -89,7 +81,8 @@ class NonrigidEvaluator final : public TaskEvaluator {
       for (size_t r = 0; r < rigids_.size(); ++r) {
         Rigid& rigid = rigids_[r];
         rigid.world_from_start = truth.truth().world_from_object[rigid.object];
-        WorldSurface(scenario_->objects[rigid.object], kRigidSpacingM, rigid.world_from_start, &models[r].points, &models[r].normals);
+        WorldSurface(scenario_->objects[rigid.object], kSemiStaticSpacingM, rigid.world_from_start, &models[r].points, &models[r].normals);
+        for (const Eigen::Vector3d& p : models[r].points) rigid.centre += p / static_cast<double>(models[r].points.size());
       }
       std::vector<algorithms::BodyReference> references(bodies_.size());
       for (size_t b = 0; b < bodies_.size(); ++b) {
@@ -155,7 +148,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
   };
   struct Rigid {
     int object = 0;                                   // in the scenario
-    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // its surface samples' mean, object frame
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // its surface points' mean, world frame, at the start
     Eigen::Isometry3d world_from_start = Eigen::Isometry3d::Identity();
   };
 
@@ -168,7 +161,7 @@ class NonrigidEvaluator final : public TaskEvaluator {
       const Rigid& rigid = rigids_[m];
       const algorithms::RigidMotion& est = tracker_->Motion(static_cast<int>(m));
       const Eigen::Isometry3d motion = truth.world_from_object[rigid.object] * rigid.world_from_start.inverse();
-      const Eigen::Vector3d centre = rigid.world_from_start * rigid.centre;
+      const Eigen::Vector3d& centre = rigid.centre;
       const Eigen::Quaterniond q(motion.linear());
       const double r = est.rotation.angularDistance(q) * 180 / M_PI;
       const double t = (est.rotation * centre + est.translation - motion * centre).norm();

@@ -27,6 +27,8 @@ std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spac
 /// Whether the non-rigid task tracks object `o` as a semi-static model (seed 001's Eq. 1):
 /// every object with a mesh but the background and the skinned people.
 bool IsSemiStatic(const sim::ObjectSpec& o);
+/// How far apart a semi-static model's reference points are (m).
+constexpr float kSemiStaticSpacingM = 0.02f;
 
 /// SurfaceSamples with normals at `world_from_object`, without a degenerate triangle's points
 /// (no normal): a semi-static model's reference as the non-rigid task starts it.
