@@ -751,8 +751,8 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
   KINSIM_THROW_UNLESS(!extra.target_normals || (extra.targets && extra.target_normals->size() == extra.targets->size()),
                       "deformation fit: target normals without a target each");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
-    for (size_t i = 0; i < vertices.size() && extra.field; ++i) {
-      if (extra.observed && !(*extra.observed)[i]) continue;
+    for (size_t i = 0; i < vertices.size(); ++i) {
+      if (!extra.field || (extra.observed && !(*extra.observed)[i])) continue;
       const int vi = static_cast<int>(i);
       problem->AddResidualBlock(deformation::DistanceCost(o.w_data, graph, vi, vertices[i], field).release(), nullptr,
                                 deformation::TargetBlocks(graph, vi, x));
