@@ -35,9 +35,10 @@ kinsim_add_family(nonrigid SRCS nonrigid/deformation_graph.cc nonrigid/tracker.c
 if(KINSIM_MARCH_FLAG)  # Ceres' inline Eigen code, as the PCL families': baseline x86-64 like Debian's library
   target_compile_options(kinsim_nonrigid PRIVATE -march=x86-64 -mtune=generic)
 endif()
+kinsim_add_family(capture SRCS capture/capture.cc LINK_LIBS kinsim_nonrigid kinsim_fusion TBB::tbb)
 kinsim_add_family(pipelines SRCS pipelines/pipeline.cc LINK_LIBS kinsim_objects kinsim_register kinsim_dynamic)
 
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
   PUBLIC_LINK_LIBS kinsim_planes kinsim_objects kinsim_register kinsim_dynamic kinsim_track kinsim_pose
-                   kinsim_colorseg kinsim_calib kinsim_fusion kinsim_prescan kinsim_nonrigid kinsim_pipelines)
+                   kinsim_colorseg kinsim_calib kinsim_fusion kinsim_prescan kinsim_nonrigid kinsim_capture kinsim_pipelines)

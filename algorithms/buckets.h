@@ -74,6 +74,26 @@ class BucketGrid {
     return best;
   }
 
+  /// Calls visit(i, squared distance) for every point i within sqrt(limit2) of q, cell by
+  /// cell in a fixed order.
+  template <class Visit>
+  void ForEachWithin(const Eigen::Vector3f& q, float limit2, const Visit& visit) const {
+    if (points_.empty()) return;
+    const float r = std::sqrt(limit2);
+    const Eigen::Vector3i a = Cell(q - Eigen::Vector3f::Constant(r)).cwiseMax(0);
+    const Eigen::Vector3i b = Cell(q + Eigen::Vector3f::Constant(r)).cwiseMin(dims_ - Eigen::Vector3i::Ones());
+    for (int z = a.z(); z <= b.z(); ++z)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int x = a.x(); x <= b.x(); ++x) {
+          const size_t i = Index({x, y, z});
+          for (int j = start_[i]; j < start_[i + 1]; ++j) {
+            const float d2 = (points_[order_[j]] - q).squaredNorm();
+            if (d2 <= limit2) visit(order_[j], d2);
+          }
+        }
+  }
+  const std::vector<Eigen::Vector3f>& points() const { return points_; }
+
  private:
   Eigen::Vector3i Cell(const Eigen::Vector3f& p) const {
     const Eigen::Vector3f c = ((p - origin_) / cell_).array().floor();

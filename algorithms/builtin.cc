@@ -1,4 +1,5 @@
 #include "algorithms/calib/calib.h"
+#include "algorithms/capture/capture.h"
 #include "algorithms/colorseg/colorseg.h"
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
@@ -29,6 +30,7 @@ Registry& GlobalRegistry() {
     RegisterFusion(*r);
     RegisterPrescan(*r);
     RegisterNonrigid(*r);
+    RegisterCapture(*r);
     return r;
   }();
   return *registry;

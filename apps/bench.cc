@@ -13,6 +13,7 @@
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/fusion/tsdf.h"
+#include "algorithms/capture/capture.h"
 #include "algorithms/nonrigid/tracker.h"
 #include "apps/open3d_reference.h"
 #include "algorithms/objects/objects.h"
@@ -22,6 +23,7 @@
 #include "algorithms/register/register.h"
 #include "algorithms/registry.h"
 #include "algorithms/track/track.h"
+#include "apps/eval/people.h"
 #include "apps/evaluate.h"
 #include "apps/paths.h"
 #include "apps/templates.h"
@@ -436,30 +438,34 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
     if (s.objects[o].skin) person = static_cast<int>(o);
   KINSIM_THROW_UNLESS(person >= 0, scene, ": no person");
   constexpr int kFirst = 20, kFrames = 16;
-  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/true});
   std::vector<algorithms::RigFrame> rigs(kFrames);
   algorithms::BodyReference body;
   std::vector<algorithms::RigidReference> models;
+  algorithms::RigidReference background;
   sim::FrameTruth truth;
   std::vector<sim::SensorFrame> out;
   const BodyTopology topology = TopologyOf(*s.objects[person].mesh);
   for (int f = 0; f < kFrames; ++f) {
     simulator.Render(kFirst + f, s.seed, &truth, &out);
     algorithms::RigFrame rig = RigOf(s);
-    for (size_t k = 0; k < s.sensors.size(); ++k) rig.sensors[k].depth_m = out[k].ideal.depth_m;
+    for (size_t k = 0; k < s.sensors.size(); ++k) rig.sensors[k].depth_m = out[k].ideal.depth_m, rig.sensors[k].rgb = out[k].rgb.rgb;
     rigs[f] = std::move(rig);
     if (f == 0) {
-      // As the task's evaluator starts it: every vertex, those on the surface observed; every
-      // other object but the background a semi-static model, points 2 cm apart.
+      // As the tasks' evaluators start them: every vertex, those on the surface observed; every
+      // other object but the background a semi-static model, points 2 cm apart; the
+      // background's surface for the capture's segmentation.
       std::vector<Eigen::Vector3f> at, normals;
       PosedVertices(truth, person, &at, &normals);
-      for (size_t i = 0; i < at.size(); ++i) body.vertices.push_back(at[i].cast<double>()), body.normals.push_back(normals[i].cast<double>());
-      body.observed.assign(at.size(), 0);
-      for (const int i : topology.surface) body.observed[i] = 1;
+      body = BodyReferenceOf(at, normals, topology);
       for (size_t o = 0; o < s.objects.size(); ++o) {
-        if (!IsSemiStatic(s.objects[o])) continue;
-        algorithms::RigidReference& m = models.emplace_back();
-        WorldSurface(s.objects[o], kSemiStaticSpacingM, truth.world_from_object[o], &m.points, &m.normals);
+        const algorithms::RigidReference surface = SurfaceReferenceOf(s.objects[o], truth.world_from_object[o], kSemiStaticSpacingM);
+        if (IsSemiStatic(s.objects[o])) {
+          models.push_back(surface);
+        } else if (s.objects[o].object_class == sim::ObjectClass::kBackground && s.objects[o].mesh) {
+          background.points.insert(background.points.end(), surface.points.begin(), surface.points.end());
+          background.normals.insert(background.normals.end(), surface.normals.begin(), surface.normals.end());
+        }
       }
     }
   }
@@ -474,6 +480,10 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   size_t sink = 0;
   Interleaved timer;
   timer.Add("nonrigid.unified", [&](int) { tracker->Track(rigs[frame_at(++step)]); });
+  auto capture = algorithms::GlobalRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs");
+  capture->Start({body}, models, background);
+  int captured = 0;
+  timer.Add("capture.dou_fuchs.per_frame", [&](int) { capture->Frame(rigs[frame_at(++captured)]); });
   // The reference: fusing the same ten maps whole (what the tracker's observation starts from,
   // before it leaves out all but the surroundings of the people and models).
   timer.Add("nonrigid.observe_rig10", [&](int) {
@@ -494,7 +504,11 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
                  "band): the reference"),
           Result(timer, "nonrigid.unified", "nonrigid.observe_rig10",
                  std::string("one frame of nonrigid.unified on ") + scene + " (" + what + "): the observation, the rigid and the "
-                 "non-rigid fits, the contacts; the paper takes about a minute")};
+                 "non-rigid fits, the contacts; the paper takes about a minute"),
+          Result(timer, "capture.dou_fuchs.per_frame", "nonrigid.unified",
+                 std::string("one frame of seed 001's whole capture system on the same frames: the tracking above, every sensor's "
+                             "depth segmented (") + std::to_string(s.sensors.size()) + " x 640 x 480 pixels, colour registered), "
+                 "the person's segment deformed back and fused into its reference model")};
 }
 
 std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {

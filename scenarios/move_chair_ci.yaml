@@ -4,7 +4,7 @@ seed: 71
 frames: 16
 fps: 15
 depth_calibration: regional_quadratic
-tasks: [nonrigid]
+tasks: [nonrigid, capture]
 sensors:
   - name: k0
     noise: statistical

@@ -4,7 +4,7 @@ seed: 72
 frames: 60
 fps: 30
 depth_calibration: regional_quadratic
-tasks: [nonrigid]
+tasks: [nonrigid, capture]
 sensors:
   - name: k0
     noise: statistical

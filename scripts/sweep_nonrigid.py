@@ -20,15 +20,23 @@ W_REACH = [0, 0.3, 1, 3]
 KEYS = ["vertex_error_m", "vertex_error_p95_m", "lost_frames", "penetration_count"]
 
 
-def kinsim_run(kinsim, scenes, seeds, overrides, out):
-    """One `kinsim run` of nonrigid.unified on `scenes` with `overrides` (option -> value) in `out`; its results."""
+def sweep_args(doc):
+    """A sweep's command line: --kinsim (the binary) and --seeds."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("--kinsim", default=os.path.join(ROOT, "build", "kinsim"))
+    ap.add_argument("--seeds", type=int, default=2)
+    return ap.parse_args()
+
+
+def kinsim_run(kinsim, scenes, seeds, overrides, out, variant="nonrigid.unified"):
+    """One `kinsim run` of `variant` on `scenes` with `overrides` (option -> value) in `out`; its results."""
     suite = os.path.join(out, "suite.yaml")
     with open(suite, "w") as f:
         f.write("name: sweep\nscenarios: [%s]\n" % ", ".join(scenes))
     sets = []
     for k, v in overrides.items():
-        sets += ["--set", f"nonrigid.unified:{k}={v}"]
-    subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", "nonrigid.unified", "--seeds", str(seeds), "--no-images",
+        sets += ["--set", f"{variant}:{k}={v}"]
+    subprocess.run([kinsim, "run", "--suite", suite, "--algorithms", variant, "--seeds", str(seeds), "--no-images",
                     *sets, "--out", out], check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return json.load(open(os.path.join(out, "report.json")))["results"]
 
@@ -39,10 +47,7 @@ def run(kinsim, seeds, w_reg, w_reach, out):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kinsim", default=os.path.join(ROOT, "build", "kinsim"))
-    ap.add_argument("--seeds", type=int, default=2)
-    args = ap.parse_args()
+    args = sweep_args(__doc__)
     rows = []
     for w_reg, w_reach in itertools.product(W_REG, W_REACH):
         with tempfile.TemporaryDirectory() as out:

@@ -6,13 +6,12 @@ table written to reports/sweeps/nonrigid_observation.md.
 
     scripts/sweep_nonrigid_observation.py [--kinsim build/kinsim] [--seeds 2]
 """
-import argparse
 import os
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from sweep_nonrigid import kinsim_run  # noqa: E402
+from sweep_nonrigid import kinsim_run, sweep_args  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = ["sit_chair_tune", "fold_arms_tune"]
@@ -37,10 +36,7 @@ def cell(runs, key, fmt):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kinsim", default=os.path.join(ROOT, "build", "kinsim"))
-    ap.add_argument("--seeds", type=int, default=2)
-    args = ap.parse_args()
+    args = sweep_args(__doc__)
     rows = []
     for label, overrides in SETTINGS:
         with tempfile.TemporaryDirectory() as out:

@@ -95,3 +95,10 @@ kinsim_add_test(nonrigid_tracker_test
   LINK_LIBS kinsim_nonrigid kinsim_fusion kinsim_sim kinsim_harness TBB::tbb
   LABELS accuracy)
 target_compile_definitions(nonrigid_tracker_test PRIVATE ${KINSIM_TEST_DEFS})
+
+# Seed 001's capture system: known answers (quick) and a rendered rig (a few seconds).
+kinsim_add_test(capture_test
+  SRCS capture_test.cc
+  LINK_LIBS kinsim_capture kinsim_nonrigid kinsim_fusion kinsim_sim kinsim_harness TBB::tbb
+  LABELS accuracy)
+target_compile_definitions(capture_test PRIVATE ${KINSIM_TEST_DEFS})

@@ -11,6 +11,7 @@
 
 #include "algorithms/buckets.h"
 #include "algorithms/calib/calib.h"
+#include "algorithms/capture/capture.h"
 #include "algorithms/colorseg/colorseg.h"
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
@@ -127,6 +128,20 @@ PixelBox OrangeBox(const RgbdFrame& f) {
     }
   if (x1 < 0) return PixelBox{120, 150, 120, 120};
   return PixelBox{x0, y0, x1 - x0 + 1, y1 - y0 + 1};
+}
+
+/// A patch of the wall of Frames()' first frame, 1 cm before it, as a body (depth camera frame).
+BodyReference WallPatch() {
+  BodyReference body;
+  const RgbdFrame& f0 = Frames()[0];
+  for (int v = 200; v < 280; v += 4)
+    for (int u = 280; u < 360; u += 4) {
+      const float z = f0.depth_m(u, v);
+      if (!(z > 0)) continue;
+      const Eigen::Vector3d p = f0.depth_camera.Unproject(u, v, z).cast<double>();
+      body.vertices.push_back(p * ((p.z() - 0.01) / p.z())), body.normals.push_back(-p.normalized());
+    }
+  return body;
 }
 
 /// One driver per task; a task of harness::TaskSpecs() without one fails EveryTaskHasADriver.
@@ -271,18 +286,9 @@ const std::map<std::string, TaskDriver>& Drivers() {
         "0 0 0;"}},  // nothing fused in blank frames
       {"nonrigid",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
-          // A patch of the wall of Frames()' first frame, 1 cm before it, as the body; per frame
-          // its vertices' mean motion (um): the fit pulls it onto the wall, and blank frames
-          // leave it where it is.
-          BodyReference body;
-          const RgbdFrame& f0 = Frames()[0];
-          for (int v = 200; v < 280; v += 4)
-            for (int u = 280; u < 360; u += 4) {
-              const float z = f0.depth_m(u, v);
-              if (!(z > 0)) continue;
-              const Eigen::Vector3d p = f0.depth_camera.Unproject(u, v, z).cast<double>();
-              body.vertices.push_back(p * ((p.z() - 0.01) / p.z())), body.normals.push_back(-p.normalized());
-            }
+          // Per frame the wall patch's vertices' mean motion (um): the fit pulls it onto the
+          // wall, and blank frames leave it where it is.
+          const BodyReference body = WallPatch();
           auto out = DigestStream();
           auto a = r.MakeAs<NonrigidTracker>(info.name);
           a->Start({body}, {});
@@ -297,6 +303,26 @@ const std::map<std::string, TaskDriver>& Drivers() {
           return out.str();
         },
         "0;0;"}},  // nothing observed: the body stays
+      {"capture",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The wall patch as the person, no background: per frame the pixels labelled the
+          // person and left unmatched, the new objects, and the accumulated model's vertices.
+          auto out = DigestStream();
+          auto a = r.MakeAs<Capture>(info.name);
+          a->Start({WallPatch()}, {}, {});
+          for (const auto& f : frames) {
+            RigFrame rig;
+            rig.sensors.push_back(f);
+            a->Frame(rig);
+            const Image<uint16_t>& labels = a->Labels(0);
+            int person = 0, other = 0;
+            for (int v = 0; v < labels.height(); ++v)
+              for (int u = 0; u < labels.width(); ++u) person += labels(u, v) == kFirstTracked, other += labels(u, v) > kFirstTracked;
+            out << person << ' ' << other << ' ' << a->NewObjects().size() << ' ' << a->Model(0).vertices.size() << ';';
+          }
+          return out.str();
+        },
+        "0 0 0 0;0 0 0 0;"}},  // nothing observed: nothing labelled, nothing accumulated
       {"pipeline",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           // The whole system with the crate as its database: planes, objects, tracks per frame.

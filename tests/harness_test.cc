@@ -1049,7 +1049,7 @@ TEST(Solids, DepthInsideAClosedMeshAndTheHumansSurface) {
 TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
   // A scene with ground truth for every task: planes, a template crate (objects, register,
   // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
-  // random_* keys are written too; a calibrated device (calib); a person (nonrigid); every task
+  // random_* keys are written too; a calibrated device (calib); a person (nonrigid, capture); every task
   // listed (fusion and nonrigid are scored only where a scenario asks for them).
   TempDir dir;
   std::string scene = CornerScenario("all", "statistical", 3);
@@ -1061,14 +1061,15 @@ TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
                                   "pose: open}, {t: 0.1, pose: fold_arms}]}}, pose: {position: [-0.7, 2.3, 0]}}\n"
                                   "random_poses: 2\ndepth_calibration: global_linear\n"
                                   "tasks: [planes, objects, dynamic, track, register, pose, colorseg, pipeline, calib, fusion, prescan, "
-                                  "nonrigid]\n");
+                                  "nonrigid, capture]\n");
   // One fast variant per task is enough to see its keys (a task's variants share its evaluator;
   // pose at 3 DOF writes the most).
   const std::map<std::string, std::string> variant_of = {
       {"planes", "planes.ransac"},     {"objects", "objects.euclidean"}, {"dynamic", "dynamic.framediff"},
       {"track", "track.meanshift"},    {"register", "register.upright_icp"}, {"pose", "pose.icp.3dof"},
       {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}, {"calib", "calib.regional_quadratic"},
-      {"fusion", "fusion.tsdf"},       {"prescan", "prescan.room"},          {"nonrigid", "nonrigid.unified"}};
+      {"fusion", "fusion.tsdf"},       {"prescan", "prescan.room"},          {"nonrigid", "nonrigid.unified"},
+      {"capture", "capture.dou_fuchs"}};
   std::vector<std::string> globs;
   for (const auto& t : TaskSpecs()) {
     ASSERT_TRUE(variant_of.count(t.name)) << "add a variant of task " << t.name << " to this test";

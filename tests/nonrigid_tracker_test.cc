@@ -14,10 +14,14 @@
 #include "apps/truth/truth.h"
 #include "sim/scenario.h"
 #include "sim/simulator.h"
+#include "tests/rig_util.h"
 #include "tests/test_util.h"
 
 namespace kinsim {
 namespace {
+
+using testing::Person;
+using testing::RigOf;
 
 const algorithms::Registry& NonrigidRegistry() {
   static const algorithms::Registry r = [] {
@@ -26,26 +30,6 @@ const algorithms::Registry& NonrigidRegistry() {
     return registry;
   }();
   return r;
-}
-
-/// Four ideal Kinects about the origin and a person doing `keys` while moving by `motion`, then
-/// the objects `more` (YAML list items).
-sim::Scenario Person(const std::string& keys, const std::string& motion, const std::string& more = "") {
-  std::string yaml = "name: t\nfps: 30\nsensors:\n";
-  const char* at[] = {"[1.6, -1.6, 2.2]", "[-1.6, -1.6, 2.2]", "[1.6, 1.6, 1.2]", "[-1.6, 1.6, 1.2]"};
-  for (int k = 0; k < 4; ++k)
-    yaml += "  - {name: k" + std::to_string(k) + ", noise: ideal, pose: {position: " + at[k] + ", look_at: [0, 0, 1]}}\n";
-  yaml += "objects:\n  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}}\n"
-          "  - name: person\n    class: human\n    shape: {human: {height: 1.75, keyframes: " + keys + "}}\n" + motion + more;
-  return sim::ParseScenario(yaml, kinsim::testing::SourceDir() / "scenarios" / "t.yaml");
-}
-
-/// The rig's frame as rendered (the harness's frames): each sensor's depth at its true pose.
-algorithms::RigFrame RigOf(const sim::Scenario& s, const std::vector<sim::SensorFrame>& out, const sim::FrameTruth& truth) {
-  algorithms::RigFrame rig = harness::RigOf(s);
-  for (size_t k = 0; k < s.sensors.size(); ++k)
-    rig.sensors[k].depth_m = out[k].noisy.depth_m, rig.sensors[k].world_from_depth = truth.world_from_depth[k];
-  return rig;
 }
 
 /// Tracks the scenario's person (object 1) over `frames` with `variant`, started on its true

@@ -172,6 +172,58 @@ const TsdfVolume::Block* TsdfVolume::Find(int bx, int by, int bz) const {
   return it == index_.end() ? nullptr : &blocks_[it->second];
 }
 
+uint32_t TsdfVolume::Touch(Key key) {
+  auto [it, inserted] = index_.try_emplace(key, static_cast<uint32_t>(blocks_.size()));
+  if (inserted) {
+    blocks_.emplace_back();
+    Block& b = blocks_.back();
+    std::fill(std::begin(b.tsdf), std::end(b.tsdf), 1.f);
+    std::fill(std::begin(b.weight), std::end(b.weight), 0.f);
+    for (auto& c : b.rgb) c[0] = c[1] = c[2] = 0.5f;
+    keys_.push_back(key);
+  }
+  return it->second;
+}
+
+void TsdfVolume::IntegratePoints(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                                 const std::vector<Eigen::Vector3f>& colors, double radius_m) {
+  KINSIM_THROW_UNLESS(normals.size() == points.size() && (colors.empty() || colors.size() == points.size()), "fusion: ",
+                      points.size(), " points with ", normals.size(), " normals and ", colors.size(), " colours");
+  KINSIM_THROW_UNLESS(radius_m > 0, "fusion: a splat radius of ", radius_m, " m");
+  const double reach_m = ((1 << 19) - 2 * kB) * o_.voxel_m;
+  const float vs = static_cast<float>(o_.voxel_m), trunc = static_cast<float>(o_.truncation_m);
+  const float radius = static_cast<float>(radius_m), r2 = radius * radius, extent = std::max(trunc, radius);
+  const float max_weight = static_cast<float>(o_.max_weight), inv_trunc = 1.f / trunc;
+  Key last_key = ~Key(0);
+  uint32_t last = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f& p = points[i];
+    const Eigen::Vector3f& n = normals[i];
+    if (!p.allFinite() || !n.allFinite() || p.cwiseAbs().maxCoeff() + extent >= reach_m) continue;
+    // The voxels whose centres ((g + 0.5) vs) lie within `extent` of p on every axis.
+    const Eigen::Vector3i lo = ((p.array() - extent) / vs - 0.5f).ceil().cast<int>();
+    const Eigen::Vector3i hi = ((p.array() + extent) / vs - 0.5f).floor().cast<int>();
+    for (int gz = lo.z(); gz <= hi.z(); ++gz)
+      for (int gy = lo.y(); gy <= hi.y(); ++gy)
+        for (int gx = lo.x(); gx <= hi.x(); ++gx) {
+          const Eigen::Vector3f d = Eigen::Vector3f(gx + 0.5f, gy + 0.5f, gz + 0.5f) * vs - p;
+          const float s = n.dot(d), lateral2 = d.squaredNorm() - s * s;
+          if (std::abs(s) > trunc || lateral2 > r2) continue;
+          const int bx = FloorDiv(gx, kB), by = FloorDiv(gy, kB), bz = FloorDiv(gz, kB);
+          const Key key = KeyOf(bx, by, bz);
+          if (key != last_key) last = Touch(key), last_key = key;
+          Block& b = blocks_[last];
+          const int k = VoxelIndex(gx - kB * bx, gy - kB * by, gz - kB * bz);
+          const float wt = b.weight[k], add = 1.f - lateral2 / r2, sum = wt + add;
+          if (!(add > 0.f)) continue;
+          b.tsdf[k] = (b.tsdf[k] * wt + add * s * inv_trunc) / sum;
+          if (!colors.empty())
+            for (int ch = 0; ch < 3; ++ch) b.rgb[k][ch] = (b.rgb[k][ch] * wt + add * colors[i][ch]) / sum;
+          b.weight[k] = std::min(sum, max_weight);
+        }
+  }
+}
+
 void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camera, const Eigen::Isometry3d& world_from_depth,
                            const Image<Rgb8>* color) {
   KINSIM_THROW_UNLESS(depth.width() == camera.width && depth.height() == camera.height, "fusion: a ", depth.width(), " x ",
@@ -271,18 +323,7 @@ void TsdfVolume::Integrate(const Image<float>& depth, const PinholeCamera& camer
   touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
   std::vector<uint32_t> update;
   update.reserve(touched.size());
-  for (const Key key : touched) {
-    auto [it, inserted] = index_.try_emplace(key, static_cast<uint32_t>(blocks_.size()));
-    if (inserted) {
-      blocks_.emplace_back();
-      Block& b = blocks_.back();
-      std::fill(std::begin(b.tsdf), std::end(b.tsdf), 1.f);
-      std::fill(std::begin(b.weight), std::end(b.weight), 0.f);
-      for (auto& c : b.rgb) c[0] = c[1] = c[2] = 0.5f;
-      keys_.push_back(key);
-    }
-    update.push_back(it->second);
-  }
+  for (const Key key : touched) update.push_back(Touch(key));
 
   // Each touched voxel against the pixel its centre projects to.
   const Eigen::Isometry3f depth_from_world = world_from_depth.inverse().cast<float>();

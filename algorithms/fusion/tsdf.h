@@ -75,6 +75,16 @@ class TsdfVolume {
   void Integrate(const Image<float>& depth_m, const PinholeCamera& camera, const Eigen::Isometry3d& world_from_depth,
                  const Image<Rgb8>* color = nullptr);
 
+  /// Fuses oriented points (world frame; unit outward `normals`; `colors` in [0, 1], or empty)
+  /// as a splat each, for a surface that is no depth map (an observation warped into a
+  /// reference): every voxel whose centre lies within the truncation of the point's tangent
+  /// plane and within `radius_m` of its normal line takes the signed distance to that plane,
+  /// weighted 1 - (its distance from the line / radius_m)^2, into the same running average
+  /// and cap as Integrate. Serial, in the points' order. InputError on sizes that differ or a
+  /// radius <= 0.
+  void IntegratePoints(const std::vector<Eigen::Vector3f>& points, const std::vector<Eigen::Vector3f>& normals,
+                       const std::vector<Eigen::Vector3f>& colors, double radius_m);
+
   /// The zero-distance surface by marching cubes: vertices on cube edges, shared between
   /// neighbouring cubes (a closed surface gives a closed mesh), ambiguous faces split so that
   /// the inside corners stay apart, vertex colour interpolated like the position.
@@ -106,6 +116,8 @@ class TsdfVolume {
   };
   using Key = uint64_t;  // a block's integer coordinates, 21 bits each, offset
   static Key KeyOf(int bx, int by, int bz);
+  /// The block of `key`, made (unobserved) when there is none yet.
+  uint32_t Touch(Key key);
   static Eigen::Vector3i CoordsOf(Key key);
   const Block* Find(int bx, int by, int bz) const;
 

@@ -52,7 +52,7 @@ class UnifiedTracker final : public NonrigidTracker {
   explicit UnifiedTracker(const UnifiedOptions& o) : o_(o) {}
 
   void Start(const std::vector<BodyReference>& bodies, const std::vector<RigidReference>& rigids) override {
-    bodies_.clear(), rigids_.clear();
+    bodies_.clear(), rigids_.clear(), field_.reset();
     for (size_t r = 0; r < rigids.size(); ++r) {
       const RigidReference& in = rigids[r];
       KINSIM_THROW_UNLESS(!in.points.empty() && in.normals.size() == in.points.size(), "nonrigid: semi-static model ", r, " has ",
@@ -85,7 +85,8 @@ class UnifiedTracker final : public NonrigidTracker {
 
   void Track(const RigFrame& rig) override {
     if (bodies_.empty() && rigids_.empty()) return;
-    TsdfVolume field(o_.volume);
+    field_ = std::make_unique<TsdfVolume>(o_.volume);
+    TsdfVolume& field = *field_;
     Observe(rig, &field);
     FitOptions fit;
     fit.w_rot = o_.w_rot, fit.det_weight = o_.det_weight, fit.w_reg = o_.w_reg, fit.w_data = o_.w_dns;
@@ -139,18 +140,14 @@ class UnifiedTracker final : public NonrigidTracker {
       }
   }
 
-  const std::vector<Eigen::Vector3d>& Vertices(int b) const override {
-    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
-    return bodies_[b].current;
-  }
-  const DeformationGraph& Graph(int b) const override {
-    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
-    return bodies_[b].graph;
-  }
-  const RigidMotion& Motion(int r) const override {
-    KINSIM_DEMAND(r >= 0 && static_cast<size_t>(r) < rigids_.size());
-    return rigids_[r].motion;
-  }
+  const std::vector<Eigen::Vector3d>& Vertices(int b) const override { return BodyAt(b).current; }
+  const DeformationGraph& Graph(int b) const override { return BodyAt(b).graph; }
+  const RigidMotion& Motion(int r) const override { return RigidAt(r).motion; }
+  const std::vector<Eigen::Vector3d>& Normals(int b) const override { return BodyAt(b).current_normals; }
+  const std::vector<NodeTransform>& Transforms(int b) const override { return BodyAt(b).x; }
+  const std::vector<Eigen::Vector3d>& ModelPoints(int r) const override { return RigidAt(r).current; }
+  const std::vector<Eigen::Vector3d>& ModelNormals(int r) const override { return RigidAt(r).current_normals; }
+  const TsdfVolume* Observation() const override { return field_.get(); }
 
  private:
   struct Body {
@@ -168,6 +165,15 @@ class UnifiedTracker final : public NonrigidTracker {
     int tracked = 0;
     std::vector<Eigen::Vector3d> current, current_normals;
   };
+
+  const Body& BodyAt(int b) const {
+    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < bodies_.size());
+    return bodies_[b];
+  }
+  const Rigid& RigidAt(int r) const {
+    KINSIM_DEMAND(r >= 0 && static_cast<size_t>(r) < rigids_.size());
+    return rigids_[r];
+  }
 
   /// The start of a frame's fit (Track): each node's transform moved on by its last motion
   /// where that fits the field better than staying.
@@ -330,6 +336,7 @@ class UnifiedTracker final : public NonrigidTracker {
   }
 
   UnifiedOptions o_;
+  std::unique_ptr<TsdfVolume> field_;  // the last frame's observation
   std::vector<Body> bodies_;
   std::vector<Rigid> rigids_;
   std::vector<Eigen::Vector3f> surface_, surface_normals_;  // this frame's observed surface (Reach; Measured's points)

@@ -63,6 +63,15 @@ class NonrigidTracker : public Algorithm {
   virtual const DeformationGraph& Graph(int b) const = 0;
   /// Model r's motion since its reference (world frame: p_now = rotation p_reference + translation).
   virtual const RigidMotion& Motion(int r) const = 0;
+  /// Body b's outward vertex normals as tracked, and its graph's node transforms.
+  virtual const std::vector<Eigen::Vector3d>& Normals(int b) const = 0;
+  virtual const std::vector<NodeTransform>& Transforms(int b) const = 0;
+  /// Model r's surface points and normals as placed.
+  virtual const std::vector<Eigen::Vector3d>& ModelPoints(int r) const = 0;
+  virtual const std::vector<Eigen::Vector3d>& ModelNormals(int r) const = 0;
+  /// The last frame's observation: the rig's depth near the tracked objects, fused; null before
+  /// the first frame.
+  virtual const TsdfVolume* Observation() const = 0;
 };
 
 struct UnifiedOptions {

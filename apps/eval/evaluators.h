@@ -19,5 +19,6 @@ TaskSpec CalibTask();
 TaskSpec FusionTask();
 TaskSpec PrescanTask();
 TaskSpec NonrigidTask();
+TaskSpec CaptureTask();
 
 }  // namespace kinsim::harness

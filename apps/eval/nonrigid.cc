@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "algorithms/nonrigid/tracker.h"
+#include "apps/eval/people.h"
 #include "apps/eval/scoring.h"
 #include "apps/truth/symmetry.h"
 #include "core/stats.h"
@@ -22,8 +23,6 @@ constexpr double kLostM = 0.05;
 /// A tracked vertex deeper than this inside a true solid penetrates it (m): tracking noise of a
 /// few mm moves a vertex at the seam of two overlapping parts across the seam.
 constexpr double kToleranceM = 0.005;
-
-bool IsSkinned(const sim::ObjectSpec& o) { return o.skin != nullptr; }
 
 /// A rigid object's mesh vertices at `pose`, in triangle-index order.
 void MeshVertices(const sim::Mesh& mesh, const Eigen::Isometry3d& pose, std::vector<Eigen::Vector3f>* out) {
@@ -81,16 +80,11 @@ class NonrigidEvaluator final : public TaskEvaluator {
       for (size_t r = 0; r < rigids_.size(); ++r) {
         Rigid& rigid = rigids_[r];
         rigid.world_from_start = truth.truth().world_from_object[rigid.object];
-        WorldSurface(scenario_->objects[rigid.object], kSemiStaticSpacingM, rigid.world_from_start, &models[r].points, &models[r].normals);
+        models[r] = SurfaceReferenceOf(scenario_->objects[rigid.object], rigid.world_from_start, kSemiStaticSpacingM);
         for (const Eigen::Vector3d& p : models[r].points) rigid.centre += p / static_cast<double>(models[r].points.size());
       }
-      std::vector<algorithms::BodyReference> references(bodies_.size());
-      for (size_t b = 0; b < bodies_.size(); ++b) {
-        algorithms::BodyReference& r = references[b];
-        for (size_t i = 0; i < at_[b].size(); ++i) r.vertices.push_back(at_[b][i].cast<double>()), r.normals.push_back(normals_[b][i].cast<double>());
-        r.observed.assign(at_[b].size(), 0);
-        for (const int i : topology_[b].surface) r.observed[i] = 1;
-      }
+      std::vector<algorithms::BodyReference> references;
+      for (size_t b = 0; b < bodies_.size(); ++b) references.push_back(BodyReferenceOf(at_[b], normals_[b], topology_[b]));
       tracker_->Start(references, models);
       // Fig. 4's measure: the share of graph edges between nodes on different body parts.
       // A skin without part labels (a file's) has none.
@@ -255,6 +249,43 @@ std::unique_ptr<TaskEvaluator> MakeNonrigid(const EvaluatorInputs& in) {
 }
 
 }  // namespace
+
+algorithms::BodyReference BodyReferenceOf(const std::vector<Eigen::Vector3f>& at, const std::vector<Eigen::Vector3f>& normals,
+                                          const BodyTopology& topology) {
+  algorithms::BodyReference r;
+  for (size_t i = 0; i < at.size(); ++i) r.vertices.push_back(at[i].cast<double>()), r.normals.push_back(normals[i].cast<double>());
+  r.observed.assign(at.size(), 0);
+  for (const int i : topology.surface) r.observed[i] = 1;
+  return r;
+}
+
+algorithms::RigidReference SurfaceReferenceOf(const sim::ObjectSpec& o, const Eigen::Isometry3d& pose, float spacing_m) {
+  algorithms::RigidReference r;
+  WorldSurface(o, spacing_m, pose, &r.points, &r.normals);
+  return r;
+}
+
+metrics::SurfaceSamples BodySurface(const std::vector<Eigen::Vector3f>& at, const BodyTopology& topology, float spacing_m) {
+  std::vector<uint8_t> surface(at.size(), 0);
+  for (const int i : topology.surface) surface[i] = 1;
+  std::vector<Eigen::Vector3i> triangles;
+  for (const std::vector<Eigen::Vector3i>& component : topology.triangles)
+    for (const Eigen::Vector3i& t : component)
+      if (surface[t[0]] && surface[t[1]] && surface[t[2]]) triangles.push_back(t);
+  metrics::SurfaceSamples out;
+  out.spacing = spacing_m;
+  SampleTriangles(
+      triangles.size(),
+      [&](size_t t, Eigen::Vector3f* a, Eigen::Vector3f* b, Eigen::Vector3f* c) {
+        *a = at[triangles[t][0]], *b = at[triangles[t][1]], *c = at[triangles[t][2]];
+      },
+      spacing_m, &out.points, &out.normals);
+  size_t kept = 0;  // a degenerate triangle's points have no normal
+  for (size_t i = 0; i < out.points.size(); ++i)
+    if (out.normals[i].allFinite()) out.points[kept] = out.points[i], out.normals[kept] = out.normals[i], ++kept;
+  out.points.resize(kept), out.normals.resize(kept);
+  return out;
+}
 
 TaskSpec NonrigidTask() {
   TaskSpec t{"nonrigid",

@@ -12,13 +12,13 @@ std::vector<Eigen::Vector3f> SurfaceSamples(const sim::ObjectSpec& o, float spac
   std::vector<Eigen::Vector3f> samples;
   if (normals) normals->clear();
   for (const auto& part : o.mesh->parts)
-    for (const auto& t : part.triangles) {
-      const Eigen::Vector3f a = part.positions[t[0]], b = part.positions[t[1]], c = part.positions[t[2]];
-      const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n - i; ++j) samples.push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
-      if (normals) normals->resize(samples.size(), (b - a).cross(c - a).normalized());
-    }
+    SampleTriangles(
+        part.triangles.size(),
+        [&](size_t t, Eigen::Vector3f* a, Eigen::Vector3f* b, Eigen::Vector3f* c) {
+          const auto& tri = part.triangles[t];
+          *a = part.positions[tri[0]], *b = part.positions[tri[1]], *c = part.positions[tri[2]];
+        },
+        spacing_m, &samples, normals);
   return samples;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// An object's symmetries, the truth that pose errors are measured up to.
 
+#include <algorithm>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -17,6 +18,22 @@ struct Symmetry {
   std::vector<Eigen::Matrix3d> rotations;
   bool continuous = false;
 };
+
+/// Points on each triangle (a, b, c) that `corner` gives (the corners' positions), about
+/// `spacing_m` apart, its corners included, appended to `samples`; with `normals`, the
+/// triangle's unit normal (by its winding) for each of them.
+template <class Corners>
+void SampleTriangles(size_t triangles, const Corners& corner, float spacing_m, std::vector<Eigen::Vector3f>* samples,
+                     std::vector<Eigen::Vector3f>* normals) {
+  for (size_t t = 0; t < triangles; ++t) {
+    Eigen::Vector3f a, b, c;
+    corner(t, &a, &b, &c);
+    const int n = std::clamp(static_cast<int>(std::max((b - a).norm(), (c - a).norm()) / spacing_m), 1, 400);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n - i; ++j) samples->push_back(a + (b - a) * (float(i) / n) + (c - a) * (float(j) / n));
+    if (normals) normals->resize(samples->size(), (b - a).cross(c - a).normalized());
+  }
+}
 
 /// Points on every triangle of an object's mesh (object frame), about `spacing_m` apart, its
 /// vertices included; with `normals`, each point's triangle's unit normal (by its winding,
