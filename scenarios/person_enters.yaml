@@ -1,7 +1,7 @@
 name: person_enters
-description: Seed 001's new-object detection - a person folds their arms in the middle of the ten-Kinect room while a second walks in from beyond every Kinect's view at 1.2 m/s and stops beside them; statistical noise with interference, 15 frames/s.
+description: Seed 001's new-object detection - a person folds their arms in the middle of the ten-Kinect room while a second walks in from beyond every Kinect's view at 1.2 m/s and stands beside them for the last 1.2 s; statistical noise with interference, 15 frames/s.
 seed: 64
-frames: 45
+frames: 60
 fps: 15
 depth_calibration: regional_quadratic
 tasks: [capture]

@@ -201,24 +201,26 @@ TEST(TsdfVolume, IntegratePointsPutsTheSurfaceOnThePoints) {
 }
 
 /// The capture of `frames` frames of a person in the open pose at y = 0.45 with a visitor it is
-/// not started on, beside it at y = -0.6: per frame the person's segmentation IoU over every
-/// sensor, whether one new object shows the visitor (90 % of its pixels) and no other exists;
-/// the labels of the last frame and the model's vertices in `labels` and `model`.
+/// not started on, standing beside it at y = -0.6: per frame the person's segmentation IoU over
+/// every sensor, the visitor's against the label showing most of them (a new object's or, once
+/// referenced, its body's), whether anything else is labelled a new object or a new body, and
+/// the bodies; the labels of the last frame and the model's vertices.
 struct CaptureRun {
-  std::vector<double> iou;
-  std::vector<bool> visitor_found, no_false_object;
+  std::vector<double> iou, visitor_iou;
+  std::vector<bool> no_false_object;
+  std::vector<int> bodies;
   std::vector<uint16_t> labels;
   std::vector<Eigen::Vector3f> model;
   double model_on_surface = 0;  // the share of the model's vertices within 1 cm of the true surface
 };
 
-CaptureRun Capture(int frames) {
+CaptureRun Capture(int frames, const Params& params = {{"reference_frames", 3.0}}) {
   const sim::Scenario s = testing::Person(
       "[{t: 0, pose: open}]", "    pose: {position: [0, 0.45, 0], rotation: {rpy_deg: [0, 0, -90]}}\n",
       "  - name: visitor\n    class: human\n    shape: {human: {height: 1.7, keyframes: [{t: 0, pose: stand}]}}\n"
       "    pose: {position: [0, -0.6, 0], rotation: {rpy_deg: [0, 0, 90]}}\n    material: {color: [0.2, 0.3, 0.6]}\n");
   sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/true});
-  auto capture = CaptureRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs");
+  auto capture = CaptureRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs", params);
   const harness::BodyTopology topology = harness::TopologyOf(*s.objects[1].mesh);
   sim::FrameTruth truth;
   std::vector<sim::SensorFrame> out;
@@ -232,29 +234,31 @@ CaptureRun Capture(int frames) {
                      harness::SurfaceReferenceOf(s.objects[0], truth.world_from_object[0], 0.02f));
     }
     capture->Frame(testing::RigOf(s, out, truth));
-    int64_t inter = 0, uni = 0;
-    std::map<uint16_t, std::map<int, int>> shown;  // per new object, its pixels' true labels
+    int64_t inter = 0, uni = 0, visitor = 0;
+    std::map<uint16_t, std::map<int, int>> shown;  // per label after the person's, its pixels' true labels
+    run.labels.clear();
     for (size_t k = 0; k < s.sensors.size(); ++k) {
       const Image<uint16_t>& labels = capture->Labels(static_cast<int>(k));
       for (int v = 0; v < labels.height(); ++v)
         for (int u = 0; u < labels.width(); ++u) {
           if (!(out[k].noisy.depth_m(u, v) > 0)) continue;
           const bool want = out[k].ideal.label(u, v) == 2, got = labels(u, v) == kFirstTracked;
-          inter += want && got, uni += want || got;
+          inter += want && got, uni += want || got, visitor += out[k].ideal.label(u, v) == 3;
           if (labels(u, v) > kFirstTracked) ++shown[labels(u, v)][out[k].ideal.label(u, v)];
           if (k == 0) run.labels.push_back(labels(u, v));
         }
     }
     run.iou.push_back(static_cast<double>(inter) / uni);
-    bool found = false, other = false;
-    for (const NewObject& o : capture->NewObjects()) {
-      const std::map<int, int>& labels = shown[o.label];
-      const int visitor = labels.count(3) ? labels.at(3) : 0;
-      EXPECT_EQ(o.pixels, [&] { int n = 0; for (const auto& [l, c] : labels) n += c; return n; }());
-      (visitor >= 0.9 * o.pixels ? found : other) = true;
+    double best = 0;
+    bool other = false;
+    for (const auto& [label, counts] : shown) {
+      int total = 0;
+      for (const auto& [l, c] : counts) total += c;
+      const int of_visitor = counts.count(3) ? counts.at(3) : 0;
+      best = std::max(best, static_cast<double>(of_visitor) / (visitor + total - of_visitor));
+      other |= of_visitor < 0.9 * total;
     }
-    run.visitor_found.push_back(found), run.no_false_object.push_back(!other);
-    if (f + 1 < frames) run.labels.clear();
+    run.visitor_iou.push_back(best), run.no_false_object.push_back(!other), run.bodies.push_back(capture->BodyCount());
   }
   const ColoredMesh model = capture->Model(0);
   run.model = model.vertices;
@@ -266,15 +270,18 @@ CaptureRun Capture(int frames) {
 }
 
 // Ideal depth: the person's segment matches its true pixels (IoU >= 0.97 each frame; measured
-// 0.9995), the visitor is a new object from the first frame and nothing else is, and the
-// accumulated model lies on the person's true surface (95 % of its vertices within 1 cm;
-// measured 0.986 of 25,393).
-TEST(Capture, SegmentsThePersonFindsTheVisitorAndAccumulatesTheModel) {
-  const CaptureRun run = Capture(3);
+// 0.9995); the visitor is a new object from the first frame and, seen three frames running
+// without growing, a body from the fourth (reference_frames 3; IoU >= 0.9 of its pixels with
+// the label showing them each frame; measured 0.970 as a new object, 0.996 as a body), and
+// nothing else is labelled new; the accumulated model lies on the person's true surface (95 %
+// of its vertices within 1 cm; measured 0.987 of 24,643).
+TEST(Capture, SegmentsThePersonReferencesTheVisitorAndAccumulatesTheModel) {
+  const CaptureRun run = Capture(5);
   for (size_t f = 0; f < run.iou.size(); ++f) {
     EXPECT_GT(run.iou[f], 0.97) << "frame " << f;
-    EXPECT_TRUE(run.visitor_found[f]) << "frame " << f;
+    EXPECT_GT(run.visitor_iou[f], 0.9) << "frame " << f;
     EXPECT_TRUE(run.no_false_object[f]) << "frame " << f;
+    EXPECT_EQ(run.bodies[f], f < 2 ? 1 : 2) << "frame " << f;
   }
   EXPECT_GT(run.model.size(), 5000u);
   EXPECT_GT(run.model_on_surface, 0.95);

@@ -45,6 +45,11 @@ std::vector<ParamField> DouFuchsOptions::Fields() {
                "onto it (m)", Above(0)});
   f.push_back({"max_residual_m", &max_residual_m,
                "a segment's point farther than this from its tracked vertex's tangent plane is not accumulated (m)", Above(0)});
+  f.push_back({"reference_frames", &reference_frames,
+               "a new object seen this many frames running becomes a person (0: never, the default: see capture.h)",
+               In(0, 1000)});
+  f.push_back({"reference_growth", &reference_growth,
+               "... and its pixels grew by at most this share of them since the last frame (whole in view)", AtLeast(0)});
   f.push_back({"warp_reach_m", &warp_reach_m, "how far a point looks for its nearest backward node (m)", Above(0)});
   return f;
 }
@@ -205,24 +210,19 @@ class DouFuchs final : public Capture {
     KINSIM_THROW_UNLESS(background.normals.size() == background.points.size(), "capture: the background has ",
                         background.points.size(), " points and ", background.normals.size(), " normals");
     tracker_->Start(bodies, rigids);
-    observed_.clear();
-    for (const BodyReference& b : bodies)
-      observed_.push_back(b.observed.empty() ? std::vector<uint8_t>(b.vertices.size(), 1) : b.observed);
-    rigids_ = rigids.size();
     background_ = background;
-    models_.clear(), frame_models_.clear();
-    for (size_t b = 0; b < bodies.size(); ++b) models_.emplace_back(o_.model), frame_models_.emplace_back(o_.model);
+    observed_.clear(), body_label_.clear(), models_.clear(), frame_models_.clear(), owner_.clear(), candidates_.clear();
     // The matcher's surfaces in a fixed order: each body's observed vertices, each model's
-    // points, the background's; their chromaticities learnt from the pixels matched to them.
-    owner_.clear();
-    for (size_t b = 0; b < bodies.size(); ++b)
-      for (size_t i = 0; i < bodies[b].vertices.size(); ++i)
-        if (observed_[b][i]) owner_.push_back({static_cast<int>(b), static_cast<int>(i)});
+    // points, the background's, then each body referenced later; their chromaticities learnt
+    // from the pixels matched to them.
+    for (size_t b = 0; b < bodies.size(); ++b) AddBody(bodies[b], static_cast<uint16_t>(kFirstTracked + b));
     for (size_t r = 0; r < rigids.size(); ++r)
-      for (size_t i = 0; i < rigids[r].points.size(); ++i) owner_.push_back({static_cast<int>(bodies.size() + r), static_cast<int>(i)});
-    for (size_t i = 0; i < background.points.size(); ++i) owner_.push_back({-1, static_cast<int>(i)});
+      for (size_t i = 0; i < rigids[r].points.size(); ++i)
+        owner_.push_back({-1, static_cast<int>(r), static_cast<int>(i), static_cast<uint16_t>(kFirstTracked + bodies.size() + r)});
+    for (size_t i = 0; i < background.points.size(); ++i) owner_.push_back({-1, -1, static_cast<int>(i), kBackgroundLabel});
     chroma_.assign(owner_.size(), Eigen::Vector3f::Constant(-1.f));
     chroma_count_.assign(owner_.size(), 0);
+    next_label_ = static_cast<uint16_t>(kFirstTracked + bodies.size() + rigids.size());
     started_ = true;
   }
 
@@ -238,10 +238,11 @@ class DouFuchs final : public Capture {
     });
     FindNewObjects();
     Learn();
-    const size_t bodies = observed_.size();
+    const size_t bodies = observed_.size();  // a body referenced now is accumulated from the next frame
     tbb::parallel_for(tbb::blocked_range<size_t>(0, bodies, 1), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t b = range.begin(); b < range.end(); ++b) Accumulate(b);
     });
+    Reference(rig);
   }
 
   const NonrigidTracker& Tracker() const override { return *tracker_; }
@@ -250,6 +251,11 @@ class DouFuchs final : public Capture {
     return scratch_[sensor].labels;
   }
   const std::vector<NewObject>& NewObjects() const override { return new_objects_; }
+  int BodyCount() const override { return static_cast<int>(observed_.size()); }
+  uint16_t BodyLabel(int b) const override {
+    KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < body_label_.size());
+    return body_label_[b];
+  }
   ColoredMesh Model(int b) const override { return ModelAt(models_, b).ExtractMesh(); }
   ColoredMesh FrameModel(int b) const override { return ModelAt(frame_models_, b).ExtractMesh(); }
 
@@ -265,9 +271,78 @@ class DouFuchs final : public Capture {
     Image<Rgb8> rgb;  // the colour registered to the depth image
   };
   struct Owner {
-    int object;  // a body, then bodies + a model; -1 the background
-    int index;   // its vertex or point
+    int body, rigid;  // whose point: a body's, a model's, or (both -1) the background's
+    int index;        // its vertex or point
+    uint16_t label;
   };
+  /// A new object seen in consecutive frames (each within 30 cm of the last), and its centroid's
+  /// last motion.
+  struct Candidate {
+    Eigen::Vector3d centroid, velocity = Eigen::Vector3d::Zero();  // m, m a frame
+    int frames = 1;
+    int pixels = 0, growth = 0;  // this frame's, and how many more than the last frame's
+  };
+
+  /// Body b's state beside the tracker's, its points among the matcher's.
+  void AddBody(const BodyReference& body, uint16_t label) {
+    const int b = static_cast<int>(observed_.size());
+    observed_.push_back(body.observed.empty() ? std::vector<uint8_t>(body.vertices.size(), 1) : body.observed);
+    body_label_.push_back(label);
+    models_.emplace_back(o_.model), frame_models_.emplace_back(o_.model);
+    for (size_t i = 0; i < body.vertices.size(); ++i)
+      if (observed_[b][i]) owner_.push_back({b, -1, static_cast<int>(i), label});
+    chroma_.resize(owner_.size(), Eigen::Vector3f::Constant(-1.f)), chroma_count_.resize(owner_.size(), 0);
+  }
+
+  /// Sec. 2.3's new people: a new object seen in reference_frames frames running becomes a
+  /// body, its reference the fused surface of its pixels in this frame (every sensor's, in the
+  /// tracker's volume), tracked from the next frame on.
+  void Reference(const RigFrame& rig) {
+    std::vector<Candidate> next;
+    for (const NewObject& o : new_objects_) {
+      Candidate c{o.centroid};
+      c.pixels = c.growth = o.pixels;
+      for (const Candidate& last : candidates_)
+        if ((last.centroid - o.centroid).norm() < 0.3 && last.frames + 1 > c.frames)
+          c.frames = last.frames + 1, c.velocity = o.centroid - last.centroid, c.growth = o.pixels - last.pixels;
+      // Referenced once whole in view: seen reference_frames running, no longer growing.
+      if (o_.reference_frames > 0 && c.frames >= o_.reference_frames && c.growth <= o_.reference_growth * c.pixels &&
+          next_label_ < 0xFFF0) {
+        BodyReference body = FusedReference(rig, o.label);
+        if (body.vertices.size() >= 100) {
+          tracker_->AddBody(body, c.velocity);
+          AddBody(body, next_label_++);
+          continue;
+        }
+      }
+      next.push_back(c);
+    }
+    candidates_ = std::move(next);
+  }
+
+  /// The rig's pixels labelled `label` fused (the tracker's volume options), its surface's
+  /// vertices with the field's gradient as their normals.
+  BodyReference FusedReference(const RigFrame& rig, uint16_t label) const {
+    TsdfVolume volume(UnifiedOptions{}.volume);
+    Image<float> masked;
+    for (size_t k = 0; k < rig.sensors.size(); ++k) {
+      const RgbdFrame& f = rig.sensors[k];
+      masked = f.depth_m;
+      const Image<uint16_t>& labels = scratch_[k].labels;
+      for (int v = 0; v < masked.height(); ++v)
+        for (int u = 0; u < masked.width(); ++u)
+          if (labels(u, v) != label) masked(u, v) = 0;
+      volume.Integrate(masked, f.depth_camera, f.world_from_depth);
+    }
+    BodyReference body;
+    for (const Eigen::Vector3f& p : volume.ExtractMesh().vertices) {
+      double d = 0;
+      Eigen::Vector3d g;
+      if (!volume.Sample(p.cast<double>(), &d, &g) || !(g.norm() > 0)) continue;
+      body.vertices.push_back(p.cast<double>()), body.normals.push_back(g.normalized());
+    }
+    return body;
+  }
 
   static const TsdfVolume& ModelAt(const std::vector<TsdfVolume>& volumes, int b) {
     KINSIM_DEMAND(b >= 0 && static_cast<size_t>(b) < volumes.size());
@@ -278,19 +353,17 @@ class DouFuchs final : public Capture {
     std::vector<Eigen::Vector3f> points, normals;
     std::vector<uint16_t> labels;
     points.reserve(owner_.size()), normals.reserve(owner_.size()), labels.reserve(owner_.size());
-    const int bodies = static_cast<int>(observed_.size());
     for (const Owner& o : owner_) {
       const Eigen::Vector3d* p;
       const Eigen::Vector3d* n;
-      if (o.object < 0) {
-        p = &background_.points[o.index], n = &background_.normals[o.index];
-      } else if (o.object < bodies) {
-        p = &tracker_->Vertices(o.object)[o.index], n = &tracker_->Normals(o.object)[o.index];
+      if (o.body >= 0) {
+        p = &tracker_->Vertices(o.body)[o.index], n = &tracker_->Normals(o.body)[o.index];
+      } else if (o.rigid >= 0) {
+        p = &tracker_->ModelPoints(o.rigid)[o.index], n = &tracker_->ModelNormals(o.rigid)[o.index];
       } else {
-        p = &tracker_->ModelPoints(o.object - bodies)[o.index], n = &tracker_->ModelNormals(o.object - bodies)[o.index];
+        p = &background_.points[o.index], n = &background_.normals[o.index];
       }
-      points.push_back(p->cast<float>()), normals.push_back(n->cast<float>());
-      labels.push_back(o.object < 0 ? kBackgroundLabel : static_cast<uint16_t>(kFirstTracked + o.object));
+      points.push_back(p->cast<float>()), normals.push_back(n->cast<float>()), labels.push_back(o.label);
     }
     matcher_.Build(points, std::move(normals), std::move(labels), o_.segment);
   }
@@ -398,7 +471,7 @@ class DouFuchs final : public Capture {
         members[root].emplace_back(k, i);
       }
     }
-    const uint16_t first = static_cast<uint16_t>(kFirstTracked + observed_.size() + rigids_);
+    const uint16_t first = next_label_;
     for (auto& [root, o] : components) {
       if (o.pixels < o_.segment.new_min_pixels || !(o.box.sizes().maxCoeff() >= o_.segment.new_min_extent_m)) continue;
       if (first + new_objects_.size() >= 0xFFFF) break;
@@ -425,7 +498,7 @@ class DouFuchs final : public Capture {
   /// Step 4 for body b: its segment (pixels with a normal), taken back into its reference by
   /// the backward graph and fused there; and fused alone where it is, as the frame's model.
   void Accumulate(size_t b) {
-    const uint16_t label = static_cast<uint16_t>(kFirstTracked + b);
+    const uint16_t label = body_label_[b];
     const int bi = static_cast<int>(b);
     const float max_offset = static_cast<float>(o_.max_offset_m), max_residual = static_cast<float>(o_.max_residual_m);
     const std::vector<Eigen::Vector3d>& vertices = tracker_->Vertices(bi);
@@ -439,7 +512,7 @@ class DouFuchs final : public Capture {
         const Eigen::Vector3f p = s.points[i] - s.offsets[i] * s.normals[i];
         raw.push_back(p), raw_normals.push_back(s.normals[i]), raw_colors.push_back(s.colors[i]);
         const int m = s.match[i];
-        const int v = m >= 0 && owner_[m].object == bi ? owner_[m].index : -1;
+        const int v = m >= 0 && owner_[m].body == bi ? owner_[m].index : -1;
         if (v >= 0 && !(std::abs(vertex_normals[v].cast<float>().dot(p - vertices[v].cast<float>())) <= max_residual)) continue;
         points.push_back(p), normals.push_back(s.normals[i]), colors.push_back(s.colors[i]), vertex.push_back(v);
       }
@@ -466,7 +539,9 @@ class DouFuchs final : public Capture {
   std::unique_ptr<NonrigidTracker> tracker_;
   bool started_ = false;
   std::vector<std::vector<uint8_t>> observed_;  // per body, per vertex: on its surface
-  size_t rigids_ = 0;
+  std::vector<uint16_t> body_label_;            // per body
+  uint16_t next_label_ = kFirstTracked;         // the next body's, and this frame's first new object's
+  std::vector<Candidate> candidates_;           // the last frame's new objects
   RigidReference background_;
   std::vector<Owner> owner_;               // the matcher's surface points
   std::vector<Eigen::Vector3f> chroma_;    // per surface point; negative: not yet seen

@@ -13,9 +13,13 @@
 ///    delta; the forward edges between the kept ones) and fused there with colour, so that the
 ///    reference model fills in over the frames (marching cubes with colour).
 ///
+/// With reference_frames, a new object seen that many frames running, no longer growing (whole
+/// in view), becomes a person: its pixels fused are its reference, tracked and accumulated from the next
+/// frame on (the paper waits for the open pose; this does not look at the pose).
+///
 /// Conventions: world frame, m; a label per depth pixel (kNoLabel, kBackgroundLabel, then the
-/// tracked objects from kFirstTracked: the bodies, then the semi-static models, then this
-/// frame's new objects).
+/// tracked objects from kFirstTracked: the bodies Start was given, the semi-static models, the
+/// bodies referenced since, then this frame's new objects).
 
 #include <cstdint>
 #include <memory>
@@ -144,6 +148,9 @@ class Capture : public Algorithm {
   virtual const Image<uint16_t>& Labels(int sensor) const = 0;
   /// The last frame's new objects.
   virtual const std::vector<NewObject>& NewObjects() const = 0;
+  /// The bodies: those Start was given, then each new person referenced since; body b's label.
+  virtual int BodyCount() const = 0;
+  virtual uint16_t BodyLabel(int b) const = 0;
   /// Body b's reference model as accumulated (its reference's frame), with colour.
   virtual ColoredMesh Model(int b) const = 0;
   /// Body b's segment of the last frame alone, fused the same way (world frame): the
@@ -162,6 +169,12 @@ struct DouFuchsOptions {
   }();
   double splat_radius_m = 0.015;  // each point's splat about its normal line (m)
   double warp_reach_m = 0.15;     // how far a point looks for its nearest backward node (m)
+  /// A new object seen this many frames running becomes a body (0: never) ... Off by default:
+  /// on person_enters (ten interfering Kinects, the visitor walking in) the visitor's pixels
+  /// then agree less with the label showing them (IoU 0.76 against 0.90 left a new object);
+  /// with ideal depth and a visitor standing it gains (0.97 to 0.996, capture_test).
+  int reference_frames = 0;
+  double reference_growth = 0.1;  // ... once its pixels grew by at most this share since the last frame (whole in view)
   /// A segment's point farther than this from the fused observation's zero set (its signed
   /// distance there over the gradient's length) is an outlier and not fused; the others are
   /// moved onto it, as the paper fuses the fused surface rather than each map's pixels.

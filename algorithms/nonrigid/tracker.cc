@@ -62,26 +62,34 @@ class UnifiedTracker final : public NonrigidTracker {
       rigid.current = in.points, rigid.current_normals = in.normals;
       rigids_.push_back(std::move(rigid));
     }
-    for (size_t b = 0; b < bodies.size(); ++b) {
-      const BodyReference& in = bodies[b];
-      KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size() &&
-                              (in.observed.empty() || in.observed.size() == in.vertices.size()),
-                          "nonrigid: body ", b, " has ", in.vertices.size(), " vertices, ", in.normals.size(), " normals and ",
-                          in.observed.size(), " observed flags");
-      Body body;
-      body.reference = in.vertices;
-      body.normals = in.normals;
-      body.observed = in.observed.empty() ? std::vector<uint8_t>(in.vertices.size(), 1) : in.observed;
-      GraphOptions g;
-      g.node_spacing_m = o_.node_spacing_m;
-      body.graph = BuildDeformationGraph(in.vertices, g);
-      if (o_.w_insct > 0) body.near = EuclideanNeighbourhoods(in.vertices, o_.self_radius_m);
-      body.x.assign(body.graph.nodes.size(), NodeTransform{});
-      body.current = in.vertices;
-      body.current_normals = in.normals;
-      bodies_.push_back(std::move(body));
-    }
+    for (const BodyReference& body : bodies) AddBody(body, Eigen::Vector3d::Zero());
   }
+
+  void AddBody(const BodyReference& in, const Eigen::Vector3d& velocity) override {
+    const size_t b = bodies_.size();
+    KINSIM_THROW_UNLESS(!in.vertices.empty() && in.normals.size() == in.vertices.size() &&
+                            (in.observed.empty() || in.observed.size() == in.vertices.size()),
+                        "nonrigid: body ", b, " has ", in.vertices.size(), " vertices, ", in.normals.size(), " normals and ",
+                        in.observed.size(), " observed flags");
+    Body body;
+    body.reference = in.vertices;
+    body.normals = in.normals;
+    body.observed = in.observed.empty() ? std::vector<uint8_t>(in.vertices.size(), 1) : in.observed;
+    GraphOptions g;
+    g.node_spacing_m = o_.node_spacing_m;
+    body.graph = BuildDeformationGraph(in.vertices, g);
+    if (o_.w_insct > 0) body.near = EuclideanNeighbourhoods(in.vertices, o_.self_radius_m);
+    body.x.assign(body.graph.nodes.size(), NodeTransform{});
+    if (velocity != Eigen::Vector3d::Zero()) {  // as if tracked a frame already: Predict moves it on
+      body.previous = body.x;
+      for (NodeTransform& t : body.previous) t.t = -velocity;
+      body.tracked = 2;
+    }
+    body.current = in.vertices;
+    body.current_normals = in.normals;
+    bodies_.push_back(std::move(body));
+  }
+  int BodyCount() const override { return static_cast<int>(bodies_.size()); }
 
   void Track(const RigFrame& rig) override {
     if (bodies_.empty() && rigids_.empty()) return;

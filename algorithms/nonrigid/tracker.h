@@ -55,6 +55,11 @@ class NonrigidTracker : public Algorithm {
   /// frame's pose); InputError on a body or model without vertices, normals or observed flags
   /// of another count, or a body with too few vertices for a graph.
   virtual void Start(const std::vector<BodyReference>& bodies, const std::vector<RigidReference>& rigids) = 0;
+  /// Tracks one more body from the next frame on (its reference where it was at the last
+  /// frame, moving `velocity` (m a frame) since), after the others (its index the next); the
+  /// same InputErrors as Start.
+  virtual void AddBody(const BodyReference& body, const Eigen::Vector3d& velocity = Eigen::Vector3d::Zero()) = 0;
+  virtual int BodyCount() const = 0;
   /// Moves every body onto the rig's frame (each sensor's depth at its world_from_depth).
   virtual void Track(const RigFrame& rig) = 0;
   /// Body b's vertices as tracked, in its reference's order (world frame).

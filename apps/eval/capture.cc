@@ -90,6 +90,7 @@ class CaptureEvaluator final : public TaskEvaluator {
       if (n.first_seen >= 0) latency += std::max(0, (n.found >= 0 ? n.found : frames_) - n.first_seen);
     const auto seen = std::count_if(newcomers_.begin(), newcomers_.end(), [](const Newcomer& n) { return n.first_seen >= 0; });
     r->metrics["new_person_latency_frames"] = seen ? latency / seen : kNaN;
+    r->metrics["new_person_iou"] = newcomer_union_ ? static_cast<double>(newcomer_intersection_) / newcomer_union_ : kNaN;
     r->metrics["vertex_error_m"] = Mean(frame_error_);
     r->per_frame["vertex_error_m"] = frame_error_;
     r->per_frame["segmentation_iou"] = frame_iou_;
@@ -184,6 +185,7 @@ class CaptureEvaluator final : public TaskEvaluator {
     std::vector<int64_t> inter(tracked, 0), uni(tracked, 0);
     // Per new object (by label), its pixels' true objects.
     std::map<uint16_t, std::map<int, int>> shown;
+    std::map<int, int64_t> newcomer_pixels;  // per person not there at the start, its valid pixels
     const uint16_t first_new = static_cast<uint16_t>(algorithms::kFirstTracked + tracked);
     for (size_t k = 0; k < rig.sensors.size(); ++k) {
       const Image<float>& depth = rig.sensors[k].depth_m;
@@ -195,6 +197,7 @@ class CaptureEvaluator final : public TaskEvaluator {
           const int o = static_cast<int>(truth_label(u, v)) - 1;
           const uint16_t want = o >= 0 ? expected_[o] : algorithms::kNoLabel, got = label(u, v);
           if (got >= first_new) shown[got][o] += 1;
+          if (want == kAnyNew) ++newcomer_pixels[o];
           if (want == algorithms::kBackgroundLabel || got == algorithms::kBackgroundLabel)
             ++background_union_, background_intersection_ += want == got;
           const bool want_tracked = want >= algorithms::kFirstTracked && want < first_new;
@@ -219,8 +222,20 @@ class CaptureEvaluator final : public TaskEvaluator {
         it->found = frames_;
       }
     }
-    for (Newcomer& n : newcomers_)
+    for (Newcomer& n : newcomers_) {
       if (n.first_seen < 0 && Present(truth, rig, n.object) >= kMinPresentPx) n.first_seen = frames_;
+      if (n.found < 0) continue;
+      // Once found, the person against the label that shows most of them (a new object's, or
+      // the body it became).
+      int64_t inter = 0, labelled = 0;
+      for (const auto& [l, objects] : shown) {
+        const auto it = objects.find(n.object);
+        if (it == objects.end() || it->second <= inter) continue;
+        inter = it->second, labelled = 0;
+        for (const auto& [o, count] : objects) labelled += count;
+      }
+      newcomer_intersection_ += inter, newcomer_union_ += newcomer_pixels[n.object] + labelled - inter;
+    }
   }
 
   /// Each person's accumulated model against its true surface at the first frame, and the
@@ -254,7 +269,7 @@ class CaptureEvaluator final : public TaskEvaluator {
   std::vector<metrics::SurfaceSamples> reference_surface_;  // per body, at the first frame
   std::vector<std::vector<Eigen::Vector3f>> at_, normals_;  // per body: this frame's true vertices (reused)
   std::vector<int64_t> intersection_, union_;                // per tracked object, over the frames
-  int64_t background_intersection_ = 0, background_union_ = 0;
+  int64_t background_intersection_ = 0, background_union_ = 0, newcomer_intersection_ = 0, newcomer_union_ = 0;
   double false_new_ = 0;
   std::vector<double> frame_error_, frame_iou_, model_fscore_, model_recall_, model_precision_, frame_fscore_, frame_recall_,
       frame_precision_;
@@ -282,11 +297,15 @@ TaskSpec CaptureTask() {
               {"segmentation_iou_min", kHigher, "", true, "the worst tracked object's segmentation IoU"},
               {"background_iou", kHigher, "", true, "the same of the static background's segment"},
               {"false_new_objects", kLower, "", true,
-               "new objects per frame whose pixels mostly show something already tracked, the background or nothing"},
+               "new objects per frame (and people referenced from them since) whose pixels mostly show something tracked from "
+               "the start, the background or nothing"},
               {"new_person_latency_frames", kLower, "frames", true,
                "frames from a person's first appearance (2000 valid pixels over the rig) to a new object showing them (0 when "
                "found before), mean over the people not there at the first frame (one never found counts every frame since); NaN "
                "without them"},
+              {"new_person_iou", kHigher, "", true,
+               "from the frame a new person is found on, the IoU of their true pixels with the label showing most of them (the "
+               "new object's, or the body it is referenced as), pooled over frames and sensors; NaN without one found"},
               {"vertex_error_m", kLower, "m", true, "the tracked people's mean vertex error, mean over frames (as nonrigid's)"},
               {"model_fscore_2cm", kHigher, "", true,
                "F-score at 2 cm of each person's accumulated reference model against its true surface at the first frame, after "
