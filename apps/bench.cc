@@ -480,6 +480,10 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
   size_t sink = 0;
   Interleaved timer;
   timer.Add("nonrigid.unified", [&](int) { tracker->Track(rigs[frame_at(++step)]); });
+  auto depth_only = algorithms::GlobalRegistry().MakeAs<algorithms::NonrigidTracker>("nonrigid.unified.no_color");
+  depth_only->Start({body}, models);
+  int plain = 0;
+  timer.Add("nonrigid.unified.no_color", [&](int) { depth_only->Track(rigs[frame_at(++plain)]); });
   auto capture = algorithms::GlobalRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs");
   capture->Start({body}, models, background);
   int captured = 0;
@@ -504,7 +508,9 @@ std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options) {
                  "band): the reference"),
           Result(timer, "nonrigid.unified", "nonrigid.observe_rig10",
                  std::string("one frame of nonrigid.unified on ") + scene + " (" + what + "): the observation, the rigid and the "
-                 "non-rigid fits, the contacts; the paper takes about a minute"),
+                 "non-rigid fits, the contacts, the colour term; the paper takes about a minute"),
+          Result(timer, "nonrigid.unified.no_color", "nonrigid.unified",
+                 "the same frames without E_clr (its images, z-buffers and pairs)"),
           Result(timer, "capture.dou_fuchs.per_frame", "nonrigid.unified",
                  std::string("one frame of seed 001's whole capture system on the same frames: the tracking above, every sensor's "
                              "depth segmented (") + std::to_string(s.sensors.size()) + " x 640 x 480 pixels, colour registered), "

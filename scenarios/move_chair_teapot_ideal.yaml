@@ -41,6 +41,7 @@ objects:
     class: human
     shape:
       human:
+        clothes: {skin: [0.80, 0.58, 0.46], shirt: [0.20, 0.35, 0.65], trousers: [0.28, 0.28, 0.32], shoes: [0.15, 0.12, 0.10]}
         height: 1.75
         keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.0, pose: stand}, {t: 2.0, pose: fold_arms}]
     pose: {position: [0, 0.6, 0], rotation: {rpy_deg: [0, 0, -90]}}

@@ -47,6 +47,7 @@ objects:
     class: human
     shape:
       human:
+        clothes: {skin: [0.80, 0.58, 0.46], shirt: [0.20, 0.35, 0.65], trousers: [0.28, 0.28, 0.32], shoes: [0.15, 0.12, 0.10]}
         height: 1.74
         girth: 1.0
         seat: 0.47

@@ -42,6 +42,7 @@ objects:
     class: human
     shape:
       human:
+        clothes: {skin: [0.80, 0.58, 0.46], shirt: [0.20, 0.35, 0.65], trousers: [0.28, 0.28, 0.32], shoes: [0.15, 0.12, 0.10]}
         height: 1.72
         keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.9, pose: fold_arms}]
     pose: {position: [0, -0.45, 0], rotation: {rpy_deg: [0, 0, -90]}}
@@ -50,6 +51,7 @@ objects:
     class: human
     shape:
       human:
+        clothes: {skin: [0.62, 0.45, 0.35], shirt: [0.70, 0.22, 0.20], trousers: [0.55, 0.50, 0.38], shoes: [0.20, 0.20, 0.22]}
         height: 1.8
         girth: 1.05
         keyframes: [{t: 0, pose: open}, {t: 0.1, pose: open}, {t: 1.2, pose: stand}]

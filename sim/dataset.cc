@@ -132,6 +132,7 @@ json ObjectsJson(const Scenario& s) {
       case ShapeSpec::Kind::kHuman:
         shape["height"] = o.shape.human.height_m;
         shape["girth"] = o.shape.human.girth;
+        for (const auto& [region, c] : o.shape.human.clothes) shape["clothes"][region] = {c.x(), c.y(), c.z()};
         break;
     }
     if (o.skin) {

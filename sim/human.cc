@@ -1,6 +1,7 @@
 #include "sim/human.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -256,6 +257,27 @@ KeyPose MakeKeyPose(const Skin& skin, const Rig& rig, const HumanSpec& spec, con
 const std::vector<std::string>& HumanPoseNames() {
   static const std::vector<std::string> names = {"open", "stand", "fold_arms", "sit", "wave"};
   return names;
+}
+
+const std::vector<std::string>& HumanClothesRegions() {
+  static const std::vector<std::string> names = {"skin", "shirt", "trousers", "shoes"};
+  return names;
+}
+
+std::vector<Eigen::Vector3f> HumanVertexColors(const Skin& skin, const std::map<std::string, Eigen::Vector3f>& clothes,
+                                               const Eigen::Vector3f& fallback) {
+  // Per capsule (kCapsules' order), its region in HumanClothesRegions().
+  constexpr int kRegion[kNumJoints] = {2, 1, 1, 0, 0, 1, 0, 0, 1, 0, 0, 2, 2, 3, 2, 2, 3};
+  std::array<Eigen::Vector3f, 4> color;
+  for (int r = 0; r < 4; ++r) {
+    const auto it = clothes.find(HumanClothesRegions()[r]);
+    color[r] = it == clothes.end() ? fallback : it->second;
+  }
+  KINSIM_DEMAND(skin.vertex_part.size() == 1);
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(skin.vertex_part[0].size());
+  for (const uint8_t part : skin.vertex_part[0]) out.push_back(color[kRegion[part]]);
+  return out;
 }
 
 const std::vector<std::string>& HumanJointNames() {

@@ -36,12 +36,23 @@ struct HumanSpec {
   std::optional<double> seat_m;
   double wave_hz = 1.5;    // `wave`: the forearm's swing (+-30 deg in the frontal plane)
   std::vector<HumanKey> keys;  // at least one
+  /// Colours (RGB in [0, 1]) by clothes region (HumanClothesRegions()); a region not named
+  /// takes the object's material colour. Empty: the material's colour all over.
+  std::map<std::string, Eigen::Vector3f> clothes;
 };
 
 /// open (arms spread), stand (arms down), fold_arms, sit, wave (right arm raised, forearm swinging).
 const std::vector<std::string>& HumanPoseNames();
 /// pelvis, spine, chest, neck, head, {l,r}_{shoulder,elbow,wrist,hip,knee,ankle}.
 const std::vector<std::string>& HumanJointNames();
+
+/// The regions clothes colour: skin (head, neck, forearms, hands), shirt (abdomen, chest,
+/// upper arms: short sleeves), trousers (pelvis, thighs, shins), shoes (feet).
+const std::vector<std::string>& HumanClothesRegions();
+/// Per vertex of the human's mesh (its one part), the colour of its body part's region in
+/// `clothes`, `fallback` for a region not there.
+std::vector<Eigen::Vector3f> HumanVertexColors(const Skin& skin, const std::map<std::string, Eigen::Vector3f>& clothes,
+                                               const Eigen::Vector3f& fallback);
 
 /// The human's skin and, in `mesh`, its mesh posed at time 0 (one part). Throws InputError naming
 /// an unknown pose or joint.

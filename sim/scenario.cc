@@ -498,6 +498,12 @@ class Loader {
     return s;
   }
 
+  static Eigen::Vector3f Color(const Node& n) {
+    const Eigen::Vector3d rgb = n.Vec3();
+    if ((rgb.array() < 0).any() || (rgb.array() > 1).any()) n.Fail("colour components must be in [0, 1]");
+    return rgb.cast<float>();
+  }
+
   ObjectSpec ParseObject(const Node& n) {
     n.ExpectMap({"name", "class", "shape", "pose", "material", "motion", "template"});
     ObjectSpec o;
@@ -516,14 +522,17 @@ class Loader {
     if (auto m = n.Find("material")) {
       m->ExpectMap({"color", "ir_reflectance"});
       if (auto col = m->Find("color")) {
-        const Eigen::Vector3d rgb = col->Vec3();
-        if ((rgb.array() < 0).any() || (rgb.array() > 1).any()) col->Fail("colour components must be in [0, 1]");
-        o.material.color = rgb.cast<float>();
+        o.material.color = Color(*col);
         o.material.color_given = true;
       }
       if (auto ir = m->Find("ir_reflectance")) o.material.ir_reflectance = static_cast<float>(ir->InRange(0, 1));
     }
     if (auto t = n.Find("template")) o.is_template = t->Bool();
+    if (o.shape.kind == ShapeSpec::Kind::kHuman && !o.shape.human.clothes.empty()) {
+      auto mesh = std::make_shared<Mesh>(*o.mesh);
+      mesh->parts[0].colors = HumanVertexColors(*o.skin, o.shape.human.clothes, o.material.color);
+      o.mesh = std::move(mesh);
+    }
     float lowest = 0;
     if (o.mesh->exact_sphere_radius) {
       lowest = -*o.mesh->exact_sphere_radius;
@@ -628,7 +637,7 @@ class Loader {
   }
 
   void ParseHuman(const Node& n, ObjectSpec* o) {
-    n.ExpectMap({"height", "girth", "seat", "wave_hz", "pose", "keyframes"});
+    n.ExpectMap({"height", "girth", "seat", "wave_hz", "pose", "keyframes", "clothes"});
     ShapeSpec& s = o->shape;
     s.kind = ShapeSpec::Kind::kHuman;
     HumanSpec& h = s.human;
@@ -636,6 +645,12 @@ class Loader {
     if (auto v = n.Find("girth")) h.girth = v->InRange(0.5, 2.0);
     if (auto v = n.Find("seat")) h.seat_m = v->InRange(0.1, 1.2);
     if (auto v = n.Find("wave_hz")) h.wave_hz = v->InRange(0.05, 5.0);
+    if (auto c = n.Find("clothes")) {
+      if (!c->IsMap()) c->Fail("expected a map of clothes regions to [r, g, b] colours");
+      c->ExpectMap(HumanClothesRegions());
+      for (const std::string& region : HumanClothesRegions())
+        if (auto col = c->Find(region.c_str())) h.clothes[region] = Color(*col);
+    }
     if (n.Has("pose") == n.Has("keyframes")) n.Fail("give exactly one of pose or keyframes");
     const auto& poses = HumanPoseNames();
     auto pose_name = [&](const Node& p) {

@@ -153,11 +153,11 @@ TEST(DeformationGraph, AnalyticJacobiansAgreeWithNumericOnes) {
     x[j].t = 0.05 * Eigen::Vector3d::Random();
   }
   const ceres::NumericDiffOptions numeric;
-  const auto check = [&](const ceres::CostFunction& cost, const std::vector<double*>& blocks) {
+  const auto check = [&](const ceres::CostFunction& cost, const std::vector<double*>& blocks, double precision = 1e-7) {
     const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
     ceres::GradientChecker checker(&cost, no_manifolds, numeric);
     ceres::GradientChecker::ProbeResults results;
-    EXPECT_TRUE(checker.Probe(blocks.data(), 1e-7, &results)) << results.error_log;
+    EXPECT_TRUE(checker.Probe(blocks.data(), precision, &results)) << results.error_log;
   };
   for (size_t j = 0; j < 3; ++j) {
     check(*algorithms::deformation::RotationCost(2, 100), {x[j].a.data()});
@@ -169,6 +169,37 @@ TEST(DeformationGraph, AnalyticJacobiansAgreeWithNumericOnes) {
   for (int i = 0; i < static_cast<int>(v.size()); i += 23)
     check(*algorithms::deformation::PlaneCost(3, g, i, v[i], Twist(v[i], 40), Eigen::Vector3d(0.6, -0.48, 0.64)),
           algorithms::deformation::TargetBlocks(g, i, &x));
+  // E_clr through a camera 2 m back, on a chromaticity image linear in u and v (bilinear
+  // sampling then has no kinks; its float pixels bound the agreement to 1e-3).
+  algorithms::ChromaImage image;
+  image.camera_from_world = Eigen::Translation3d(0, 0, 2) * Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY());
+  image.width = 640, image.height = 480;
+  for (int y = 0; y < image.height; ++y)
+    for (int u = 0; u < image.width; ++u)
+      image.chroma.emplace_back(0.2f + 0.0003f * u + 0.0002f * y, 0.3f - 0.0001f * u + 0.00025f * y);
+  for (int i = 0; i < static_cast<int>(v.size()); i += 19)
+    check(*algorithms::deformation::ColorCost(2, g, i, v[i], image, Eigen::Vector2d(0.35, 0.3)),
+          algorithms::deformation::TargetBlocks(g, i, &x), 1e-3);
+}
+
+// The chromaticity image's sample is bilinear with its exact derivative, and false outside.
+TEST(DeformationGraph, TheChromaticityImageSamplesBilinearly) {
+  algorithms::ChromaImage image;
+  image.x0 = 10, image.y0 = 20, image.width = 4, image.height = 3;
+  for (int y = 0; y < 3; ++y)
+    for (int x = 0; x < 4; ++x) image.chroma.emplace_back(0.1f * x + 0.02f * y, 0.3f - 0.05f * y);
+  Eigen::Vector2d c;
+  Eigen::Matrix2d d;
+  ASSERT_TRUE(image.Sample(11.25, 21.5, &c, &d));
+  EXPECT_NEAR(c.x(), 0.1 * 1.25 + 0.02 * 1.5, 1e-6);
+  EXPECT_NEAR(c.y(), 0.3 - 0.05 * 1.5, 1e-6);
+  EXPECT_NEAR(d(0, 0), 0.1, 1e-6);
+  EXPECT_NEAR(d(0, 1), 0.02, 1e-6);
+  EXPECT_NEAR(d(1, 0), 0.0, 1e-6);
+  EXPECT_NEAR(d(1, 1), -0.05, 1e-6);
+  EXPECT_FALSE(image.Sample(9.9, 21, &c, &d));
+  EXPECT_FALSE(image.Sample(13.0, 21, &c, &d));  // the last column has no right neighbour
+  EXPECT_FALSE(image.Sample(11, 22.5, &c, &d));
 }
 
 // Fitted to a twisted cylinder's exact points from the identity, every vertex lands within

@@ -1,5 +1,6 @@
 // Seed 001's tracker (task nonrigid) on rendered people: known motions recovered within bounds.
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -195,6 +196,95 @@ TEST(NonrigidTracker, APersonIsPushedOutOfAModelOnlyWhenTrackedJointly) {
   }
   EXPECT_LT(left["nonrigid.unified"], 0.8 * left["nonrigid.separate"]);
   EXPECT_GT(left["nonrigid.separate"], 10);
+}
+
+/// A closed cylinder (radius r, from z0 to z1, `around` vertices a ring, rings `step` apart) as
+/// an ascii PLY with vertex normals and colours: its side in eight sectors, red and blue in
+/// turn, its caps grey.
+std::string StripedCylinderPly(double r, double z0, double z1, int around, double step) {
+  const int rings = static_cast<int>(std::ceil((z1 - z0) / step)) + 1;
+  std::string v, f;
+  int nv = 0, nf = 0;
+  const auto vertex = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n, const char* rgb) {
+    char line[160];
+    std::snprintf(line, sizeof line, "%.6f %.6f %.6f %.6f %.6f %.6f %s\n", p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), rgb);
+    v += line;
+    return nv++;
+  };
+  const auto face = [&](int a, int b, int c) { f += "3 " + std::to_string(a) + " " + std::to_string(b) + " " + std::to_string(c) + "\n", ++nf; };
+  for (int k = 0; k < rings; ++k)
+    for (int j = 0; j < around; ++j) {
+      const double a = 2 * M_PI * j / around, z = z0 + (z1 - z0) * k / (rings - 1);
+      vertex({r * std::cos(a), r * std::sin(a), z}, {std::cos(a), std::sin(a), 0}, (8 * j / around) % 2 ? "50 75 205" : "205 50 50");
+    }
+  for (int k = 0; k + 1 < rings; ++k)
+    for (int j = 0; j < around; ++j) {
+      const int a = k * around + j, b = k * around + (j + 1) % around;
+      face(a, b, b + around), face(a, b + around, a + around);
+    }
+  for (const int cap : {0, 1}) {  // a fan of its own vertices, facing out
+    const double z = cap ? z1 : z0, nz = cap ? 1 : -1;
+    const int first = nv;
+    for (int j = 0; j < around; ++j) {
+      const double a = 2 * M_PI * j / around;
+      vertex({r * std::cos(a), r * std::sin(a), z}, {0, 0, nz}, "128 128 128");
+    }
+    const int centre = vertex({0, 0, z}, {0, 0, nz}, "128 128 128");
+    for (int j = 0; j < around; ++j) {
+      const int a = first + j, b = first + (j + 1) % around;
+      cap ? face(centre, a, b) : face(centre, b, a);
+    }
+  }
+  return "ply\nformat ascii 1.0\nelement vertex " + std::to_string(nv) +
+         "\nproperty float x\nproperty float y\nproperty float z\nproperty float nx\nproperty float ny\nproperty float nz\n"
+         "property uchar red\nproperty uchar green\nproperty uchar blue\nelement face " + std::to_string(nf) +
+         "\nproperty list uchar int vertex_indices\nend_header\n" + v + f;
+}
+
+// A striped cylinder turning about its own axis, 3 degrees a frame: its depth does not change,
+// so depth alone (nonrigid.unified.no_color) leaves the surface where it was, while E_clr
+// follows the stripes' edges in the colour images. After 12 frames (36 degrees, 9.4 cm of arc
+// on the side) the mean vertex error stays under 1.5 cm with E_clr and exceeds 4 cm without
+// (measured: 9.2 mm and 92.8 mm at the chosen w_clr = 30; 3.2 mm at w_clr = 1).
+TEST(NonrigidTracker, TheColourTermFollowsATurnDepthCannotSee) {
+  const testing::TempDir dir;
+  testing::WriteText(dir / "cylinder.ply", StripedCylinderPly(0.15, 0.3, 1.5, 48, 0.03));
+  const sim::Scenario s = testing::Parse(
+      "name: t\nfps: 30\nsensors:\n"
+      "  - {name: k0, noise: ideal, pose: {position: [1.6, -1.6, 2.0], look_at: [0, 0, 0.9]}}\n"
+      "  - {name: k1, noise: ideal, pose: {position: [-1.6, -1.6, 2.0], look_at: [0, 0, 0.9]}}\n"
+      "  - {name: k2, noise: ideal, pose: {position: [1.6, 1.6, 1.2], look_at: [0, 0, 0.9]}}\n"
+      "  - {name: k3, noise: ideal, pose: {position: [-1.6, 1.6, 1.2], look_at: [0, 0, 0.9]}}\n"
+      "objects:\n  - {name: floor, class: background, shape: {plane: {size: [4, 4]}}, pose: {position: [0, 0, 0]}}\n"
+      "  - name: cylinder\n    class: dynamic\n    shape: {mesh: {file: cylinder.ply}}\n"
+      "    motion: {keyframes: [{t: 0, position: [0, 0, 0]}, {t: 1, position: [0, 0, 0], rotation: {rpy_deg: [0, 0, 90]}}]}\n",
+      dir.path());
+  const std::vector<Eigen::Vector3f>& positions = s.objects[1].mesh->parts[0].positions;
+  const std::vector<Eigen::Vector3f>& normals = s.objects[1].mesh->parts[0].normals;
+  std::map<std::string, double> last;
+  for (const char* variant : {"nonrigid.unified", "nonrigid.unified.no_color"}) {
+    sim::Simulator simulator(s);
+    auto tracker = NonrigidRegistry().MakeAs<algorithms::NonrigidTracker>(variant);
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> out;
+    for (int f = 0; f <= 12; ++f) {
+      simulator.Render(f, 3, &truth, &out);
+      const Eigen::Isometry3d world = truth.world_from_object[1];
+      if (f == 0) {
+        algorithms::BodyReference body;
+        for (size_t i = 0; i < positions.size(); ++i)
+          body.vertices.push_back(world * positions[i].cast<double>()), body.normals.push_back(world.linear() * normals[i].cast<double>());
+        tracker->Start({body}, {});
+      }
+      tracker->Track(RigOf(s, out, truth));
+      double sum = 0;
+      for (size_t i = 0; i < positions.size(); ++i) sum += (tracker->Vertices(0)[i] - world * positions[i].cast<double>()).norm();
+      last[variant] = sum / positions.size();
+    }
+    std::printf("%s: mean vertex error after 36 degrees %.1f mm\n", variant, 1000 * last[variant]);
+  }
+  EXPECT_LT(last["nonrigid.unified"], 0.015);
+  EXPECT_GT(last["nonrigid.unified.no_color"], 0.04);
 }
 
 // Bad references are refused with the body named.

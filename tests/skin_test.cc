@@ -6,7 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 
+#include "core/check.h"
 #include "sim/dataset.h"
 #include "sim/human.h"
 #include "sim/mesh.h"
@@ -137,6 +139,56 @@ TEST(Human, SittingOnAChairRestsOnItsSeatInTheRender) {
     above += w.z() < 0.46;
   }
   EXPECT_GT(above, 20);  // and it touches it
+}
+
+// Clothes colour the human's vertices by region (the shirt's short sleeves end at the elbow; a
+// region not named takes the material's colour), and the colour camera shows them: the shirt's
+// and the skin's chromaticities both cover the person's pixels. Bad clothes are input errors.
+TEST(Human, ClothesColourItsRegionsInTheRender) {
+  const std::string yaml = testing::OneSensorScenario(
+      "  - {name: person, class: human, shape: {human: {pose: open, clothes: {skin: [0.8, 0.6, 0.5], shirt: [0.2, 0.3, 0.7], "
+      "trousers: [0.3, 0.3, 0.3]}}}, pose: {position: [0, 2.5, 0], rotation: {rpy_deg: [0, 0, -90]}}, "
+      "material: {color: [0.9, 0.1, 0.1]}}\n");
+  const sim::Scenario s = testing::Parse(yaml);
+  const sim::Skin& skin = *s.objects[0].skin;
+  const auto& colors = s.objects[0].mesh->parts[0].colors;
+  ASSERT_EQ(colors.size(), s.objects[0].mesh->parts[0].positions.size());
+  const std::map<std::string, Eigen::Vector3f> expect = {{"head", {0.8f, 0.6f, 0.5f}},     {"l_forearm", {0.8f, 0.6f, 0.5f}},
+                                                         {"chest", {0.2f, 0.3f, 0.7f}},    {"r_upper_arm", {0.2f, 0.3f, 0.7f}},
+                                                         {"l_thigh", {0.3f, 0.3f, 0.3f}}, {"r_foot", {0.9f, 0.1f, 0.1f}}};
+  for (const auto& [part, color] : expect) {
+    const int index = PartIndex(skin, part);
+    ASSERT_GE(index, 0) << part;
+    int n = 0;
+    for (size_t v = 0; v < colors.size(); ++v)
+      if (skin.vertex_part[0][v] == index) {
+        EXPECT_EQ(colors[v], color) << part;
+        ++n;
+      }
+    EXPECT_GT(n, 10) << part;
+  }
+  sim::Simulator simulator(s);
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> out;
+  simulator.Render(0, 1, &truth, &out);
+  const auto chroma = [](const Eigen::Vector3f& c) -> Eigen::Vector2f { return Eigen::Vector2f(c.x(), c.y()) / c.sum(); };
+  int shirt = 0, bare = 0;
+  const Image<Rgb8>& rgb = out[0].rgb.rgb;
+  for (int v = 0; v < rgb.height(); ++v)
+    for (int u = 0; u < rgb.width(); ++u) {
+      const Rgb8 p = rgb(u, v);
+      if (p.r + p.g + p.b < 60) continue;
+      const Eigen::Vector2f c = chroma(Eigen::Vector3f(p.r, p.g, p.b));
+      shirt += (c - chroma({0.2f, 0.3f, 0.7f})).norm() < 0.03f;
+      bare += (c - chroma({0.8f, 0.6f, 0.5f})).norm() < 0.03f;
+    }
+  EXPECT_GT(shirt, 1000);
+  EXPECT_GT(bare, 300);
+  for (const char* bad : {"clothes: {hat: [0.1, 0.1, 0.1]}", "clothes: {shirt: [0.1, 1.5, 0.1]}", "clothes: [0.1, 0.1, 0.1]"}) {
+    const std::string y = testing::OneSensorScenario("  - {name: person, class: human, shape: {human: {pose: open, " +
+                                                     std::string(bad) + "}}}\n");
+    EXPECT_THROW(testing::Parse(y), InputError) << bad;
+  }
 }
 
 TEST(Human, WaveSwingsTheForearmAtItsFrequency) {

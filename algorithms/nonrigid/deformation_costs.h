@@ -31,6 +31,12 @@ std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std
 std::unique_ptr<ceres::CostFunction> DistanceCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
                                                   const TsdfVolume& field);
 
+/// E_clr of vertex `vertex` (at `v`) seen in `image` against its reference chromaticity `chroma`:
+/// 2 residuals, sqrt(w) (C(pi(Deform(v))) - chroma), none (zeros) where it projects outside the
+/// image's window or behind its camera (blocks as TargetCost's).
+std::unique_ptr<ceres::CostFunction> ColorCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                               const ChromaImage& image, const Eigen::Vector2d& chroma);
+
 /// A rigid model's point `p` against `field` (blocks: the rotation's quaternion coefficients in
 /// Eigen's order x, y, z, w, and the translation): 1 residual, sqrt(w) D(R p + t).
 std::unique_ptr<ceres::CostFunction> RigidDistanceCost(double w, const Eigen::Vector3d& p, const TsdfVolume& field);

@@ -19,6 +19,20 @@
 
 namespace kinsim::algorithms {
 
+bool ChromaImage::Sample(double u, double v, Eigen::Vector2d* c, Eigen::Matrix2d* dc_duv) const {
+  const double x = u - x0, y = v - y0;
+  if (!(x >= 0 && y >= 0 && x < width - 1 && y < height - 1)) return false;
+  const int ix = static_cast<int>(x), iy = static_cast<int>(y);
+  const double fx = x - ix, fy = y - iy;
+  const size_t i = static_cast<size_t>(iy) * width + ix;
+  const Eigen::Vector2d c00 = chroma[i].cast<double>(), c10 = chroma[i + 1].cast<double>(),
+                        c01 = chroma[i + width].cast<double>(), c11 = chroma[i + width + 1].cast<double>();
+  *c = (1 - fy) * ((1 - fx) * c00 + fx * c10) + fy * ((1 - fx) * c01 + fx * c11);
+  dc_duv->col(0) = (1 - fy) * (c10 - c00) + fy * (c11 - c01);
+  dc_duv->col(1) = (1 - fx) * (c01 - c00) + fx * (c11 - c10);
+  return true;
+}
+
 void GraphOptions::Check() const {
   KINSIM_THROW_UNLESS(std::isfinite(node_spacing_m) && node_spacing_m > 0, "node_spacing_m: expected a positive number (got ",
                       node_spacing_m, ")");
@@ -391,6 +405,39 @@ class DistanceTerm final : public VertexTerm<1> {
   const TsdfVolume& field_;
 };
 
+/// sqrt(w) (C(pi(R p + t)) - chroma): the vertex's chromaticity in one Kinect's colour image
+/// against its reference's, through the colour camera's projection.
+class ColorTerm final : public VertexTerm<2> {
+ public:
+  ColorTerm(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v, const ChromaImage& image,
+            const Eigen::Vector2d& chroma)
+      : VertexTerm(graph, vertex, v), s_(std::sqrt(w)), image_(image), chroma_(chroma) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    const Eigen::Vector3d q = image_.camera_from_world * Position(p);
+    Eigen::Vector2d c;
+    Eigen::Matrix2d dc_duv;
+    const PinholeCamera& k = image_.camera;
+    if (!(q.z() > 0.1) || !image_.Sample(k.fx * q.x() / q.z() + k.cx, k.fy * q.y() / q.z() + k.cy, &c, &dc_duv)) {
+      r[0] = r[1] = 0;  // out of view: no pull
+      if (jac) Jacobians(Eigen::Matrix<double, 2, 3>::Zero(), jac);
+      return true;
+    }
+    r[0] = s_ * (c.x() - chroma_.x()), r[1] = s_ * (c.y() - chroma_.y());
+    if (jac) {
+      const double iz = 1 / q.z();
+      Eigen::Matrix<double, 2, 3> duv_dq;
+      duv_dq << k.fx * iz, 0, -k.fx * q.x() * iz * iz, 0, k.fy * iz, -k.fy * q.y() * iz * iz;
+      Jacobians(s_ * dc_duv * duv_dq * image_.camera_from_world.linear(), jac);
+    }
+    return true;
+  }
+
+ private:
+  double s_;
+  const ChromaImage& image_;
+  Eigen::Vector2d chroma_;
+};
+
 /// sqrt(w) delta (n_o . (p - o)), delta Eq. 6's check at the current deformation (the vertex's
 /// normal moved by the same blend of its nodes' A), held as a constant in the Jacobian.
 class ContactTerm final : public VertexTerm<1> {
@@ -472,6 +519,10 @@ std::unique_ptr<ceres::CostFunction> PlaneCost(double w, const DeformationGraph&
 }
 std::unique_ptr<ceres::CostFunction> RigidDistanceCost(double w, const Eigen::Vector3d& p, const TsdfVolume& field) {
   return std::make_unique<RigidDistanceTerm>(w, p, field);
+}
+std::unique_ptr<ceres::CostFunction> ColorCost(double w, const DeformationGraph& graph, int vertex, const Eigen::Vector3d& v,
+                                               const ChromaImage& image, const Eigen::Vector2d& chroma) {
+  return std::make_unique<ColorTerm>(w, graph, vertex, v, image, chroma);
 }
 std::vector<double*> TargetBlocks(const DeformationGraph& graph, int vertex, std::vector<NodeTransform>* x) {
   std::vector<double*> blocks;
@@ -750,6 +801,12 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
                         vertices.size(), " vertices");
   KINSIM_THROW_UNLESS(!extra.target_normals || (extra.targets && extra.target_normals->size() == extra.targets->size()),
                       "deformation fit: target normals without a target each");
+  const bool colors = extra.colors && !extra.colors->empty() && extra.color_weight > 0;
+  if (colors)
+    for (const ColorObservation& c : *extra.colors)
+      KINSIM_THROW_UNLESS(extra.images && c.image >= 0 && static_cast<size_t>(c.image) < extra.images->size() && c.vertex >= 0 &&
+                              static_cast<size_t>(c.vertex) < vertices.size(),
+                          "deformation fit: colour pair of vertex ", c.vertex, " and image ", c.image, " out of range");
   return Fit(graph, vertices.size(), o, x, [&](ceres::Problem* problem) {
     for (size_t i = 0; i < vertices.size(); ++i) {
       if (!extra.field || (extra.observed && !(*extra.observed)[i])) continue;
@@ -758,6 +815,15 @@ FitReport FitToDistanceField(const DeformationGraph& graph, const std::vector<Ei
                                 deformation::TargetBlocks(graph, vi, x));
     }
     if (contacts) AddContacts(graph, vertices, *extra.normals, *extra.contacts, extra.weight, x, problem);
+    if (colors) {
+      // One loss for every pair (the problem counts its uses and deletes it once).
+      ceres::LossFunction* loss = new ceres::HuberLoss(std::sqrt(extra.color_weight) * extra.color_huber);
+      for (const ColorObservation& c : *extra.colors)
+        problem->AddResidualBlock(deformation::ColorCost(extra.color_weight, graph, c.vertex, vertices[c.vertex],
+                                                         (*extra.images)[c.image], c.chroma)
+                                      .release(),
+                                  loss, deformation::TargetBlocks(graph, c.vertex, x));
+    }
     if (targets)
       for (size_t i = 0; i < vertices.size(); ++i) {
         if (!(*extra.targets)[i].allFinite()) continue;

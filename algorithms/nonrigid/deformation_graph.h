@@ -16,6 +16,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "core/camera.h"
+
 namespace kinsim::algorithms {
 
 struct DeformationGraph {
@@ -94,6 +96,26 @@ FitReport FitToTargets(const DeformationGraph& graph, const std::vector<Eigen::V
                        std::vector<NodeTransform>* transforms);
 
 struct Contact;
+
+/// One Kinect's colour as seed 001's E_clr (Eq. 5) compares it: each pixel's chromaticity (r
+/// and g over r + g + b: the shading of a Lambertian surface under white light cancels),
+/// smoothed, over a window of the colour image; the colour camera's intrinsics and pose.
+struct ChromaImage {
+  PinholeCamera camera;  // of the colour image the window is cut from
+  Eigen::Isometry3d camera_from_world = Eigen::Isometry3d::Identity();
+  int x0 = 0, y0 = 0, width = 0, height = 0;  // the window, in the image's pixels
+  std::vector<Eigen::Vector2f> chroma;        // row-major over the window
+  /// Bilinear at pixel (u, v) of the image (centres at integers) and its derivative in (u, v);
+  /// false outside the window.
+  bool Sample(double u, double v, Eigen::Vector2d* c, Eigen::Matrix2d* dc_duv) const;
+};
+
+/// E_clr's pairs: vertex `vertex` seen in image `image`, its reference chromaticity `chroma`.
+struct ColorObservation {
+  int vertex = 0, image = 0;
+  Eigen::Vector2d chroma = Eigen::Vector2d::Zero();
+};
+
 /// More terms for a fit to a distance field. E_insct: each contact's vertex pushed onto the
 /// contact's tangent plane while it intersects (FitApart's term), `weight` times; `normals`
 /// are the reference's outward vertex normals; no contacts, no term. And each vertex with a
@@ -113,6 +135,11 @@ struct ExtraTerms {
   const std::vector<Eigen::Vector3d>* target_normals = nullptr;
   /// The field's E_dns_pts term; off, the targets are the only data term.
   bool field = true;
+  /// E_clr: each pair's vertex, projected into its image, against its reference chromaticity,
+  /// `color_weight` times, under a Huber loss past `color_huber` (a chromaticity difference).
+  const std::vector<ChromaImage>* images = nullptr;
+  const std::vector<ColorObservation>* colors = nullptr;
+  double color_weight = 0, color_huber = 0.05;
 };
 
 /// Fits `transforms` so that the reference vertices land on the zero set of `field` (E_dns_pts

@@ -24,6 +24,11 @@ std::vector<ParamField> UnifiedOptions::Fields() {
   f.push_back({"w_reg", &w_reg, "E_reg's weight", AtLeast(0)});
   f.push_back({"w_dns", &w_dns, "E_dns_pts's weight", Above(0)});
   f.push_back({"w_insct", &w_insct, "E_insct's weight (0: no intersection term)", AtLeast(0)});
+  f.push_back({"w_clr", &w_clr, "E_clr's weight (0: no colour term)", AtLeast(0)});
+  f.push_back({"color_blur_px", &color_blur_px, "E_clr's chromaticity images' smoothing (Gaussian sigma, px)", In(0.5, 5)});
+  f.push_back({"color_gradient", &color_gradient,
+               "a vertex and image pair joins E_clr where the chromaticity changes at least this much a pixel", AtLeast(0)});
+  f.push_back({"color_huber", &color_huber, "E_clr's Huber loss past this chromaticity difference", Above(0)});
   f.push_back({"point_to_plane", &point_to_plane,
                "data term: each vertex onto the tangent plane of its nearest measured depth point (DynamicFusion's) instead of "
                "the fused field's distance"});
@@ -46,7 +51,7 @@ void UnifiedOptions::Check() const { volume.Check(); }
 
 namespace {
 
-/// Seed 001's tracker without its colour term (tracker.h).
+/// Seed 001's tracker (tracker.h).
 class UnifiedTracker final : public NonrigidTracker {
  public:
   explicit UnifiedTracker(const UnifiedOptions& o) : o_(o) {}
@@ -87,6 +92,9 @@ class UnifiedTracker final : public NonrigidTracker {
     }
     body.current = in.vertices;
     body.current_normals = in.normals;
+    body.chroma.assign(in.vertices.size(), Eigen::Vector2d::Zero());
+    body.has_chroma.assign(in.vertices.size(), 0);
+    body.unseen = static_cast<int>(body.observed.size() - std::count(body.observed.begin(), body.observed.end(), 0));
     bodies_.push_back(std::move(body));
   }
   int BodyCount() const override { return static_cast<int>(bodies_.size()); }
@@ -128,6 +136,8 @@ class UnifiedTracker final : public NonrigidTracker {
       Measured(field);
     else
       Reach(field);
+    const bool color = o_.w_clr > 0;
+    if (color) ChromaImages(rig);
     // The first round fits every body; a later one only a body that has contacts to push out or
     // vertices beyond the band to pull in (the point-to-plane baseline: every body, its
     // correspondences found anew, as ICP iterates).
@@ -137,6 +147,8 @@ class UnifiedTracker final : public NonrigidTracker {
         Body& body = bodies_[b];
         const std::vector<Contact> contacts = o_.w_insct > 0 ? Contacts(b) : std::vector<Contact>{};
         ExtraTerms extra{&body.normals, &contacts, o_.w_insct, &targets, o_.w_reach, &body.observed};
+        if (color) ColorPairs(body, &colors_);
+        if (color) extra.images = &images_, extra.colors = &colors_, extra.color_weight = o_.w_clr, extra.color_huber = o_.color_huber;
         if (o_.point_to_plane) {
           Correspond(body, &targets, &target_normals);
           extra.target_weight = o_.w_dns, extra.target_normals = &target_normals, extra.field = false;
@@ -146,6 +158,7 @@ class UnifiedTracker final : public NonrigidTracker {
         FitToDistanceField(body.graph, body.reference, field, fit, &body.x, extra);
         Update(&body);
       }
+    if (color) LearnColors();
   }
 
   const std::vector<Eigen::Vector3d>& Vertices(int b) const override { return BodyAt(b).current; }
@@ -166,6 +179,9 @@ class UnifiedTracker final : public NonrigidTracker {
     std::vector<NodeTransform> x, previous;  // this frame's (once fitted) and the last one's
     int tracked = 0;                          // frames fitted
     std::vector<Eigen::Vector3d> current, current_normals;
+    std::vector<Eigen::Vector2d> chroma;      // per vertex, its colour as first seen (E_clr)
+    std::vector<uint8_t> has_chroma;          // per vertex, whether it has been seen
+    int unseen = 0;                           // observed vertices without a colour yet
   };
   struct Rigid {
     std::vector<Eigen::Vector3d> reference, normals;
@@ -343,6 +359,163 @@ class UnifiedTracker final : public NonrigidTracker {
     return out;
   }
 
+  /// E_clr's images (images_, a window of each sensor's colour image around the bodies as
+  /// tracked, smoothed chromaticity) and the joint z-buffer over the same windows (zbuffers_:
+  /// every body's and model's points, each splatted over its share of the surface).
+  void ChromaImages(const RigFrame& rig) {
+    images_.resize(rig.sensors.size());
+    zbuffers_.resize(rig.sensors.size());
+    constexpr int kMargin = 16;  // px around the bodies' projection
+    for (size_t s = 0; s < rig.sensors.size(); ++s) {
+      const RgbdFrame& f = rig.sensors[s];
+      ChromaImage& im = images_[s];
+      im.width = im.height = 0;
+      if (f.rgb.empty()) continue;
+      im.camera = f.rgb_camera;
+      im.camera_from_world = f.rgb_from_depth * f.world_from_depth.inverse();
+      Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+      for (const Body& body : bodies_)
+        for (const Eigen::Vector3d& p : body.current) {
+          const Eigen::Vector3d q = im.camera_from_world * p;
+          if (!(q.z() > 0.1)) continue;
+          const Eigen::Vector2d uv = im.camera.Project(q);
+          lo = lo.cwiseMin(uv), hi = hi.cwiseMax(uv);
+        }
+      if (!(lo.x() <= hi.x())) continue;
+      im.x0 = std::max(0, static_cast<int>(std::floor(lo.x())) - kMargin);
+      im.y0 = std::max(0, static_cast<int>(std::floor(lo.y())) - kMargin);
+      const int x1 = std::min(f.rgb.width(), static_cast<int>(std::ceil(hi.x())) + kMargin + 1);
+      const int y1 = std::min(f.rgb.height(), static_cast<int>(std::ceil(hi.y())) + kMargin + 1);
+      if (x1 - im.x0 < 2 || y1 - im.y0 < 2) continue;
+      im.width = x1 - im.x0, im.height = y1 - im.y0;
+      SmoothedChroma(f.rgb, &im);
+    }
+    if (o_.joint) ZBuffers(nullptr);
+  }
+
+  /// Each pixel's chromaticity in `im`'s window, regularised towards grey where it is dark (the
+  /// noise of r / (r + g + b) grows as the sum falls), then a separable Gaussian.
+  void SmoothedChroma(const Image<Rgb8>& rgb, ChromaImage* im) {
+    const int w = im->width, h = im->height;
+    const float k = 8;  // counts added to each channel
+    raw_.resize(static_cast<size_t>(w) * h);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const Rgb8 c = rgb(im->x0 + x, im->y0 + y);
+        const float sum = static_cast<float>(c.r) + c.g + c.b + 3 * k;
+        raw_[static_cast<size_t>(y) * w + x] = Eigen::Vector2f((c.r + k) / sum, (c.g + k) / sum);
+      }
+    const double sigma = o_.color_blur_px;
+    const int radius = static_cast<int>(std::ceil(2.5 * sigma));
+    kernel_.resize(2 * radius + 1);
+    float total = 0;
+    for (int i = -radius; i <= radius; ++i) total += kernel_[i + radius] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+    for (float& x : kernel_) x /= total;
+    blurred_.resize(raw_.size());
+    for (int y = 0; y < h; ++y)  // along rows, the border repeated
+      for (int x = 0; x < w; ++x) {
+        Eigen::Vector2f sum = Eigen::Vector2f::Zero();
+        for (int i = -radius; i <= radius; ++i) sum += kernel_[i + radius] * raw_[static_cast<size_t>(y) * w + std::clamp(x + i, 0, w - 1)];
+        blurred_[static_cast<size_t>(y) * w + x] = sum;
+      }
+    im->chroma.resize(raw_.size());
+    for (int y = 0; y < h; ++y)  // along columns
+      for (int x = 0; x < w; ++x) {
+        Eigen::Vector2f sum = Eigen::Vector2f::Zero();
+        for (int i = -radius; i <= radius; ++i) sum += kernel_[i + radius] * blurred_[static_cast<size_t>(std::clamp(y + i, 0, h - 1)) * w + x];
+        im->chroma[static_cast<size_t>(y) * w + x] = sum;
+      }
+  }
+
+  /// The joint z-buffer: in each image's window, the nearest depth of every tracked surface
+  /// (of `only` alone when given), each point splatted over a square of kSplatM across.
+  void ZBuffers(const Body* only) {
+    constexpr double kSplatM = 0.03;
+    for (size_t s = 0; s < images_.size(); ++s) {
+      const ChromaImage& im = images_[s];
+      std::vector<float>& z = zbuffers_[s];
+      z.assign(static_cast<size_t>(im.width) * im.height, std::numeric_limits<float>::infinity());
+      if (im.width == 0) continue;
+      const auto splat = [&](const Eigen::Vector3d& p) {
+        const Eigen::Vector3d q = im.camera_from_world * p;
+        if (!(q.z() > 0.1)) return;
+        const Eigen::Vector2d uv = im.camera.Project(q);
+        const int r = static_cast<int>(0.5 * kSplatM * im.camera.fx / q.z());
+        const int u = static_cast<int>(std::lround(uv.x())) - im.x0, v = static_cast<int>(std::lround(uv.y())) - im.y0;
+        const float depth = static_cast<float>(q.z());
+        for (int y = std::max(0, v - r); y <= std::min(im.height - 1, v + r); ++y)
+          for (int x = std::max(0, u - r); x <= std::min(im.width - 1, u + r); ++x) {
+            float& at = z[static_cast<size_t>(y) * im.width + x];
+            at = std::min(at, depth);
+          }
+      };
+      for (const Body& body : bodies_)
+        if (!only || only == &body)
+          for (size_t i = 0; i < body.current.size(); ++i)
+            if (body.observed[i]) splat(body.current[i]);
+      if (!only)
+        for (const Rigid& rigid : rigids_)
+          for (const Eigen::Vector3d& p : rigid.current) splat(p);
+    }
+  }
+
+  /// Whether sensor s sees `p` (outward normal `n`): facing its colour camera, and within 2 cm
+  /// of the joint z-buffer's nearest surface there; its pixel in `uv`.
+  bool Visible(size_t s, const Eigen::Vector3d& p, const Eigen::Vector3d& n, Eigen::Vector2d* uv) const {
+    const ChromaImage& im = images_[s];
+    if (im.width == 0) return false;
+    const Eigen::Vector3d q = im.camera_from_world * p;
+    if (!(q.z() > 0.1) || (im.camera_from_world.linear() * n).dot(q) > -0.3 * q.norm()) return false;
+    *uv = im.camera.Project(q);
+    const int u = static_cast<int>(std::lround(uv->x())) - im.x0, v = static_cast<int>(std::lround(uv->y())) - im.y0;
+    if (u < 0 || v < 0 || u >= im.width || v >= im.height) return false;
+    return q.z() <= zbuffers_[s][static_cast<size_t>(v) * im.width + u] + 0.02;
+  }
+
+  /// E_clr's pairs for `body` as predicted: each vertex with a colour, in each image that sees
+  /// it where the chromaticity changes (elsewhere the term pulls nowhere). Tracked alone
+  /// (!joint), the body is seen through its own z-buffer.
+  void ColorPairs(const Body& body, std::vector<ColorObservation>* pairs) {
+    pairs->clear();
+    if (!o_.joint) ZBuffers(&body);
+    const double min2 = o_.color_gradient * o_.color_gradient;
+    for (size_t i = 0; i < body.current.size(); ++i) {
+      if (!body.has_chroma[i] || !body.observed[i]) continue;
+      for (size_t s = 0; s < images_.size(); ++s) {
+        Eigen::Vector2d uv, c;
+        Eigen::Matrix2d g;
+        if (!Visible(s, body.current[i], body.current_normals[i], &uv) || !images_[s].Sample(uv.x(), uv.y(), &c, &g) ||
+            g.squaredNorm() < min2)
+          continue;
+        pairs->push_back({static_cast<int>(i), static_cast<int>(s), body.chroma[i]});
+      }
+    }
+  }
+
+  /// Each body's vertices without a colour yet take the mean chromaticity of the images that
+  /// see them where they now are (the fit's result; the z-buffer drawn anew).
+  void LearnColors() {
+    bool any = false;
+    for (const Body& body : bodies_) any |= body.unseen > 0;
+    if (!any) return;
+    if (o_.joint) ZBuffers(nullptr);
+    for (Body& body : bodies_) {
+      if (!o_.joint) ZBuffers(&body);
+      for (size_t i = 0; i < body.current.size() && body.unseen > 0; ++i) {
+        if (body.has_chroma[i] || !body.observed[i]) continue;
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        int seen = 0;
+        for (size_t s = 0; s < images_.size(); ++s) {
+          Eigen::Vector2d uv, c;
+          Eigen::Matrix2d g;
+          if (Visible(s, body.current[i], body.current_normals[i], &uv) && images_[s].Sample(uv.x(), uv.y(), &c, &g)) sum += c, ++seen;
+        }
+        if (seen == 0) continue;
+        body.chroma[i] = sum / seen, body.has_chroma[i] = 1, --body.unseen;
+      }
+    }
+  }
+
   UnifiedOptions o_;
   std::unique_ptr<TsdfVolume> field_;  // the last frame's observation
   std::vector<Body> bodies_;
@@ -352,6 +525,11 @@ class UnifiedTracker final : public NonrigidTracker {
   Image<float> masked_;  // a sensor's depth near the bodies (reused)
   std::vector<double> cost_;            // Predict's per node costs (reused)
   std::vector<NodeTransform> moved_;    // Predict's moved transforms (reused)
+  std::vector<ChromaImage> images_;                    // E_clr's, this frame's, per sensor
+  std::vector<std::vector<float>> zbuffers_;           // per sensor, over its image's window
+  std::vector<ColorObservation> colors_;               // a body's E_clr pairs (reused)
+  std::vector<Eigen::Vector2f> raw_, blurred_;         // SmoothedChroma's (reused)
+  std::vector<float> kernel_;
 };
 
 }  // namespace
@@ -359,9 +537,14 @@ class UnifiedTracker final : public NonrigidTracker {
 void RegisterNonrigid(Registry& registry) {
   AddVariant<NonrigidTracker, UnifiedTracker>(
       registry, "nonrigid.unified",
-      "seed 001's tracker (Eq. 3 but its colour term): an embedded deformation graph per person fitted by Levenberg-Marquardt "
-      "to the rig's fused distance field with E_rot, E_reg, E_dns_pts and the intersection-proof E_insct",
+      "seed 001's tracker (Eq. 3): an embedded deformation graph per person fitted by Levenberg-Marquardt to the rig's fused "
+      "distance field with E_rot, E_reg, E_dns_pts, the colour term E_clr (visibility from a joint z-buffer) and the "
+      "intersection-proof E_insct",
       UnifiedOptions{});
+  UnifiedOptions no_color;
+  no_color.w_clr = 0;
+  AddVariant<NonrigidTracker, UnifiedTracker>(registry, "nonrigid.unified.no_color", "nonrigid.unified without E_clr (depth alone)",
+                                              no_color);
   UnifiedOptions no_insct;
   no_insct.w_insct = 0;
   AddVariant<NonrigidTracker, UnifiedTracker>(registry, "nonrigid.unified.no_insct",
@@ -369,9 +552,10 @@ void RegisterNonrigid(Registry& registry) {
   UnifiedOptions plane;
   plane.point_to_plane = true;
   plane.rounds = 3;
+  plane.w_clr = 0;  // DynamicFusion fits depth alone
   AddVariant<NonrigidTracker, UnifiedTracker>(
       registry, "nonrigid.point_to_plane",
-      "the field's usual alternative: the same graph, E_rot, E_reg and E_insct, with DynamicFusion's data term (each vertex onto "
+      "the field's usual alternative: the same graph, E_rot, E_reg and E_insct, no colour term, with DynamicFusion's data term (each vertex onto "
       "the tangent plane of its nearest measured depth point within 5 cm, three rounds of re-association) in place of E_dns_pts; "
       "semi-static models fitted as in nonrigid.unified",
       plane);
@@ -380,7 +564,8 @@ void RegisterNonrigid(Registry& registry) {
   AddVariant<NonrigidTracker, UnifiedTracker>(
       registry, "nonrigid.separate",
       "nonrigid.unified with each person and semi-static model tracked alone in the same observation: no intersection term "
-      "between them (a person's own kept), as trackers of one object at a time do",
+      "between them (a person's own kept) and each person's colour seen through its own z-buffer alone, as trackers of one "
+      "object at a time do",
       separate);
 }
 

@@ -4,16 +4,18 @@
 /// frame, as the person stands in the first frame it is given), then every frame of the rig
 /// moves the surfaces onto what the sensors see.
 ///
-/// `nonrigid.unified` is Eq. 3 without its colour term: per frame the rig's depth maps near the
-/// tracked people are fused into one signed distance field (the observation, part 2's volume),
-/// and each person's graph (Sumner et al.'s, on the reference, by straight distance: built in
-/// the open pose it joins no arm to the chest) is fitted to its zero set, each node started
-/// where the last two frames' motion takes it unless staying put fits the field better there
-/// (a limb that stops or turns back), with E_rot, E_reg, E_dns_pts, E_insct (Eq. 6: a person's
-/// own points farther than 10 cm apart in the reference, and the points of two people, may not
-/// pass through each other) and a pull of the vertices beyond the field's band onto the nearest
-/// observed surface; contacts and those targets are found from the predicted pose before each
-/// fit (`rounds` of them).
+/// `nonrigid.unified` is Eq. 3: per frame the rig's depth maps near the tracked people are
+/// fused into one signed distance field (the observation, part 2's volume), and each person's
+/// graph (Sumner et al.'s, on the reference, by straight distance: built in the open pose it
+/// joins no arm to the chest) is fitted to its zero set, each node started where the last two
+/// frames' motion takes it unless staying put fits the field better there (a limb that stops or
+/// turns back), with E_rot, E_reg, E_dns_pts, E_clr (Eq. 5: each vertex's chromaticity, learnt
+/// where the vertex is first seen, against each Kinect's smoothed colour image where a joint
+/// z-buffer of every tracked surface shows the vertex and the image's colour changes), E_insct
+/// (Eq. 6: a person's own points farther than 10 cm apart in the reference, and the points of
+/// two people, may not pass through each other) and a pull of the vertices beyond the field's
+/// band onto the nearest observed surface; contacts, colour pairs and those targets are found
+/// from the predicted pose before each fit (`rounds` of them).
 ///
 /// Semi-static models (chairs, tables, a teapot: Eq. 1) move rigidly. Each round, each model's
 /// R, T is fitted first to the same field from its constant-velocity prediction (E_dns_pts on
@@ -90,6 +92,13 @@ struct UnifiedOptions {
   double node_spacing_m = 0.06;  // the graph's (a few hundred nodes on a person)
   double w_rot = 1, det_weight = 100, w_reg = 10, w_dns = 100;
   double w_insct = 100;          // E_insct's weight; 0 leaves the term out (.no_insct)
+  /// E_clr (Eq. 5): each vertex's chromaticity, learnt where it is first seen, against each
+  /// Kinect's colour image where the joint z-buffer of every tracked surface shows it; 0
+  /// leaves the term out (.no_color).
+  double w_clr = 30;             // reports/sweeps/nonrigid_color.md
+  double color_blur_px = 1.5;     // the chromaticity images' Gaussian smoothing (sigma, px)
+  double color_gradient = 0.005;  // a pair joins E_clr where the image's chromaticity changes at least this much a pixel
+  double color_huber = 0.05;      // E_clr's Huber loss past this chromaticity difference
   bool point_to_plane = false;   // DynamicFusion's data term instead of E_dns_pts (nonrigid.point_to_plane)
   double match_m = 0.05;         // its correspondences' reach
   bool joint = true;             // E_insct between people and models too; off, each is tracked alone (nonrigid.separate)
