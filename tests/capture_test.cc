@@ -312,6 +312,14 @@ TEST(Capture, RefusesABackgroundWithoutNormals) {
   EXPECT_THROW(capture->Frame(RigFrame{}), InputError);
   EXPECT_THROW(CaptureRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs", {{"tracker", std::string("nonrigid.nope")}}),
                InputError);
+  // The tracker's own options: set through tracker_options, refused when malformed, unknown or
+  // out of the tracker's range.
+  EXPECT_NO_THROW(CaptureRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs",
+                                                                 {{"tracker_options", std::string("w_clr=0,w_insct=50")}}));
+  for (const char* bad : {"w_clr", "=3", "w_clr=", "no_such_option=1", "w_clr=-1", "w_clr=1,,w_insct=2"})
+    EXPECT_THROW(CaptureRegistry().MakeAs<algorithms::Capture>("capture.dou_fuchs", {{"tracker_options", std::string(bad)}}),
+                 InputError)
+        << bad;
 }
 
 }  // namespace

@@ -35,6 +35,8 @@ std::vector<ParamField> SegmentOptions::Fields() {
 std::vector<ParamField> DouFuchsOptions::Fields() {
   std::vector<ParamField> f = segment.Fields();
   f.push_back({"tracker", &tracker, "the nonrigid variant that tracks the people and models (step 2)"});
+  f.push_back({"tracker_options", &tracker_options,
+               "the tracker's options set otherwise than its variant's, as OPTION=VALUE,... (e.g. w_clr=10,w_insct=0)"});
   f.push_back({"model_voxel_m", &model.voxel_m, "the reference models' voxel edge (m)", InOpenClosed(0, 1)});
   f.push_back({"model_truncation_m", &model.truncation_m, "the reference models' truncation (m), at least a voxel",
                InOpenClosed(0, 1)});
@@ -74,10 +76,26 @@ Eigen::Vector3f Chroma(const Rgb8& c) {
 
 }  // namespace
 
+Params DouFuchsOptions::TrackerParams() const {
+  Params out;
+  size_t start = 0;
+  while (start < tracker_options.size()) {
+    const size_t end = std::min(tracker_options.find(',', start), tracker_options.size());
+    const std::string item = tracker_options.substr(start, end - start);
+    const size_t eq = item.find('=');
+    KINSIM_THROW_UNLESS(eq != std::string::npos && eq > 0 && eq + 1 < item.size(), "capture: tracker_options item '", item,
+                        "': expected OPTION=VALUE");
+    out[item.substr(0, eq)] = ParseParamValue(item.substr(eq + 1));
+    start = end + 1;
+  }
+  return out;
+}
+
 void DouFuchsOptions::Check() const {
   model.Check();
   const VariantInfo* info = Trackers().Find(tracker);
   KINSIM_THROW_UNLESS(info != nullptr, "capture: tracker '", tracker, "' is no nonrigid variant");
+  Trackers().Make(tracker, TrackerParams());  // an option the tracker does not have, or out of its range, fails here
 }
 
 void SurfaceMatcher::Build(const std::vector<Eigen::Vector3f>& points, std::vector<Eigen::Vector3f> normals,
@@ -203,7 +221,7 @@ namespace {
 /// Seed 001's capture system (capture.h).
 class DouFuchs final : public Capture {
  public:
-  explicit DouFuchs(const DouFuchsOptions& o) : o_(o), tracker_(Trackers().MakeAs<NonrigidTracker>(o.tracker)) {}
+  explicit DouFuchs(const DouFuchsOptions& o) : o_(o), tracker_(Trackers().MakeAs<NonrigidTracker>(o.tracker, o.TrackerParams())) {}
 
   void Start(const std::vector<BodyReference>& bodies, const std::vector<RigidReference>& rigids,
              const RigidReference& background) override {

@@ -160,6 +160,10 @@ class Capture : public Algorithm {
 
 struct DouFuchsOptions {
   std::string tracker = "nonrigid.unified";  // the NonrigidTracker variant of step 2
+  /// Its options set otherwise than the variant's, "OPTION=VALUE,..." (kinsim's --set reaches
+  /// the capture's options, not those of the tracker inside it).
+  std::string tracker_options;
+  Params TrackerParams() const;  // tracker_options parsed; InputError on an item without OPTION=VALUE
   SegmentOptions segment;
   TsdfOptions model = [] {
     TsdfOptions v;
