@@ -81,8 +81,22 @@ Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t) {
     }
     case Motion::Kind::kKeyframes:
       return KeyframePose(m.keyframes, t);
+    case Motion::Kind::kOscillate: {
+      Eigen::Isometry3d pose = object.pose;
+      for (const Swing& w : m.swings) {
+        const double s = w.Sine(t);
+        pose = pose * Eigen::Translation3d(s * w.translation_m + w.pivot) *
+               Eigen::AngleAxisd(s * w.amplitude_deg * M_PI / 180, w.axis) * Eigen::Translation3d(-w.pivot);
+      }
+      return pose;
+    }
   }
   return object.pose;
+}
+
+double Swing::Sine(double t) const {
+  const double at = std::clamp(t, start_s, stop_s) - start_s;
+  return std::sin(2 * M_PI * frequency_hz * at + phase_deg * M_PI / 180);
 }
 
 }  // namespace kinsim::sim

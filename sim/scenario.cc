@@ -475,7 +475,7 @@ class Loader {
     }
     s.world_from_depth = ParsePose(n.Get("pose"));
     if (auto m = n.Find("motion")) {
-      if (m->Has("ballistic")) m->Fail("a sensor moves by keyframes");
+      if (m->Has("ballistic") || m->Has("oscillate")) m->Fail("a sensor moves by keyframes");
       ParseMotion(*m, s.world_from_depth, 0, &s.motion);
     }
     if (auto e = n.Find("pose_error")) {
@@ -718,10 +718,34 @@ class Loader {
   /// Motion from `pose` (the static pose keyframes default to) for a body whose lowest point is
   /// `contact_height` below its origin.
   void ParseMotion(const Node& n, const Eigen::Isometry3d& pose, double contact_height, Motion* motion) {
-    n.ExpectMap({"keyframes", "ballistic"});
-    if (n.yaml().size() != 1) n.Fail("give exactly one of keyframes or ballistic");
+    n.ExpectMap({"keyframes", "ballistic", "oscillate"});
+    if (n.yaml().size() != 1) n.Fail("give exactly one of keyframes, ballistic or oscillate");
     Motion& m = *motion;
-    if (auto k = n.Find("keyframes")) {
+    if (auto o = n.Find("oscillate")) {
+      m.kind = Motion::Kind::kOscillate;
+      if (o->SequenceSize() == 0) o->Fail("expected a list of swings, at least one");
+      if (o->SequenceSize() > 64) o->Fail("at most 64 swings");
+      for (size_t i = 0; i < o->SequenceSize(); ++i) {
+        const Node w = o->At(i);
+        w.ExpectMap({"axis", "pivot", "amplitude_deg", "frequency_hz", "phase_deg", "start", "stop", "translation"});
+        Swing swing;
+        const Node axis = w.Get("axis");
+        const Eigen::Vector3d a = axis.Vec3();
+        if (!(a.norm() > 1e-9)) axis.Fail("the axis must not be zero");
+        swing.axis = a.normalized();
+        if (auto p = w.Find("pivot")) swing.pivot = p->Vec3();
+        swing.amplitude_deg = w.Get("amplitude_deg").InRange(0, 180);
+        swing.frequency_hz = w.Get("frequency_hz").InRange(0.01, 30);
+        if (auto p = w.Find("phase_deg")) swing.phase_deg = p->InRange(-360, 360);
+        if (auto b = w.Find("start")) swing.start_s = b->InRange(-1e6, 1e6);
+        if (auto e = w.Find("stop")) {
+          swing.stop_s = e->InRange(-1e6, 1e6);
+          if (swing.stop_s <= swing.start_s) e->Fail("a swing must stop after it starts");
+        }
+        if (auto d = w.Find("translation")) swing.translation_m = d->Vec3();
+        m.swings.push_back(swing);
+      }
+    } else if (auto k = n.Find("keyframes")) {
       m.kind = Motion::Kind::kKeyframes;
       if (k->SequenceSize() == 0) k->Fail("at least one keyframe is needed");
       for (size_t i = 0; i < k->SequenceSize(); ++i) {

@@ -59,11 +59,25 @@ struct Ballistic {
   double floor_z = 0.0;                                // height of the floor plane, m
 };
 
+/// One episode of a sine swing (a waving arm): within [start_s, stop_s] the object turns by
+/// theta(t) = amplitude sin(2 pi f (t - start_s) + phase) about `axis` through `pivot` and moves
+/// by translation_m sin(the same), both in the object's frame at its pose; outside its episode a
+/// swing holds its value at the nearer end.
+struct Swing {
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();     // unit, object frame
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();     // object frame, m
+  double amplitude_deg = 0, frequency_hz = 1, phase_deg = 0;
+  double start_s = 0, stop_s = 1e9;
+  Eigen::Vector3d translation_m = Eigen::Vector3d::Zero();  // its amplitude, object frame
+  double Sine(double t) const;  // sin(2 pi f (t - start) + phase), t clamped to the episode
+};
+
 struct Motion {
-  enum class Kind { kStatic, kKeyframes, kBallistic };
+  enum class Kind { kStatic, kKeyframes, kBallistic, kOscillate };
   Kind kind = Kind::kStatic;
   std::vector<Keyframe> keyframes;  // strictly increasing t
   Ballistic ballistic;
+  std::vector<Swing> swings;        // oscillate: composed in order about the object's pose
 };
 
 struct ObjectSpec {

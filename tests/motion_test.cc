@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/check.h"
 #include "sim/motion.h"
 #include "sim/simulator.h"
 #include "tests/test_util.h"
@@ -69,6 +70,50 @@ TEST(Ballistic, ObjectsUseTheirLowestPointForContact) {
 
 // A handheld sensor: keyframed, it walks from 2 m to 1.5 m before a wall; its depth reads the
 // distance of each frame and the frame's truth holds where it was.
+// A bar swinging from its top (seed 002's waving arm): 30 degrees about x through the pivot at
+// 1 Hz from t = 0.5 s to 2.5 s. A quarter period in, its bottom is where the closed form puts
+// it and the pivot has not moved; before the episode and after (two whole cycles) it hangs at
+// its pose; a translation swings with the same sine; the truth of every frame is the closed
+// form. Bad swings are input errors.
+TEST(Oscillate, SwingsInClosedFormAboutItsPivot) {
+  const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
+      "  - name: bar\n    class: dynamic\n    shape: {box: {size: [0.05, 0.05, 0.6]}}\n    pose: {position: [0, 2, 1]}\n"
+      "    motion: {oscillate: [{axis: [2, 0, 0], pivot: [0, 0, 0.3], amplitude_deg: 30, frequency_hz: 1, start: 0.5, stop: 2.5}]}\n"
+      "  - name: slider\n    class: dynamic\n    shape: {box: {size: [0.1, 0.1, 0.1]}}\n    pose: {position: [1, 3, 1]}\n"
+      "    motion: {oscillate: [{axis: [0, 0, 1], amplitude_deg: 0, frequency_hz: 2, phase_deg: 90, translation: [0.1, 0, 0]}]}\n"));
+  const sim::ObjectSpec& bar = s.objects[0];
+  const Eigen::Isometry3d quarter = sim::WorldFromObject(bar, 0.75);
+  const Eigen::AngleAxisd aa(quarter.linear());
+  EXPECT_NEAR(aa.angle(), M_PI / 6, 1e-12);
+  EXPECT_TRUE(aa.axis().isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  EXPECT_TRUE((quarter * Eigen::Vector3d(0, 0, 0.3)).isApprox(Eigen::Vector3d(0, 2, 1.3), 1e-12));
+  EXPECT_TRUE((quarter * Eigen::Vector3d(0, 0, -0.3)).isApprox(Eigen::Vector3d(0, 2 + 0.6 * 0.5, 1.3 - 0.6 * std::cos(M_PI / 6)), 1e-12));
+  for (const double t : {0.0, 0.5, 2.5, 4.0}) EXPECT_TRUE(sim::WorldFromObject(bar, t).isApprox(bar.pose, 1e-12)) << t;
+  const sim::ObjectSpec& slider = s.objects[1];  // phase 90: at its extreme at t = 0, back at t = 0.25
+  EXPECT_TRUE(sim::WorldFromObject(slider, 0).translation().isApprox(Eigen::Vector3d(1.1, 3, 1), 1e-12));
+  EXPECT_TRUE(sim::WorldFromObject(slider, 0.25).translation().isApprox(Eigen::Vector3d(0.9, 3, 1), 1e-12));
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  for (const int f : {0, 20, 22, 37, 80}) {
+    simulator.Render(f, s.seed, &truth, &frames);
+    for (size_t o = 0; o < 2; ++o)
+      EXPECT_TRUE(truth.world_from_object[o].isApprox(sim::WorldFromObject(s.objects[o], f / 30.0), 1e-12)) << f;
+  }
+  for (const char* bad : {"{oscillate: [{axis: [0, 0, 0], amplitude_deg: 10, frequency_hz: 1}]}",
+                          "{oscillate: [{axis: [1, 0, 0], frequency_hz: 1}]}",
+                          "{oscillate: [{axis: [1, 0, 0], amplitude_deg: 10, frequency_hz: 0}]}",
+                          "{oscillate: [{axis: [1, 0, 0], amplitude_deg: 10, frequency_hz: 1, start: 2, stop: 1}]}",
+                          "{oscillate: []}", "{oscillate: [{axis: [1, 0, 0], amplitude_deg: 10, frequency_hz: 1, speed: 2}]}"}) {
+    const std::string yaml = testing::OneSensorScenario(
+        "  - name: bar\n    class: dynamic\n    shape: {box: {size: [0.1, 0.1, 0.1]}}\n    motion: " + std::string(bad) + "\n");
+    EXPECT_THROW(testing::Parse(yaml), InputError) << bad;
+  }
+  EXPECT_THROW(testing::Parse(testing::OneSensorScenario(
+                   testing::WallAt(2.0), "    motion: {oscillate: [{axis: [1, 0, 0], amplitude_deg: 10, frequency_hz: 1}]}\n")),
+               InputError);
+}
+
 TEST(MovingSensor, DepthAndTruthFollowItsKeyframes) {
   const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
       testing::WallAt(2.0), "    motion: {keyframes: [{t: 0, position: [0, 0, 1]}, {t: 1, position: [0, 0.5, 1]}]}\n"));
