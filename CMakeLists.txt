@@ -39,7 +39,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(assimp REQUIRED)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs video calib3d ximgproc)
 # PCL only in the algorithm .cc files that need it (its headers are slow to compile).
 find_package(PCL 1.12 REQUIRED COMPONENTS common search kdtree sample_consensus segmentation filters features registration)
 find_package(yaml-cpp REQUIRED)

@@ -28,6 +28,9 @@ kinsim_add_family(dynamic SRCS dynamic/dynamic.cc LINK_LIBS opencv_core opencv_i
 kinsim_add_family(track SRCS track/track.cc LINK_LIBS opencv_core opencv_imgproc opencv_video)
 kinsim_add_family(pose SRCS pose/pose.cc)
 kinsim_add_family(colorseg SRCS colorseg/colorseg.cc LINK_LIBS opencv_core opencv_imgproc)
+kinsim_add_family(skin SRCS skin/skin.cc)
+kinsim_add_family(periodicity SRCS periodicity/periodicity.cc LINK_LIBS kinsim_skin opencv_core opencv_imgproc opencv_video)
+kinsim_add_family(figureground SRCS figureground/figureground.cc LINK_LIBS kinsim_periodicity opencv_core opencv_imgproc opencv_ximgproc)
 kinsim_add_family(calib SRCS calib/calib.cc LINK_LIBS opencv_core opencv_imgproc opencv_calib3d)
 kinsim_add_family(fusion SRCS fusion/tsdf.cc fusion/fusion.cc LINK_LIBS TBB::tbb)
 kinsim_add_family(prescan SRCS prescan/prescan.cc LINK_LIBS kinsim_fusion)
@@ -41,4 +44,4 @@ kinsim_add_family(pipelines SRCS pipelines/pipeline.cc LINK_LIBS kinsim_objects 
 kinsim_add_library(kinsim_algorithms
   SRCS builtin.cc
   PUBLIC_LINK_LIBS kinsim_planes kinsim_objects kinsim_register kinsim_dynamic kinsim_track kinsim_pose
-                   kinsim_colorseg kinsim_calib kinsim_fusion kinsim_prescan kinsim_nonrigid kinsim_capture kinsim_pipelines)
+                   kinsim_colorseg kinsim_skin kinsim_periodicity kinsim_figureground kinsim_calib kinsim_fusion kinsim_prescan kinsim_nonrigid kinsim_capture kinsim_pipelines)

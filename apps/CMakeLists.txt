@@ -15,7 +15,7 @@ kinsim_add_library(kinsim_harness
        truth/frame.cc truth/planes.cc truth/objects.cc truth/moving.cc truth/random_views.cc truth/symmetry.cc
        truth/calibration.cc truth/surface.cc truth/solids.cc
        eval/tasks.cc eval/planes.cc eval/objects.cc eval/dynamic.cc eval/track.cc eval/register.cc eval/pose.cc
-       eval/colorseg.cc eval/pipeline.cc eval/calib.cc eval/fusion.cc eval/prescan.cc eval/nonrigid.cc eval/capture.cc eval/mesh_io.cc
+       eval/colorseg.cc eval/skin.cc eval/periodicity.cc eval/figureground.cc eval/pipeline.cc eval/calib.cc eval/fusion.cc eval/prescan.cc eval/nonrigid.cc eval/capture.cc eval/mesh_io.cc
   PUBLIC_LINK_LIBS kinsim_sim kinsim_algorithms kinsim_fusion kinsim_metrics kinsim_reports opencv_core
   PRIVATE_LINK_LIBS yaml-cpp nlohmann_json::nlohmann_json TBB::tbb opencv_imgproc opencv_imgcodecs kinsim_open3d_reference)
 target_compile_definitions(kinsim_harness PRIVATE

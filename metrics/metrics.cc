@@ -548,4 +548,65 @@ Eigen::Vector3f ClosestOnTriangle(const Eigen::Vector3f& p, const Eigen::Vector3
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+namespace {
+
+/// The boundary pixels of a mask: in it, with a 4-neighbour outside it or on the image border.
+std::vector<uint8_t> Boundary(const std::vector<uint8_t>& m, int w, int h) {
+  std::vector<uint8_t> b(m.size(), 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const size_t i = static_cast<size_t>(v) * w + u;
+      if (!m[i]) continue;
+      b[i] = u == 0 || v == 0 || u == w - 1 || v == h - 1 || !m[i - 1] || !m[i + 1] || !m[i - w] || !m[i + w];
+    }
+  return b;
+}
+
+/// The share of `a`'s set pixels within `tol` px (Euclidean) of one of `b`'s; 1 when a is empty.
+double WithinOf(const std::vector<uint8_t>& a, const std::vector<uint8_t>& b, int w, int h, double tol) {
+  const int r = static_cast<int>(std::floor(tol));
+  long n = 0, hit = 0;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      if (!a[static_cast<size_t>(v) * w + u]) continue;
+      ++n;
+      bool near = false;
+      for (int dv = -r; dv <= r && !near; ++dv)
+        for (int du = -r; du <= r && !near; ++du) {
+          const int x = u + du, y = v + dv;
+          near = x >= 0 && y >= 0 && x < w && y < h && du * du + dv * dv <= tol * tol && b[static_cast<size_t>(y) * w + x];
+        }
+      hit += near;
+    }
+  return n ? double(hit) / n : 1.0;
+}
+
+}  // namespace
+
+MaskResult ScoreMask(const std::vector<uint8_t>& truth, const std::vector<uint8_t>& found, int width, int height,
+                     double tolerance_px) {
+  KINSIM_DEMAND(truth.size() == found.size() && truth.size() == static_cast<size_t>(width) * height);
+  long t = 0, f = 0, both = 0;
+  for (size_t i = 0; i < truth.size(); ++i) t += truth[i] != 0, f += found[i] != 0, both += truth[i] && found[i];
+  MaskResult r;
+  const long uni = t + f - both;
+  r.iou = uni ? double(both) / uni : 1.0;
+  const std::vector<uint8_t> bt = Boundary(truth, width, height), bf = Boundary(found, width, height);
+  const bool none_t = std::none_of(bt.begin(), bt.end(), [](uint8_t x) { return x; });
+  const bool none_f = std::none_of(bf.begin(), bf.end(), [](uint8_t x) { return x; });
+  if (none_t && none_f) {
+    r.boundary_f = 1;
+  } else if (none_t || none_f) {
+    r.boundary_f = 0;
+  } else {
+    const double p = WithinOf(bf, bt, width, height, tolerance_px), rec = WithinOf(bt, bf, width, height, tolerance_px);
+    r.boundary_f = p + rec > 0 ? 2 * p * rec / (p + rec) : 0;
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.over = t ? double(f - both) / t : nan;
+  r.under = t ? double(t - both) / t : nan;
+  r.area_error = t ? double(f - t) / t : nan;
+  return r;
+}
+
 }  // namespace kinsim::metrics

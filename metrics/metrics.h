@@ -2,6 +2,7 @@
 /// Scoring functions of METRICS.md: results against ground truth, nothing else. Keys and
 /// directions of every metric the reports use are in MetricDirection().
 
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <utility>
@@ -45,6 +46,23 @@ SegmentationResult ScoreSegmentation(const std::vector<int>& gt,
                                      int num_gt,
                                      const std::vector<int>& found,
                                      int num_found);
+
+// ---------------------------------------------------------------- one object's mask (seed 002)
+
+/// A found mask against the true one (same size, nonzero = in): IoU, the boundary F-measure of
+/// the DAVIS benchmark (Perazzi et al. 2016: boundary pixels, those with a 4-neighbour outside
+/// the mask or on the image border, matched within `tolerance_px`; F = 2PR / (P + R), 1 when
+/// both boundaries are empty), and the seed-002 paper's area error (template area - real area)
+/// / real area, split into its over-segmentation (found outside the truth) and
+/// under-segmentation (truth not found) shares, both over the real area.
+struct MaskResult {
+  double iou = 0;
+  double boundary_f = 0;
+  double area_error = 0;  // signed: over - under
+  double over = 0, under = 0;
+};
+MaskResult ScoreMask(const std::vector<uint8_t>& truth, const std::vector<uint8_t>& found, int width, int height,
+                     double tolerance_px);
 
 // ---------------------------------------------------------------- pose
 

@@ -148,6 +148,9 @@ json ObjectsJson(const Scenario& s) {
                        {"diameter_m", o.mesh->Diameter()},
                        {"triangles", o.mesh->TriangleCount()},
                        {"ir_reflectance", o.material.ir_reflectance}});
+    if (o.identity != o.name) objects.back()["identity"] = o.identity;
+    if (o.material.skin) objects.back()["skin"] = true;
+    if (o.parent >= 0) objects.back()["parent"] = s.objects[static_cast<size_t>(o.parent)].name;
   }
   return objects;
 }
@@ -220,6 +223,7 @@ std::vector<std::string> ExpectedFiles(const Scenario& s, int frames, bool rgb) 
       if (rgb) {
         files.push_back(dir + "rgb/" + FrameName(f, "png"));
         files.push_back(dir + "rgb_labels/" + FrameName(f, "png"));
+        if (s.HasSkin()) files.push_back(dir + "rgb_skin/" + FrameName(f, "png"));
       }
       files.push_back(dir + "gt/" + FrameName(f, "json"));
     }
@@ -337,11 +341,12 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
 
   fs::create_directories(options.out, ec);
   if (ec) throw RuntimeError(options.out.string() + ": cannot create directory: " + ec.message());
-  static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "gt", "interference", "ir"};
+  static const char* kDirs[] = {"depth", "depth_ideal", "rgb", "labels", "rgb_labels", "rgb_skin", "gt", "interference", "ir"};
   for (const SensorSpec& s : scenario.sensors)
     for (const char* d : kDirs) {
       const std::string name = d;
-      if (!options.sim.render_rgb && (name == "rgb" || name == "rgb_labels")) continue;
+      if (!options.sim.render_rgb && (name == "rgb" || name == "rgb_labels" || name == "rgb_skin")) continue;
+      if (name == "rgb_skin" && !scenario.HasSkin()) continue;
       if (name == "interference" && !WritesInterference(scenario, s)) continue;
       if (name == "ir" && s.noise != "speckle") continue;
       fs::create_directories(options.out / s.name / d, ec);
@@ -381,6 +386,8 @@ RenderSummary RenderDataset(const Scenario& scenario, const RenderOptions& optio
       if (options.sim.render_rgb) {
         jobs.emplace_back(dir / "rgb" / FrameName(f, "png"), [&sf] { return EncodeRgbPng(sf.rgb.rgb); });
         jobs.emplace_back(dir / "rgb_labels" / FrameName(f, "png"), [&sf] { return EncodeLabelPng(sf.rgb.label); });
+        if (!sf.rgb.skin.empty())
+          jobs.emplace_back(dir / "rgb_skin" / FrameName(f, "png"), [&sf] { return EncodeMaskPng(sf.rgb.skin); });
       }
       json objects = json::array();
       for (size_t o = 0; o < scenario.objects.size(); ++o) {

@@ -10,6 +10,7 @@
 ///   DIR/<sensor>/rgb/NNNNNN.png           8-bit colour from the RGB camera
 ///   DIR/<sensor>/labels/NNNNNN.png        uint16 instance id per depth pixel, 0 = none
 ///   DIR/<sensor>/rgb_labels/NNNNNN.png    uint16 instance id per RGB pixel, 0 = none
+///   DIR/<sensor>/rgb_skin/NNNNNN.png      (a scenario with skin) 255 where the RGB pixel is skin
 ///   DIR/<sensor>/gt/NNNNNN.json           time, camera poses, per object pose and visibility
 ///   DIR/<sensor>/interference/NNNNNN.png  (statistical, several sensors) 255 where other
 ///                                         projectors made the pixel drop out

@@ -264,10 +264,21 @@ const std::vector<std::string>& HumanClothesRegions() {
   return names;
 }
 
+namespace {
+// Per capsule (kCapsules' order), its region in HumanClothesRegions().
+constexpr int kRegion[kNumJoints] = {2, 1, 1, 0, 0, 1, 0, 0, 1, 0, 0, 2, 2, 3, 2, 2, 3};
+}  // namespace
+
+std::vector<uint8_t> HumanSkinVertices(const Skin& skin) {
+  KINSIM_DEMAND(skin.vertex_part.size() == 1);
+  std::vector<uint8_t> out;
+  out.reserve(skin.vertex_part[0].size());
+  for (const uint8_t part : skin.vertex_part[0]) out.push_back(kRegion[part] == 0 ? 1 : 0);
+  return out;
+}
+
 std::vector<Eigen::Vector3f> HumanVertexColors(const Skin& skin, const std::map<std::string, Eigen::Vector3f>& clothes,
                                                const Eigen::Vector3f& fallback) {
-  // Per capsule (kCapsules' order), its region in HumanClothesRegions().
-  constexpr int kRegion[kNumJoints] = {2, 1, 1, 0, 0, 1, 0, 0, 1, 0, 0, 2, 2, 3, 2, 2, 3};
   std::array<Eigen::Vector3f, 4> color;
   for (int r = 0; r < 4; ++r) {
     const auto it = clothes.find(HumanClothesRegions()[r]);

@@ -54,6 +54,10 @@ const std::vector<std::string>& HumanClothesRegions();
 std::vector<Eigen::Vector3f> HumanVertexColors(const Skin& skin, const std::map<std::string, Eigen::Vector3f>& clothes,
                                                const Eigen::Vector3f& fallback);
 
+/// Per vertex of the human's mesh (its one part), 1 where its body part is in the `skin` region
+/// (head, neck, forearms, hands), else 0: the ground truth's skin of a dressed human.
+std::vector<uint8_t> HumanSkinVertices(const Skin& skin);
+
 /// The human's skin and, in `mesh`, its mesh posed at time 0 (one part). Throws InputError naming
 /// an unknown pose or joint.
 Skin MakeHuman(const HumanSpec& spec, Mesh* mesh);

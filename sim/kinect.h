@@ -7,6 +7,7 @@
 /// to the IR camera; the projector sits at +baseline_m along its x axis, the RGB camera at
 /// rgb_offset_m along it, both with the IR camera's orientation.
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,6 +62,10 @@ struct KinectParams {
   double interference_alpha = 0.5;   // dropout probability 1 - exp(-alpha * I_other / I_own)
   double interference_noise_px = 0.05;  // extra disparity sigma per unit I_other / I_own, px
   double rgb_noise_sigma = 2.0 / 255.0;  // Gaussian RGB sensor noise, in [0, 1] units
+  // The colour camera's automatic gain: a scene dimmer than normal (light_level < 1) is lifted
+  // back by up to this factor, its noise with it; a brighter one is not darkened (the camera's
+  // shortest exposure), so it saturates (seed 002's H). 1 turns the gain off.
+  double rgb_max_gain = 4.0;
   // Colour samples per pixel along each axis (odd): each pixel the mean of s x s samples, as the
   // sensor integrates the light over its area; 1 samples its centre (edges then snap to the
   // pixel grid, and corner detection loses its sub-pixel accuracy). Labels stay the centre's.
@@ -77,6 +82,9 @@ struct KinectParams {
 
   /// Throws InputError naming the field and value when a value is out of range.
   void Check() const;
+
+  /// The colour camera's gain under a scene's light level: 1 / level within [1, rgb_max_gain].
+  double RgbGain(double light_level) const { return std::clamp(1.0 / light_level, 1.0, rgb_max_gain); }
 
   /// Disparity constant f*b in px*m: d = fb / z.
   double FocalBaseline() const { return depth.fx * baseline_m; }

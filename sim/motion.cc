@@ -99,4 +99,10 @@ double Swing::Sine(double t) const {
   return std::sin(2 * M_PI * frequency_hz * at + phase_deg * M_PI / 180);
 }
 
+Eigen::Isometry3d WorldFromObject(const Scenario& scenario, int o, double t) {
+  const ObjectSpec& object = scenario.objects[static_cast<size_t>(o)];
+  const Eigen::Isometry3d own = WorldFromObject(object, t);
+  return object.parent >= 0 ? WorldFromObject(scenario, object.parent, t) * own : own;
+}
+
 }  // namespace kinsim::sim

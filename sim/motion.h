@@ -8,8 +8,12 @@
 
 namespace kinsim::sim {
 
-/// world_from_object of `object` at time t (s).
+/// world_from_object of `object` at time t (s), its parent's frame taken for the world's: the
+/// pose of an object without a `parent`.
 Eigen::Isometry3d WorldFromObject(const ObjectSpec& object, double t);
+
+/// world_from_object of scenario.objects[o] at time t (s), through its chain of parents.
+Eigen::Isometry3d WorldFromObject(const Scenario& scenario, int o, double t);
 
 /// world_from_depth of `sensor` at time t (s): its pose, or its keyframes'.
 Eigen::Isometry3d WorldFromDepth(const SensorSpec& sensor, double t);

@@ -438,9 +438,9 @@ class StatisticalNoise final : public NoiseModel {
     });
   }
 
-  void ApplyRgb(Rng& rng, Image<Rgb8>* rgb) const override {
+  void ApplyRgb(Rng& rng, Image<Rgb8>* rgb, double gain) const override {
     const uint64_t key = rng();
-    const float sigma = static_cast<float>(c_.params.rgb_noise_sigma * 255.0);
+    const float sigma = static_cast<float>(c_.params.rgb_noise_sigma * gain * 255.0);
     if (sigma <= 0.f) return;
     const int w = rgb->width();
     ForRows(rgb->height(), [&](int v) {

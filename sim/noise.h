@@ -43,7 +43,7 @@ class NoiseModel {
   /// Writes the measured depth for the ideal render `ideal`, drawing only from `rng`.
   virtual void Apply(const DepthRender& ideal, Rng& rng, NoisyDepth* out) const = 0;
   /// Adds the colour camera's sensor noise to `rgb`; none by default.
-  virtual void ApplyRgb(Rng& rng, Image<Rgb8>* rgb) const {}
+  virtual void ApplyRgb(Rng& rng, Image<Rgb8>* rgb, double gain = 1.0) const {}
 };
 
 /// The registered noise model names.

@@ -55,7 +55,7 @@ class SpeckleNoise final : public NoiseModel {
     out->interference_dropout = Image<uint8_t>();
   }
 
-  void ApplyRgb(Rng& rng, Image<Rgb8>* rgb) const override {}
+  void ApplyRgb(Rng& rng, Image<Rgb8>* rgb, double gain) const override {}
 
  private:
   // The projector's dot pattern on its own pixel grid (the IR camera's intrinsics, widened so

@@ -246,7 +246,7 @@ struct RayScene::Impl {
     const int n = static_cast<int>(scenario.objects.size());
     moving.resize(n);
     for (int o = 0; o < n; ++o)
-      moving[o] = scenario.objects[o].motion.kind != Motion::Kind::kStatic || scenario.objects[o].skin != nullptr;
+      moving[o] = scenario.Moves(o);
     top = SceneHandle(rtcNewScene(device.get()));
     device.ThrowIfError("rtcNewScene");
     rtcSetSceneBuildQuality(top.get(), RTC_BUILD_QUALITY_MEDIUM);
@@ -274,7 +274,7 @@ struct RayScene::Impl {
       for (int o = 0; o < n; ++o) any_moving = any_moving || moving[o];
       if (any_moving) rtcSetSceneFlags(top.get(), RTC_SCENE_FLAG_DYNAMIC);
       for (int o = 0; o < n; ++o)
-        AddObjectGeometry(top.get(), o, WorldFromObject(scenario.objects[o], 0.0).cast<float>(),
+        AddObjectGeometry(top.get(), o, WorldFromObject(scenario, o, 0.0).cast<float>(),
                           moving[o] ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     }
   }
@@ -285,7 +285,11 @@ struct RayScene::Impl {
     for (int o = 0; o < n; ++o)
       if (scenario.objects[o].skin) PoseSkin(*scenario.objects[o].skin, t, &(*posed)[o]);
     poses->resize(n);
-    for (int o = 0; o < n; ++o) (*poses)[o] = WorldFromObject(scenario.objects[o], t);
+    for (int o = 0; o < n; ++o) {
+      const int parent = scenario.objects[o].parent;  // earlier than o, so already posed
+      (*poses)[o] = parent >= 0 ? (*poses)[parent] * WorldFromObject(scenario.objects[o], t)
+                                : WorldFromObject(scenario.objects[o], t);
+    }
     geometry_from_world.resize(n);
     for (int o = 0; o < n; ++o)
       geometry_from_world[o] = mode == MotionMode::kInstances ? (*poses)[o].inverse() : Eigen::Isometry3d::Identity();

@@ -45,6 +45,7 @@ class GlContext {
 
 struct GpuPart {
   GLuint vbo_pos = 0, vbo_nrm = 0, vbo_col = 0, vbo_uv = 0, ibo = 0, texture = 0;
+  GLuint vbo_label = 0;  // per-vertex label colours (label low, high byte, skin 255/0), when skin varies
   GLsizei index_count = 0;
   Eigen::Vector3f color;  // used when the part has no vertex colours
 };
@@ -68,8 +69,8 @@ struct RgbRenderer::Impl {
     }
     for (auto& object : parts)
       for (auto& p : object) {
-        GLuint buffers[] = {p.vbo_pos, p.vbo_nrm, p.vbo_col, p.vbo_uv, p.ibo};
-        glDeleteBuffers(5, buffers);
+        GLuint buffers[] = {p.vbo_pos, p.vbo_nrm, p.vbo_col, p.vbo_uv, p.ibo, p.vbo_label};
+        glDeleteBuffers(6, buffers);
         if (p.texture) glDeleteTextures(1, &p.texture);
       }
   }
@@ -85,10 +86,21 @@ struct RgbRenderer::Impl {
   }
 
   void Upload() {
-    for (const ObjectSpec& o : scenario.objects) {
+    for (size_t oi = 0; oi < scenario.objects.size(); ++oi) {
+      const ObjectSpec& o = scenario.objects[oi];
       std::vector<GpuPart> gpu;
-      for (const MeshPart& part : o.mesh->parts) {
+      for (size_t pi = 0; pi < o.mesh->parts.size(); ++pi) {
+        const MeshPart& part = o.mesh->parts[pi];
         GpuPart g;
+        if (pi < o.skin_vertices.size() && !o.skin_vertices[pi].empty()) {
+          const unsigned label = static_cast<unsigned>(oi + 1);
+          std::vector<uint8_t> colours;
+          colours.reserve(o.skin_vertices[pi].size() * 3);
+          for (const uint8_t skin : o.skin_vertices[pi])
+            colours.insert(colours.end(), {static_cast<uint8_t>(label & 0xFF), static_cast<uint8_t>((label >> 8) & 0xFF),
+                                           static_cast<uint8_t>(skin ? 255 : 0)});
+          g.vbo_label = Buffer(GL_ARRAY_BUFFER, colours);
+        }
         g.vbo_pos = Buffer(GL_ARRAY_BUFFER, part.positions);
         g.vbo_nrm = Buffer(GL_ARRAY_BUFFER, part.normals);
         g.vbo_col = Buffer(GL_ARRAY_BUFFER, part.colors);
@@ -136,19 +148,20 @@ struct RgbRenderer::Impl {
     if (glGetError() != GL_NO_ERROR) throw RuntimeError("OpenGL: updating skinned meshes failed");
   }
 
-  void SetLights(const Eigen::Matrix4d& view) {
+  void SetLights(const Eigen::Matrix4d& view, double exposure) {
     glEnable(GL_LIGHTING);
-    const float a = static_cast<float>(scenario.ambient);
-    const GLfloat ambient[] = {a, a, a, 1.f};
+    const double level = scenario.light_level * exposure;
+    const Eigen::Vector3f a = (scenario.ambient * level * scenario.ambient_color).cast<float>();
+    const GLfloat ambient[] = {a.x(), a.y(), a.z(), 1.f};
     glLightModelfv(GL_LIGHT_MODEL_AMBIENT, ambient);
     glLightModeli(GL_LIGHT_MODEL_TWO_SIDE, GL_TRUE);
     const GLfloat zero[] = {0, 0, 0, 1};
     for (int i = 0; i < 8; ++i) glDisable(GL_LIGHT0 + i);
-    auto set = [&](int i, const Eigen::Vector3d& toward_light, double intensity) {
-      const float s = static_cast<float>(intensity);
+    auto set = [&](int i, const Eigen::Vector3d& toward_light, double intensity, const Eigen::Vector3d& color) {
+      const Eigen::Vector3f c = (intensity * level * color).cast<float>();
       const GLfloat pos[] = {static_cast<float>(toward_light.x()), static_cast<float>(toward_light.y()),
                              static_cast<float>(toward_light.z()), 0.f};
-      const GLfloat diffuse[] = {s, s, s, 1.f};
+      const GLfloat diffuse[] = {c.x(), c.y(), c.z(), 1.f};
       glEnable(GL_LIGHT0 + i);
       glLightfv(GL_LIGHT0 + i, GL_POSITION, pos);
       glLightfv(GL_LIGHT0 + i, GL_DIFFUSE, diffuse);
@@ -158,11 +171,11 @@ struct RgbRenderer::Impl {
     glMatrixMode(GL_MODELVIEW);
     if (scenario.lights.empty()) {
       glLoadIdentity();  // a head light: from behind the camera along its axis
-      set(0, Eigen::Vector3d(0, 0, 1), 0.8);
+      set(0, Eigen::Vector3d(0, 0, 1), 0.8, Eigen::Vector3d::Ones());
     } else {
       glLoadMatrixd(view.data());
       for (size_t i = 0; i < scenario.lights.size(); ++i)
-        set(static_cast<int>(i), -scenario.lights[i].direction, scenario.lights[i].intensity);
+        set(static_cast<int>(i), -scenario.lights[i].direction, scenario.lights[i].intensity, scenario.lights[i].color);
     }
   }
 
@@ -173,13 +186,18 @@ struct RgbRenderer::Impl {
       glMatrixMode(GL_MODELVIEW);
       glLoadMatrixd(mv.data());
       const unsigned label = static_cast<unsigned>(o + 1);
+      const uint8_t skin = scenario.objects[o].material.skin ? 255 : 0;
       for (const GpuPart& p : parts[o]) {
         glBindBuffer(GL_ARRAY_BUFFER, p.vbo_pos);
         glVertexPointer(3, GL_FLOAT, 0, nullptr);
         const bool colours = !labels && p.vbo_col != 0;
         const bool textured = !labels && p.texture != 0;
-        if (labels) {
-          glColor3ub(label & 0xFF, (label >> 8) & 0xFF, 0);
+        if (labels && p.vbo_label != 0) {
+          glEnableClientState(GL_COLOR_ARRAY);
+          glBindBuffer(GL_ARRAY_BUFFER, p.vbo_label);
+          glColorPointer(3, GL_UNSIGNED_BYTE, 0, nullptr);
+        } else if (labels) {
+          glColor3ub(label & 0xFF, (label >> 8) & 0xFF, skin);
         } else {
           glEnableClientState(GL_NORMAL_ARRAY);
           glBindBuffer(GL_ARRAY_BUFFER, p.vbo_nrm);
@@ -217,7 +235,8 @@ struct RgbRenderer::Impl {
               const Eigen::Isometry3d& world_from_camera,
               const std::vector<Eigen::Isometry3d>& poses,
               RgbRender* out,
-              int s) {
+              int s,
+              double exposure) {
     KINSIM_DEMAND(poses.size() == parts.size() && s >= 1 && s % 2 == 1);
     // The sample grid: native pixel u spans samples s u .. s u + s - 1, its centre at s u + s / 2.
     const PinholeCamera k = native.Supersampled(s);
@@ -244,6 +263,9 @@ struct RgbRenderer::Impl {
       out->label = Image<uint16_t>(nw, nh);
       out->depth_m = Image<float>(nw, nh);
     }
+    const bool skin = scenario.HasSkin();
+    if (skin && (out->skin.width() != nw || out->skin.height() != nh)) out->skin = Image<uint8_t>(nw, nh);
+    if (!skin) out->skin = Image<uint8_t>();
     readback.resize(static_cast<size_t>(w) * h * 4);
     depth_readback.resize(static_cast<size_t>(w) * h);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -252,7 +274,7 @@ struct RgbRenderer::Impl {
     glClearColor(0.f, 0.f, 0.f, 1.f);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glShadeModel(GL_SMOOTH);
-    SetLights(view);
+    SetLights(view, exposure);
     Draw(poses, view, /*labels=*/false);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, readback.data());
     if (s == 1) {
@@ -290,10 +312,12 @@ struct RgbRenderer::Impl {
       const size_t src_row = static_cast<size_t>(h - 1 - (s * v + s / 2)) * w;
       uint16_t* lab = out->label.row(v);
       float* dep = out->depth_m.row(v);
+      uint8_t* sk = skin ? out->skin.row(v) : nullptr;
       for (int u = 0; u < nw; ++u) {
         const size_t at = src_row + s * u + s / 2;
         const uint8_t* px = readback.data() + at * 4;
         lab[u] = static_cast<uint16_t>(px[0] | (px[1] << 8));
+        if (sk) sk[u] = px[2] >= 128 ? 255 : 0;
         const double d = depth_readback[at];
         // Window depth d in [0, 1] back to eye-space z: z = b / (a - ndc), ndc = 2d - 1.
         dep[u] = d >= 1.0 ? 0.f : static_cast<float>(b / (a - (2.0 * d - 1.0)));
@@ -325,8 +349,9 @@ void RgbRenderer::Render(const PinholeCamera& k,
                          const Eigen::Isometry3d& world_from_camera,
                          const std::vector<Eigen::Isometry3d>& world_from_object,
                          RgbRender* out,
-                         int supersample) {
-  impl_->Render(k, world_from_camera, world_from_object, out, supersample);
+                         int supersample,
+                         double exposure) {
+  impl_->Render(k, world_from_camera, world_from_object, out, supersample, exposure);
 }
 
 }  // namespace kinsim::sim

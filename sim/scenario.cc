@@ -220,6 +220,14 @@ const std::vector<ParamField>& ParamFields() {
       {"fy", [](const Node& n, KinectParams* p) { p->depth.fy = n.Positive(); }},
       {"cx", [](const Node& n, KinectParams* p) { p->depth.cx = n.Double(); }},
       {"cy", [](const Node& n, KinectParams* p) { p->depth.cy = n.Double(); }},
+      // The colour camera at another resolution with the Kinect's horizontal field of view
+      // (128 x 128: seed 002's head); rgb_fx, rgb_cx, ... after it still override.
+      {"rgb_resolution", [](const Node& n, KinectParams* p) {
+         if (!n.IsSequence() || n.SequenceSize() != 2) n.Fail("expected [width, height]");
+         const int w = static_cast<int>(n.At(0).Integer(8, 8192)), h = static_cast<int>(n.At(1).Integer(8, 8192));
+         const double f = KinectParams().rgb.fx * w / KinectParams().rgb.width;
+         p->rgb = PinholeCamera{w, h, f, f, (w - 1) / 2.0, (h - 1) / 2.0};
+       }},
       {"rgb_width", [](const Node& n, KinectParams* p) { p->rgb.width = n.Integer(1, 8192); }},
       {"rgb_height", [](const Node& n, KinectParams* p) { p->rgb.height = n.Integer(1, 8192); }},
       {"rgb_fx", [](const Node& n, KinectParams* p) { p->rgb.fx = n.Positive(); }},
@@ -257,6 +265,7 @@ const std::vector<ParamField>& ParamFields() {
       {"interference_alpha", [](const Node& n, KinectParams* p) { p->interference_alpha = n.InRange(0, 100); }},
       {"interference_noise_px", [](const Node& n, KinectParams* p) { p->interference_noise_px = n.InRange(0, 10); }},
       {"rgb_noise_sigma", [](const Node& n, KinectParams* p) { p->rgb_noise_sigma = n.InRange(0, 1); }},
+      {"rgb_max_gain", [](const Node& n, KinectParams* p) { p->rgb_max_gain = n.InRange(1, 16); }},
       {"rgb_supersample", [](const Node& n, KinectParams* p) {
          p->rgb_supersample = static_cast<int>(n.Integer(1, 5));
          if (p->rgb_supersample % 2 == 0) n.Fail("expected an odd number of samples per pixel (1, 3 or 5)");
@@ -371,7 +380,7 @@ class Loader {
     Node top(root, "", &file_str_);
     if (!root.IsMap()) top.Fail("a scenario must be a YAML map");
     top.ExpectMap({"name", "description", "seed", "frames", "fps", "sensors", "objects", "lights",
-                   "ambient", "tasks", "random_poses", "template_capture", "depth_calibration", "version"});
+                   "ambient", "light_level", "waved_over", "tasks", "random_poses", "template_capture", "depth_calibration", "version"});
     Scenario s;
     s.file = file_;
     s.yaml = text;
@@ -383,7 +392,28 @@ class Loader {
     if (auto seed = top.Find("seed")) s.seed = seed->Unsigned();
     if (auto f = top.Find("frames")) s.frames = static_cast<int>(f->Integer(1, 10'000'000));
     if (auto f = top.Find("fps")) s.fps = f->InRange(0.1, 1000);
-    if (auto a = top.Find("ambient")) s.ambient = a->InRange(0, 1);
+    if (auto a = top.Find("ambient")) {
+      if (a->IsSequence()) {
+        Color(*a);  // checks the range
+        const Eigen::Vector3d c = a->Vec3();  // an RGB ambient: its brightest channel is the level
+        s.ambient = c.maxCoeff();
+        if (s.ambient > 0) s.ambient_color = c / c.maxCoeff();
+      } else {
+        s.ambient = a->InRange(0, 1);
+      }
+    }
+    if (auto l = top.Find("light_level")) {
+      const std::string level = l->yaml().IsScalar() ? l->yaml().Scalar() : "";
+      if (level == "high" || level == "normal" || level == "low") {
+        s.light_level = level == "high" ? 2.0 : level == "low" ? 0.3 : 1.0;
+      } else {
+        double v = 0;
+        if (!l->yaml().IsScalar() || !YAML::convert<double>::decode(l->yaml(), v))
+          l->Fail("expected high, normal, low or a factor in [0.01, 10]");
+        s.light_level = l->InRange(0.01, 10);
+      }
+      s.light_level_name = level;
+    }
     if (auto t = top.Find("tasks")) {
       if (t->SequenceSize() == 0) t->Fail("list at least one task, or leave the key out");
       for (size_t i = 0; i < t->SequenceSize(); ++i) {
@@ -409,29 +439,51 @@ class Loader {
     for (size_t i = 0; i < sensors.SequenceSize(); ++i) s.sensors.push_back(ParseSensor(sensors.At(i)));
 
     if (auto objects = top.Find("objects"))
-      for (size_t i = 0; i < objects->SequenceSize(); ++i)
+      for (size_t i = 0; i < objects->SequenceSize(); ++i) {
         s.objects.push_back(ParseObject(objects->At(i)));
+        if (auto p = objects->At(i).Find("parent")) {
+          const std::string parent = p->String();
+          for (size_t j = 0; j < i; ++j)
+            if (s.objects[j].name == parent) s.objects[i].parent = static_cast<int>(j);
+          if (s.objects[i].parent < 0) {
+            for (size_t j = i; j < objects->SequenceSize(); ++j)
+              if (objects->At(j).Has("name") && objects->At(j).yaml()["name"].as<std::string>("") == parent)
+                p->Fail("the parent must come before its child in objects");
+            p->Fail("no object of that name");
+          }
+          if (s.objects[i].shape.kind == ShapeSpec::Kind::kPlane) p->Fail("a plane cannot have a parent");
+          if (s.objects[i].motion.kind == Motion::Kind::kBallistic)
+            p->Fail("a ballistic object falls in the world's frame and cannot have a parent");
+        }
+      }
     if (s.objects.size() > 65535) top.Fail("at most 65535 objects fit 16-bit labels");
 
     if (auto lights = top.Find("lights"))
       for (size_t i = 0; i < lights->SequenceSize(); ++i) {
         const Node l = lights->At(i);
-        l.ExpectMap({"direction", "intensity"});
+        l.ExpectMap({"direction", "intensity", "color"});
         Light light;
         const Node dir = l.Get("direction");
         light.direction = dir.Vec3();
         if (light.direction.norm() < 1e-9) dir.Fail("a light direction must not be zero");
         light.direction.normalize();
         if (auto in = l.Find("intensity")) light.intensity = in->InRange(0, 10);
+        if (auto col = l.Find("color")) light.color = Color(*col).cast<double>();
         s.lights.push_back(light);
       }
     if (s.lights.size() > 8) top.Get("lights").Fail("at most 8 lights");
+
+    if (auto w = top.Find("waved_over")) {
+      s.waved_over = w->String();
+      if (std::none_of(s.objects.begin(), s.objects.end(), [&](const ObjectSpec& o) { return o.identity == s.waved_over; }))
+        w->Fail("no object has that identity");
+    }
 
     CheckUnique(top, "sensors", [&](size_t i) { return s.sensors[i].name; }, s.sensors.size());
     CheckUnique(top, "objects", [&](size_t i) { return s.objects[i].name; }, s.objects.size());
     for (size_t i = 0; i < s.sensors.size(); ++i)
       for (size_t j = 0; j < s.objects.size(); ++j)
-        if (s.objects[j].motion.kind == Motion::Kind::kStatic &&
+        if (!s.Moves(static_cast<int>(j)) && s.objects[j].parent < 0 &&
             Contains(s.objects[j], s.sensors[i].world_from_depth.translation())) {
           const Node pose = sensors.At(i).Get("pose");
           (pose.Has("position") ? pose.Get("position") : pose)
@@ -505,11 +557,16 @@ class Loader {
   }
 
   ObjectSpec ParseObject(const Node& n) {
-    n.ExpectMap({"name", "class", "shape", "pose", "material", "motion", "template"});
+    n.ExpectMap({"name", "class", "shape", "pose", "material", "motion", "template", "parent", "identity"});
     ObjectSpec o;
     const Node name = n.Get("name");
     o.name = name.String();
     CheckName(name, o.name);
+    o.identity = o.name;
+    if (auto id = n.Find("identity")) {
+      o.identity = id->String();
+      CheckName(*id, o.identity);
+    }
     const Node cls = n.Get("class");
     const std::string c = cls.String();
     if (c == "background") o.object_class = ObjectClass::kBackground;
@@ -520,18 +577,20 @@ class Loader {
     ParseShape(n.Get("shape"), &o);
     if (auto p = n.Find("pose")) o.pose = ParsePose(*p);
     if (auto m = n.Find("material")) {
-      m->ExpectMap({"color", "ir_reflectance"});
+      m->ExpectMap({"color", "ir_reflectance", "skin"});
       if (auto col = m->Find("color")) {
         o.material.color = Color(*col);
         o.material.color_given = true;
       }
       if (auto ir = m->Find("ir_reflectance")) o.material.ir_reflectance = static_cast<float>(ir->InRange(0, 1));
+      if (auto sk = m->Find("skin")) o.material.skin = sk->Bool();
     }
     if (auto t = n.Find("template")) o.is_template = t->Bool();
     if (o.shape.kind == ShapeSpec::Kind::kHuman && !o.shape.human.clothes.empty()) {
       auto mesh = std::make_shared<Mesh>(*o.mesh);
       mesh->parts[0].colors = HumanVertexColors(*o.skin, o.shape.human.clothes, o.material.color);
       o.mesh = std::move(mesh);
+      o.skin_vertices = {HumanSkinVertices(*o.skin)};
     }
     float lowest = 0;
     if (o.mesh->exact_sphere_radius) {
@@ -815,6 +874,18 @@ uint16_t Scenario::LabelOf(const std::string& object_name) const {
   for (size_t i = 0; i < objects.size(); ++i)
     if (objects[i].name == object_name) return static_cast<uint16_t>(i + 1);
   return 0;
+}
+
+bool Scenario::HasSkin() const {
+  for (const ObjectSpec& o : objects)
+    if (o.material.skin || !o.skin_vertices.empty()) return true;
+  return false;
+}
+
+bool Scenario::Moves(int o) const {
+  const ObjectSpec& object = objects[static_cast<size_t>(o)];
+  return object.motion.kind != Motion::Kind::kStatic || object.skin != nullptr ||
+         (object.parent >= 0 && Moves(object.parent));
 }
 
 Scenario ParseScenario(const std::string& yaml, const fs::path& file, const LoadOptions& options) {

@@ -25,6 +25,10 @@ struct Material {
   Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  // diffuse RGB in [0, 1]
   bool color_given = false;                 // set when the scenario names a colour
   float ir_reflectance = 0.8f;              // IR albedo in [0, 1]
+  /// Ground truth: the object's pixels are skin in the colour camera's skin mask (a face, a
+  /// hand, or a sofa the skin detectors must not take for one is `skin: false` whatever its colour).
+  /// A human with `clothes` is skin where its `skin` region is, whatever this says.
+  bool skin = false;
 };
 
 struct ShapeSpec {
@@ -82,13 +86,23 @@ struct Motion {
 
 struct ObjectSpec {
   std::string name;
+  /// What the object is, the same across scenes (`identity: big_sofa`): the label a person
+  /// teaching a robot gives it (seed 002's recognition). Defaults to the name.
+  std::string identity;
   ObjectClass object_class = ObjectClass::kBackground;
   ShapeSpec shape;
   std::shared_ptr<const Mesh> mesh;  // object frame; a skinned object's as posed at t = 0
   std::shared_ptr<const Skin> skin;  // skinned and human shapes: how the mesh deforms; else null
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();  // world_from_object when static
   Material material;
+  /// Per mesh part, per vertex, whether it is skin in the ground truth (a dressed human's `skin`
+  /// region); empty: every vertex is `material.skin`.
+  std::vector<std::vector<uint8_t>> skin_vertices;
   Motion motion;
+  /// `parent: <object>`: the index of an earlier object whose frame this one's pose and motion
+  /// are given in (world_from_object = the parent's world_from_object x its own), -1 for none.
+  /// A chain of them makes joints: an upper arm, a forearm and a hand each swinging from the last.
+  int parent = -1;
   bool is_template = false;
   /// Height of the object's origin above its lowest point under `pose`'s rotation (m);
   /// ballistic bounces happen when the lowest point reaches the floor.
@@ -130,6 +144,7 @@ struct SensorSpec {
 struct Light {
   Eigen::Vector3d direction{0, 0, -1};  // direction the light travels, world frame, unit
   double intensity = 0.8;               // >= 0
+  Eigen::Vector3d color = Eigen::Vector3d::Ones();  // RGB tint in [0, 1], multiplies the intensity
 };
 
 struct Scenario {
@@ -142,6 +157,14 @@ struct Scenario {
   std::vector<ObjectSpec> objects;  // label of objects[i] is i + 1
   std::vector<Light> lights;        // empty: a head light along each camera's axis
   double ambient = 0.3;             // ambient light in [0, 1]
+  Eigen::Vector3d ambient_color = Eigen::Vector3d::Ones();  // its RGB tint in [0, 1]
+  /// `light_level: high | normal | low | <factor>`: every light and the ambient scaled by it (the
+  /// seed-002 paper's H and L: 2 saturates bright surfaces, 0.3 is a dim room), 1 for normal.
+  double light_level = 1.0;
+  std::string light_level_name = "normal";  // high, normal, low, or the factor as written
+  /// `waved_over: <identity>`: the object a person shows by waving over it (seed 002's
+  /// figure-ground truth: every object of that identity), empty for none.
+  std::string waved_over;
   /// The tasks the harness scores here (empty: every task it has ground truth for).
   std::vector<std::string> tasks;
   /// Registration: new random poses per template object, scored besides the scene's objects.
@@ -160,6 +183,10 @@ struct Scenario {
 
   /// The instance label of an object name, or 0 when there is none.
   uint16_t LabelOf(const std::string& object_name) const;
+  /// Whether any object has skin in the ground truth (then frames carry a skin mask).
+  bool HasSkin() const;
+  /// Whether object o moves: its own motion, its skinning, or a moving parent's.
+  bool Moves(int o) const;
 };
 
 struct LoadOptions {

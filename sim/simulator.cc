@@ -65,11 +65,12 @@ void Simulator::Render(int index, uint64_t seed, FrameTruth* truth, std::vector<
     CountLabels(f.ideal.label, &f.ideal.depth_m, &f.visible_pixels);
     f.visible_pixels_rgb.assign(n_objects, 0);
     if (rgb_) {
+      const double gain = sensor.params.RgbGain(scenario_.light_level);
       rgb_->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth),
-                   truth->world_from_object, &f.rgb, sensor.params.rgb_supersample);
+                   truth->world_from_object, &f.rgb, sensor.params.rgb_supersample, gain);
       CountLabels(f.rgb.label, nullptr, &f.visible_pixels_rgb);
       f.rgb_ideal = f.rgb.rgb;
-      noise_[s]->ApplyRgb(rng, &f.rgb.rgb);
+      noise_[s]->ApplyRgb(rng, &f.rgb.rgb, gain);
     }
   }
 }

@@ -13,6 +13,9 @@
 #include "algorithms/calib/calib.h"
 #include "algorithms/capture/capture.h"
 #include "algorithms/colorseg/colorseg.h"
+#include "algorithms/figureground/figureground.h"
+#include "algorithms/periodicity/periodicity.h"
+#include "algorithms/skin/skin.h"
 #include "algorithms/dynamic/dynamic.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/track/kalman.h"
@@ -93,6 +96,37 @@ Template CrateTemplate() {
         }
   crate.diameter_m = Diameter(crate.points);
   return crate;
+}
+
+/// `rgb`'s colours warmed towards skin by a multiplicative map (black stays black): the grey
+/// wall becomes skin-toned, the orange ball not.
+Image<Rgb8> Warm(const Image<Rgb8>& rgb) {
+  Image<Rgb8> warm = rgb;
+  for (size_t i = 0; i < warm.size(); ++i) {
+    const Rgb8 c = warm.data()[i];
+    warm.data()[i] = Rgb8{static_cast<uint8_t>(std::min(255, (c.r * 9 + c.g * 3) / 10)), static_cast<uint8_t>(c.g * 3 / 5),
+                          static_cast<uint8_t>(c.b / 2)};
+  }
+  return warm;
+}
+
+/// 48 frames at 30 fps from `frames` in turn, warmed towards skin and, but the first (still),
+/// shaken sideways by 3 sin(2 pi 2 t) px: a waving skin-toned scene (blank frames stay blank).
+std::vector<RgbdFrame> ShakenFrames(const std::vector<RgbdFrame>& frames) {
+  std::vector<RgbdFrame> out;
+  for (int k = 0; k < 48 && !frames.empty(); ++k) {
+    RgbdFrame f = frames[k % frames.size()];
+    f.index = k;
+    f.time_s = k / 30.0;
+    if (!f.rgb.empty()) {
+      const Image<Rgb8> warm = Warm(f.rgb);
+      const int shift = k == 0 ? 0 : static_cast<int>(std::lround(3 * std::sin(2 * M_PI * 2 * k / 30.0)));
+      for (int v = 0; v < warm.height(); ++v)
+        for (int u = 0; u < warm.width(); ++u) f.rgb(u, v) = warm(std::clamp(u - shift, 0, warm.width() - 1), v);
+    }
+    out.push_back(std::move(f));
+  }
+  return out;
 }
 
 /// A task's conformance driver: runs a variant over frames through the task's interface and
@@ -211,6 +245,71 @@ const std::map<std::string, TaskDriver>& Drivers() {
           return out.str();
         },
         "0;0;"}},  // black frames match no orange
+      {"skin",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The frame's colours warmed towards skin (Warm). A trained variant learns from an
+          // image of such warm tones (skin) beside saturated primaries, whites and greys.
+          auto out = DigestStream();
+          auto a = r.MakeAs<SkinDetector>(info.name);
+          if (!a->TrainingScenario().empty()) {
+            Image<Rgb8> rgb(64, 64);
+            Image<uint8_t> skin(64, 64, 0);
+            for (int v = 0; v < 64; ++v)
+              for (int u = 0; u < 64; ++u) {
+                const int g = 40 + 3 * v;
+                if (u < 32) {
+                  rgb(u, v) = Rgb8{static_cast<uint8_t>(std::min(255, g * 6 / 5)), static_cast<uint8_t>(g * 3 / 5), static_cast<uint8_t>(g / 2)};
+                  skin(u, v) = 255;
+                } else {
+                  const int k = (u + v) % 4;
+                  rgb(u, v) = k == 0 ? Rgb8{static_cast<uint8_t>(g), 0, 0} : k == 1 ? Rgb8{0, static_cast<uint8_t>(g), 0}
+                            : k == 2 ? Rgb8{0, 0, static_cast<uint8_t>(g)} : Rgb8{static_cast<uint8_t>(g), static_cast<uint8_t>(g), static_cast<uint8_t>(g)};
+                }
+              }
+            a->Train({{&rgb, &skin}});
+          }
+          Image<uint8_t> mask;
+          for (const auto& f : frames) {
+            a->Detect(Warm(f.rgb), &mask);
+            long count = 0, moment = 0;
+            for (size_t i = 0; i < mask.size(); ++i)
+              if (mask.data()[i]) ++count, moment += static_cast<long>(i % 640);
+            out << count << ' ' << moment << ';';
+          }
+          return out.str();
+        },
+        "0 0;0 0;"}},  // black frames hold no skin
+      {"periodicity",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The frames shaken (ShakenFrames): blank frames have nothing to seed on.
+          auto out = DigestStream();
+          auto a = r.MakeAs<PeriodicityDetector>(info.name);
+          for (const RgbdFrame& f : ShakenFrames(frames)) {
+            const PeriodicityResult res = a->Frame(f);
+            if (res.points.empty()) continue;
+            int periodic = 0;
+            double hz = 0;
+            for (const auto& p : res.points) periodic += p.periodic, hz += p.frequency_hz;
+            out << f.index << ' ' << res.points.size() << ' ' << periodic << ' ' << hz << ';';
+          }
+          return out.str();
+        },
+        ""}},  // blank frames: no skin, no points
+      {"figureground",
+       {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
+          // The frames shaken (ShakenFrames), the first one still: the template's pixel count
+          // and its first pixel.
+          auto out = DigestStream();
+          auto a = r.MakeAs<FigureGround>(info.name);
+          for (const RgbdFrame& f : ShakenFrames(frames)) a->Frame(f);
+          const FigureGroundResult res = a->Result();
+          long count = 0, first = -1;
+          for (size_t i = 0; i < res.mask.size(); ++i)
+            if (res.mask.data()[i]) ++count, first = first < 0 ? static_cast<long>(i) : first;
+          out << count << ' ' << first << ' ' << res.seeds.size() << ';';
+          return out.str();
+        },
+        "0 -1 0;"}},  // blank frames: no arm, no template
       {"pose",
        {[](const Registry& r, const VariantInfo& info, const std::vector<RgbdFrame>& frames) {
           // The crate as a box model, searched around a rough guess of its pose.
@@ -404,6 +503,11 @@ TEST_P(Conformance, UnknownAndInvalidParametersAreInputErrors) {
       for (const auto& choice : spec.choices) EXPECT_NO_THROW(GlobalRegistry().Make(GetParam(), {{name, choice}})) << choice;
       continue;
     }
+    if (spec.type == "string") {  // a number, or text no option's grammar allows (names, OPTION=VALUE lists)
+      rejects(name, 1.0);
+      rejects(name, std::string("not a/valid value"));
+      continue;
+    }
     rejects(name, std::string("abc"));
     if (spec.range.bounded_below()) rejects(name, spec.range.lo - (spec.type == "integer" ? 1.0 : 1e-3 * std::max(1.0, std::abs(spec.range.lo))));
     if (spec.type == "integer") rejects(name, 0.5);
@@ -458,6 +562,159 @@ INSTANTIATE_TEST_SUITE_P(Registered, Conformance, ::testing::ValuesIn(AllVariant
 // A known regional bias e(u, v, z) = a(u) z^2 + b(v) z + c: captured on flat truths at
 // several depths, fitted per block and removed; at depths between the captures the residual
 // is a small fraction of the bias.
+// Skin rules on known colours: a light and a dark skin tone under daylight, against a blue
+// shirt, a green wall, white and black; the histogram model learns exactly the colours it was
+// shown (and nothing it was not), and a higher threshold never calls more pixels skin.
+TEST(Skin, RulesTellKnownSkinTonesFromOtherColours) {
+  const std::vector<Rgb8> skin = {{224, 172, 142}, {160, 100, 60}}, other = {{40, 60, 200}, {60, 160, 70}, {250, 250, 250}, {0, 0, 0}};
+  Image<Rgb8> img(static_cast<int>(skin.size() + other.size()), 1);
+  for (size_t i = 0; i < skin.size(); ++i) img.data()[i] = skin[i];
+  for (size_t i = 0; i < other.size(); ++i) img.data()[skin.size() + i] = other[i];
+  for (const char* name : {"skin.rgb_rule", "skin.ycrcb", "skin.hsv"}) {
+    Image<uint8_t> mask;
+    GlobalRegistry().MakeAs<SkinDetector>(name)->Detect(img, &mask);
+    ASSERT_EQ(mask.size(), img.size());
+    for (size_t i = 0; i < img.size(); ++i) EXPECT_EQ(mask.data()[i] != 0, i < skin.size()) << name << " colour " << i;
+  }
+  // Kovac et al.'s rule by hand: R 96 G 41 B 21 passes, R 95 does not (R > 95).
+  Image<Rgb8> edge(2, 1);
+  edge(0, 0) = Rgb8{96, 41, 21};
+  edge(1, 0) = Rgb8{95, 41, 21};
+  Image<uint8_t> mask;
+  GlobalRegistry().MakeAs<SkinDetector>("skin.rgb_rule")->Detect(edge, &mask);
+  EXPECT_EQ(mask(0, 0), 255);
+  EXPECT_EQ(mask(1, 0), 0);
+
+  // The histogram: 3 skin samples of one colour and 1 of it labelled not skin (ratio 3 / 1 over
+  // the priors), another colour only ever not skin, a third never seen.
+  Image<Rgb8> train(8, 1);
+  Image<uint8_t> label(8, 1, 0);
+  for (int u = 0; u < 4; ++u) train(u, 0) = Rgb8{200, 140, 110}, label(u, 0) = u < 3 ? 255 : 0;
+  for (int u = 4; u < 8; ++u) train(u, 0) = Rgb8{40, 60, 200};
+  Image<Rgb8> probe(3, 1);
+  probe(0, 0) = Rgb8{200, 140, 110};
+  probe(1, 0) = Rgb8{40, 60, 200};
+  probe(2, 0) = Rgb8{10, 250, 10};
+  // P(c | skin) = 1, P(c | other) = 1 / 5: the ratio is 5.
+  for (const auto& [theta, expect] : {std::pair{4.9, 255}, {5.0, 255}, {5.1, 0}}) {
+    auto h = GlobalRegistry().MakeAs<SkinDetector>("skin.histogram", {{"theta", theta}});
+    h->Train({{&train, &label}});
+    h->Detect(probe, &mask);
+    EXPECT_EQ(mask(0, 0), expect) << theta;
+    EXPECT_EQ(mask(1, 0), 0);
+    EXPECT_EQ(mask(2, 0), 0);  // unseen colours are not skin
+  }
+  EXPECT_THROW(GlobalRegistry().MakeAs<SkinDetector>("skin.histogram", {{"bins", 24.0}}), InputError);
+}
+
+// Periodicity of trajectories: a 2 Hz sine at 30 FPS (with a little noise, on a drift) is found
+// at 2.0 +- 0.1 Hz by both tests; white noise, a drift, and a random walk are not periodic; and
+// a sine only in the second half of the window is periodic in that half alone.
+TEST(Periodicity, ASineIsFoundAtItsFrequencyAndNoiseAndDriftAreNot) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0.f, 0.3f);
+  auto sine = [&](int n, double hz, int from = 0) {
+    std::vector<Eigen::Vector2f> t;
+    for (int i = 0; i < n; ++i) {
+      const double s = i >= from ? std::sin(2 * M_PI * hz * (i - from) / 30.0) : 0.0;
+      t.emplace_back(static_cast<float>(40 + 0.05 * i + 6 * s + noise(rng)), static_cast<float>(60 + 2 * s + noise(rng)));
+    }
+    return t;
+  };
+  for (const int method : {0, 1}) {
+    PeriodicityOptions o;
+    o.method = method;
+    for (const double hz : {1.0, 1.5, 2.0, 3.0}) {  // at least two cycles in the 64 frames
+      const PeriodicityTest t = TestTrajectory(sine(64, hz), 30, o);
+      EXPECT_TRUE(t.periodic) << method << " " << hz << " score " << t.score;
+      EXPECT_NEAR(t.frequency_hz, hz, 0.1) << method;
+    }
+    std::normal_distribution<float> jitter(0.f, 2.f);
+    std::vector<Eigen::Vector2f> white, drift, walk;
+    Eigen::Vector2f at(50, 50);
+    for (int i = 0; i < 64; ++i) {
+      white.emplace_back(50 + jitter(rng), 50 + jitter(rng));
+      drift.emplace_back(50 + 0.5f * i + noise(rng), 50 - 0.2f * i + noise(rng));
+      at += Eigen::Vector2f(jitter(rng), jitter(rng));
+      walk.push_back(at);
+    }
+    EXPECT_FALSE(TestTrajectory(white, 30, o).periodic) << method;
+    EXPECT_FALSE(TestTrajectory(drift, 30, o).periodic) << method;  // moves, but only by the trend
+    EXPECT_FALSE(TestTrajectory(walk, 30, o).periodic) << method;
+  }
+  // The sine starts halfway, after a random walk: the whole window is not periodic, its newest
+  // half is, at 2 Hz.
+  PeriodicityOptions o;
+  std::vector<Eigen::Vector2f> late = sine(64, 2.0, 32);
+  std::normal_distribution<float> step(0.f, 2.5f);
+  Eigen::Vector2f at = late[0];
+  for (int i = 0; i < 32; ++i) at += Eigen::Vector2f(step(rng), step(rng)), late[i] = at;
+  const Eigen::Vector2f offset = at - late[32];  // the swing starts where the walk ended
+  for (int i = 32; i < 64; ++i) late[i] += offset;
+  EXPECT_FALSE(TestTrajectory(late, 30, o).periodic);
+  const std::vector<Eigen::Vector2f> half(late.begin() + 32, late.end());
+  const PeriodicityTest t = TestTrajectory(half, 30, o);
+  EXPECT_TRUE(t.periodic) << t.score;
+  EXPECT_NEAR(t.frequency_hz, 2.0, 0.1);
+}
+
+// The detector end to end on frames: a skin-coloured square on a grey background wanders for 32
+// frames, then swings at 2 Hz; after 64 frames the seed's test finds nothing periodic over the
+// whole window and halves it: the square's points are periodic on the newest 32 frames.
+TEST(Periodicity, TheDetectorHalvesItsWindowToFindALateSwing) {
+  auto detector = GlobalRegistry().MakeAs<PeriodicityDetector>("periodicity.stft");
+  std::mt19937 rng(5);
+  std::normal_distribution<double> step(0, 2.5);
+  double x = 60, y = 60;
+  PeriodicityResult last;
+  for (int k = 0; k < 64; ++k) {
+    if (k < 32) x += step(rng), y += step(rng);
+    const double s = k >= 32 ? std::sin(2 * M_PI * 2 * (k - 32) / 30.0) : 0;
+    RgbdFrame f;
+    f.index = k;
+    f.time_s = k / 30.0;
+    f.rgb = Image<Rgb8>(128, 128, Rgb8{90, 110, 140});
+    for (int v = 0; v < 128; ++v)
+      for (int u = 0; u < 128; ++u)
+        if (std::abs(u - (x + 8 * s)) < 6 && std::abs(v - y) < 6) f.rgb(u, v) = Rgb8{220, 160, 130};
+    const PeriodicityResult r = detector->Frame(f);
+    if (!r.points.empty()) last = r;
+    if (k == 63) {
+      ASSERT_FALSE(r.points.empty());
+    }
+  }
+  int periodic = 0;
+  for (const auto& p : last.points) {
+    EXPECT_EQ(p.window_frames, 32);
+    if (!p.periodic) continue;
+    ++periodic;
+    EXPECT_NEAR(p.frequency_hz, 2.0, 0.15);
+  }
+  EXPECT_GT(periodic, static_cast<int>(last.points.size()) / 2);
+}
+
+// The seed's fill: a label image of three regions (left, middle, right) and a path through the
+// left and the middle gives exactly their union; a region with fewer seeds than asked, or
+// larger than allowed, stays out; a label split in two places is two regions.
+TEST(FigureGroundFill, APathThroughTwoOfThreeRegionsGivesExactlyTheirUnion) {
+  const int w = 30, h = 10;
+  std::vector<int> labels(w * h);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) labels[v * w + u] = u < 10 ? 1 : u < 20 ? 2 : 3;
+  std::vector<Eigen::Vector2f> path;
+  for (int u = 2; u <= 17; ++u) path.emplace_back(static_cast<float>(u), 5.f);  // 8 in left, 8 in middle
+  const Image<uint8_t> mask = FillRegions(labels, w, h, path, 1);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) EXPECT_EQ(mask(u, v), u < 20 ? 255 : 0) << u << "," << v;
+  const Image<uint8_t> strict = FillRegions(labels, w, h, path, 9);  // neither holds 9 seeds
+  EXPECT_TRUE(std::all_of(strict.data(), strict.data() + strict.size(), [](uint8_t x) { return x == 0; }));
+  const Image<uint8_t> small = FillRegions(labels, w, h, path, 1, 99);  // each region is 100 px
+  EXPECT_TRUE(std::all_of(small.data(), small.data() + small.size(), [](uint8_t x) { return x == 0; }));
+  for (int v = 0; v < h; ++v) labels[v * w + 25] = 1;  // label 1 again, apart from the left region
+  const Image<uint8_t> split = FillRegions(labels, w, h, path, 1);
+  for (int v = 0; v < h; ++v) EXPECT_EQ(split(25, v), 0);
+}
+
 TEST(BucketGrid, FindsTheSameNearestPointAsBruteForce) {
   // 3000 points on a box's surface and 2000 queries around it, some far off the grid: the
   // grid's answer is the brute-force nearest within the limit, or none when none is.

@@ -1050,7 +1050,9 @@ TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
   // A scene with ground truth for every task: planes, a template crate (objects, register,
   // pose, colour, pipeline) and a ball in flight (dynamic, track); 2 random poses so that the
   // random_* keys are written too; a calibrated device (calib); a person (nonrigid, capture); every task
-  // listed (fusion and nonrigid are scored only where a scenario asks for them).
+  // listed (fusion and nonrigid are scored only where a scenario asks for them); the person's
+  // clothes give it skin (skin), a swinging flag periodicity, and the crate is waved over
+  // (figureground).
   TempDir dir;
   std::string scene = CornerScenario("all", "statistical", 3);
   scene.replace(scene.find("{name: crate, class: stationary,"), 32, "{name: crate, class: stationary, template: true,");
@@ -1058,16 +1060,18 @@ TEST(TaskSpecs, EveryKeyARunWritesIsListedWithItsSpec) {
                                   "  - {name: ball, class: dynamic, shape: {sphere: {radius: 0.11}}, material: {color: "
                                   "[1.0, 0.35, 0.0]}, motion: {ballistic: {position: [-0.3, 2.0, 1.2], velocity: [0.3, "
                                   "0, 0]}}}\n  - {name: person, class: human, shape: {human: {height: 1.6, keyframes: [{t: 0, "
-                                  "pose: open}, {t: 0.1, pose: fold_arms}]}}, pose: {position: [-0.7, 2.3, 0]}}\n"
-                                  "random_poses: 2\ndepth_calibration: global_linear\n"
-                                  "tasks: [planes, objects, dynamic, track, register, pose, colorseg, pipeline, calib, fusion, prescan, "
+                                  "pose: open}, {t: 0.1, pose: fold_arms}], clothes: {skin: [0.8, 0.6, 0.5]}}}, pose: {position: [-0.7, 2.3, 0]}}\n"
+                                  "  - {name: flag, class: dynamic, identity: flag, shape: {box: {size: [0.1, 0.02, 0.2]}}, pose: {position: [0.6, 2.5, 1.6]}, "
+                                  "material: {color: [0.8, 0.6, 0.5], skin: true}, motion: {oscillate: [{axis: [0, 1, 0], amplitude_deg: 20, frequency_hz: 2}]}}\n"
+                                  "random_poses: 2\ndepth_calibration: global_linear\nwaved_over: crate\n"
+                                  "tasks: [planes, objects, dynamic, track, register, pose, colorseg, skin, periodicity, figureground, pipeline, calib, fusion, prescan, "
                                   "nonrigid, capture]\n");
   // One fast variant per task is enough to see its keys (a task's variants share its evaluator;
   // pose at 3 DOF writes the most).
   const std::map<std::string, std::string> variant_of = {
       {"planes", "planes.ransac"},     {"objects", "objects.euclidean"}, {"dynamic", "dynamic.framediff"},
       {"track", "track.meanshift"},    {"register", "register.upright_icp"}, {"pose", "pose.icp.3dof"},
-      {"colorseg", "colorseg.lab76"}, {"pipeline", "pipeline.envcap.best"}, {"calib", "calib.regional_quadratic"},
+      {"colorseg", "colorseg.lab76"}, {"skin", "skin.hsv"},             {"periodicity", "periodicity.stft"}, {"figureground", "figureground.arm_wave"}, {"pipeline", "pipeline.envcap.best"}, {"calib", "calib.regional_quadratic"},
       {"fusion", "fusion.tsdf"},       {"prescan", "prescan.room"},          {"nonrigid", "nonrigid.unified"},
       {"capture", "capture.dou_fuchs"}};
   std::vector<std::string> globs;

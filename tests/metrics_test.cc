@@ -370,5 +370,39 @@ TEST(MeshScore, SamplesBeyondTheEdgeAndTurnedNormals) {
   EXPECT_TRUE(std::isnan(metrics::MeshDistances({}, {}, truth).normal_consistency));
 }
 
+// One object's mask: identical masks score IoU 1 and boundary F 1; a 10 x 10 square shifted
+// 2 px sideways, at a 1 px tolerance: of its 36 boundary pixels the 9 of its top row and the 9
+// of its bottom row on (or 1 px from) the truth's, and the two of its left side next to those
+// rows, are matched: P = R = 20 / 36, F = 5 / 9; IoU 80 / 120;
+// 20 % over and 20 % under, area error 0. A mask twice the truth's area is +100 %.
+TEST(Mask, IouBoundaryFAndTheAreaErrorByHand) {
+  const int w = 30, h = 30;
+  auto square = [&](int x0, int y0, int side_x, int side_y) {
+    std::vector<uint8_t> m(w * h, 0);
+    for (int v = y0; v < y0 + side_y; ++v)
+      for (int u = x0; u < x0 + side_x; ++u) m[v * w + u] = 1;
+    return m;
+  };
+  const auto truth = square(5, 5, 10, 10);
+  using metrics::MaskResult;
+  using metrics::ScoreMask;
+  const MaskResult same = ScoreMask(truth, truth, w, h, 1.0);
+  EXPECT_DOUBLE_EQ(same.iou, 1);
+  EXPECT_DOUBLE_EQ(same.boundary_f, 1);
+  EXPECT_DOUBLE_EQ(same.area_error, 0);
+  const MaskResult shifted = ScoreMask(truth, square(7, 5, 10, 10), w, h, 1.0);
+  EXPECT_DOUBLE_EQ(shifted.boundary_f, 20.0 / 36.0);
+  EXPECT_DOUBLE_EQ(shifted.iou, 80.0 / 120.0);
+  EXPECT_DOUBLE_EQ(shifted.over, 0.2);
+  EXPECT_DOUBLE_EQ(shifted.under, 0.2);
+  EXPECT_DOUBLE_EQ(shifted.area_error, 0);
+  EXPECT_GT(ScoreMask(truth, square(7, 5, 10, 10), w, h, 2.0).boundary_f, 0.9);  // within 2 px: matched
+  const MaskResult twice = ScoreMask(truth, square(5, 5, 20, 10), w, h, 1.0);
+  EXPECT_DOUBLE_EQ(twice.area_error, 1.0);
+  EXPECT_DOUBLE_EQ(twice.over, 1.0);
+  EXPECT_DOUBLE_EQ(twice.under, 0.0);
+  EXPECT_DOUBLE_EQ(ScoreMask(truth, std::vector<uint8_t>(w * h, 0), w, h, 1.0).boundary_f, 0);
+}
+
 }  // namespace
 }  // namespace kinsim

@@ -114,6 +114,61 @@ TEST(Oscillate, SwingsInClosedFormAboutItsPivot) {
                InputError);
 }
 
+// Joints: an upper arm swings from the shoulder (its pivot) and a forearm, its child, swings
+// from the elbow in the upper arm's frame, so the hand's end is where the two rotations put it
+// in closed form; the child moves although its own motion is only its parent's; the depth
+// image sees the forearm where the chain puts it. A parent must come first and exist.
+TEST(Joints, AChildMovesInItsParentsFrame) {
+  const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
+      "  - name: upper\n    class: dynamic\n    shape: {box: {size: [0.08, 0.08, 0.3]}}\n    pose: {position: [0, 2, 1.3]}\n"
+      "    motion: {oscillate: [{axis: [0, 1, 0], pivot: [0, 0, 0.15], amplitude_deg: 40, frequency_hz: 1}]}\n"
+      "  - name: fore\n    class: dynamic\n    parent: upper\n    shape: {box: {size: [0.06, 0.06, 0.3]}}\n    pose: {position: [0, 0, -0.3]}\n"
+      "    motion: {oscillate: [{axis: [0, 1, 0], pivot: [0, 0, 0.15], amplitude_deg: 30, frequency_hz: 2}]}\n"
+      "  - name: hand\n    class: dynamic\n    parent: fore\n    shape: {sphere: {radius: 0.05}}\n    pose: {position: [0, 0, -0.2]}\n"));
+  ASSERT_EQ(s.objects[1].parent, 0);
+  ASSERT_EQ(s.objects[2].parent, 1);
+  EXPECT_TRUE(s.Moves(2));
+  for (const double t : {0.0, 0.125, 0.25, 0.4, 0.9}) {
+    const double a = 40 * M_PI / 180 * std::sin(2 * M_PI * t), b = 30 * M_PI / 180 * std::sin(4 * M_PI * t);
+    // Shoulder at (0, 2, 1.45); the elbow 0.3 m down the upper arm, the hand 0.35 m down the forearm.
+    const Eigen::Vector3d shoulder(0, 2, 1.45);
+    const Eigen::Vector3d elbow = shoulder + Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(0, 0, -0.3);
+    const Eigen::Vector3d hand = elbow + Eigen::AngleAxisd(a + b, Eigen::Vector3d::UnitY()) * Eigen::Vector3d(0, 0, -0.35);
+    EXPECT_TRUE(sim::WorldFromObject(s, 2, t).translation().isApprox(hand, 1e-12)) << t;
+    EXPECT_TRUE((sim::WorldFromObject(s, 1, t) * Eigen::Vector3d(0, 0, 0.15)).isApprox(elbow, 1e-12)) << t;
+  }
+  sim::Simulator simulator(s, sim::SimOptions{/*render_rgb=*/false});
+  sim::FrameTruth truth;
+  std::vector<sim::SensorFrame> frames;
+  for (const int f : {0, 4, 7, 12}) {
+    simulator.Render(f, s.seed, &truth, &frames);
+    for (int o = 0; o < 3; ++o)
+      EXPECT_TRUE(truth.world_from_object[o].isApprox(sim::WorldFromObject(s, o, f / 30.0), 1e-12)) << f << " " << o;
+    // The hand's centre pixel sees the hand's front surface.
+    const Eigen::Vector3d centre = truth.world_from_object[2].translation();
+    const auto& cam = s.sensors[0].params.depth;
+    const Eigen::Vector2d px = cam.Project(s.sensors[0].world_from_depth.inverse() * centre);
+    const int u = static_cast<int>(std::lround(px.x())), v = static_cast<int>(std::lround(px.y()));
+    EXPECT_EQ(frames[0].ideal.label(u, v), 3) << f;
+    EXPECT_NEAR(frames[0].ideal.depth_m(u, v), (s.sensors[0].world_from_depth.inverse() * centre).z() - 0.05, 0.003) << f;
+  }
+  const std::string child = "  - {name: b, class: dynamic, parent: PARENT, shape: {sphere: {radius: 0.1}}}\n";
+  auto with_parent = [&](const std::string& parent, bool parent_first) {
+    std::string c = child;
+    c.replace(c.find("PARENT"), 6, parent);
+    const std::string a = "  - {name: a, class: dynamic, shape: {sphere: {radius: 0.1}}, pose: {position: [0, 2, 1]}}\n";
+    return testing::OneSensorScenario(parent_first ? a + c : c + a);
+  };
+  EXPECT_NO_THROW(testing::Parse(with_parent("a", true)));
+  EXPECT_THROW(testing::Parse(with_parent("a", false)), InputError);
+  EXPECT_THROW(testing::Parse(with_parent("nobody", true)), InputError);
+  try {
+    testing::Parse(with_parent("a", false));
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("objects[0].parent: the parent must come before its child"), std::string::npos) << e.what();
+  }
+}
+
 TEST(MovingSensor, DepthAndTruthFollowItsKeyframes) {
   const sim::Scenario s = testing::Parse(testing::OneSensorScenario(
       testing::WallAt(2.0), "    motion: {keyframes: [{t: 0, position: [0, 0, 1]}, {t: 1, position: [0, 0.5, 1]}]}\n"));

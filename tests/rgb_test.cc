@@ -8,6 +8,7 @@
 
 #include "sim/raycaster.h"
 #include "sim/rgb_renderer.h"
+#include "sim/simulator.h"
 #include "tests/test_util.h"
 
 namespace kinsim {
@@ -141,6 +142,108 @@ TEST(RgbShading, MaterialVertexColourAndTextureShow) {
   EXPECT_LT(right.g, 10);
 }
 
+
+// Skin truth: an object with `material: {skin: true}` is skin on exactly its own pixels, a
+// skin-coloured one without it is not, and a dressed human is skin on its skin region only (its
+// face, above the shirt) while its shirt is not.
+TEST(SkinTruth, TheMaskIsTheSkinObjectsAndTheDressedHumansSkinRegion) {
+  const auto s = Parse(OneSensorScenario(
+      "  - {name: hand, class: dynamic, shape: {sphere: {radius: 0.2}}, pose: {position: [-0.5, 2.5, 1]}, material: {color: [0.8, 0.6, 0.5], skin: true}}\n"
+      "  - {name: sofa, class: stationary, shape: {box: {size: [0.4, 0.4, 0.4]}}, pose: {position: [0.5, 2.5, 1]}, material: {color: [0.8, 0.6, 0.5]}}\n"
+      "  - name: person\n    class: human\n    shape: {human: {height: 1.7, keyframes: [{t: 0, pose: stand}],\n"
+      "                    clothes: {skin: [0.8, 0.6, 0.5], shirt: [0.1, 0.2, 0.8]}}}\n"
+      "    pose: {position: [0, 4, -0.6], rotation: {rpy_deg: [0, 0, 180]}}\n"));
+  ASSERT_TRUE(s.HasSkin());
+  const Rendered r = RenderBoth(s);
+  ASSERT_EQ(r.rgb.skin.width(), r.rgb.label.width());
+  long hand = 0, hand_skin = 0, sofa = 0, sofa_skin = 0, person_skin = 0, shirt_skin = 0, shirt = 0, background_skin = 0;
+  for (int v = 0; v < r.rgb.label.height(); ++v)
+    for (int u = 0; u < r.rgb.label.width(); ++u) {
+      const uint16_t l = r.rgb.label(u, v);
+      const bool skin = r.rgb.skin(u, v) != 0;
+      const Rgb8 c = r.rgb.rgb(u, v);
+      if (l == 1) ++hand, hand_skin += skin;
+      if (l == 2) ++sofa, sofa_skin += skin;
+      if (l == 3) {
+        person_skin += skin;
+        if (c.b > 2 * c.r && c.b > 40) ++shirt, shirt_skin += skin;  // the blue shirt's pixels
+      }
+      if (l == 0) background_skin += skin;
+    }
+  EXPECT_GT(hand, 1000);
+  EXPECT_EQ(hand_skin, hand);
+  EXPECT_GT(sofa, 1000);
+  EXPECT_EQ(sofa_skin, 0);
+  EXPECT_EQ(background_skin, 0);
+  EXPECT_GT(shirt, 500);
+  EXPECT_LE(shirt_skin, shirt / 50);  // only where a boundary triangle takes its skin vertex's region
+  EXPECT_GT(person_skin, 200);        // face, neck, forearms, hands
+  // Without skin anywhere the mask is not rendered at all.
+  const auto plain = Parse(OneSensorScenario(testing::WallAt(2.0)));
+  EXPECT_FALSE(plain.HasSkin());
+  EXPECT_TRUE(RenderBoth(plain).rgb.skin.empty());
+}
+
+// Light level and colour: a grey wall under `light_level: high` is twice as bright as under
+// normal light until it saturates, under `low` 0.3 times; a red light leaves green and blue
+// to the ambient alone.
+TEST(RgbShading, LightLevelScalesAndLightColourTints) {
+  auto with = [](const std::string& level, const std::string& light) {
+    std::string extra = level.empty() ? "" : "light_level: " + level + "\n";
+    const auto s = Parse("name: t\nframes: 1\n" + extra + "lights: [{direction: [0, 1, 0], intensity: 0.5, color: " + light +
+                         "}]\nambient: 0.1\nsensors:\n  - {name: k0, noise: ideal, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}\n"
+                         "objects:\n  - {name: wall, class: background, shape: {box: {size: [40, 0.1, 30]}}, "
+                         "pose: {position: [0, 2.05, 1]}, material: {color: [0.4, 0.4, 0.4]}}\n");
+    return RenderBoth(s).rgb.rgb(320, 240);
+  };
+  const Rgb8 normal = with("", "[1, 1, 1]"), high = with("high", "[1, 1, 1]"), low = with("low", "[1, 1, 1]");
+  const double lit = 255 * 0.4 * (0.5 + 0.1);  // Lambert facing the light plus ambient
+  EXPECT_NEAR(normal.g, lit, 2);
+  EXPECT_NEAR(high.g, 2 * lit, 2);
+  EXPECT_NEAR(low.g, 0.3 * lit, 2);
+  EXPECT_EQ(with("8", "[1, 1, 1]").g, 255);  // saturated (8 x 153 > 255)
+  const Rgb8 red = with("", "[1, 0, 0]");
+  EXPECT_NEAR(red.r, lit, 2);
+  EXPECT_NEAR(red.g, 255 * 0.4 * 0.1, 2);
+}
+
+// The colour camera's gain: under `light_level: low` (0.3) a grey wall comes out as bright as
+// under normal light (gain 1 / 0.3 within rgb_max_gain 4) with its noise 3.33x; with the gain
+// off (rgb_max_gain: 1) it stays at 0.3 of it; under `high` nothing is darkened.
+TEST(RgbShading, TheCamerasGainLiftsALowLightAndItsNoise) {
+  auto frame = [](const std::string& level, const std::string& params) {
+    const auto s = Parse("name: t\nframes: 1\n" + (level.empty() ? std::string() : "light_level: " + level + "\n") +
+                         "lights: [{direction: [0, 1, 0], intensity: 0.5}]\nambient: 0.1\nsensors:\n"
+                         "  - {name: k0, noise: statistical, params: {" + params + "}, pose: {position: [0, 0, 1], look_at: [0, 3, 1]}}\n"
+                         "objects:\n  - {name: wall, class: background, shape: {box: {size: [40, 0.1, 30]}}, "
+                         "pose: {position: [0, 2.05, 1]}, material: {color: [0.4, 0.4, 0.4]}}\n");
+    sim::Simulator simulator(s);
+    sim::FrameTruth truth;
+    std::vector<sim::SensorFrame> frames;
+    simulator.Render(0, 7, &truth, &frames);
+    double mean = 0, var = 0;
+    const size_t n = frames[0].rgb.rgb.size();
+    for (size_t i = 0; i < n; ++i) {
+      const double ideal = frames[0].rgb_ideal.data()[i].g, noisy = frames[0].rgb.rgb.data()[i].g;
+      mean += ideal / n;
+      var += (noisy - ideal) * (noisy - ideal) / n;
+    }
+    return std::pair{mean, std::sqrt(var)};
+  };
+  const double lit = 255 * 0.4 * (0.5 + 0.1);
+  const auto [normal_mean, normal_sigma] = frame("", "");
+  const auto [low_mean, low_sigma] = frame("low", "");
+  const auto [off_mean, off_sigma] = frame("low", "rgb_max_gain: 1");
+  const auto [high_mean, high_sigma] = frame("high", "");
+  EXPECT_NEAR(normal_mean, lit, 1.5);
+  EXPECT_NEAR(low_mean, lit, 1.5);
+  EXPECT_NEAR(off_mean, 0.3 * lit, 1.5);
+  EXPECT_NEAR(high_mean, 2 * lit, 1.5);
+  EXPECT_NEAR(normal_sigma, 2.0, 0.1);
+  EXPECT_NEAR(low_sigma, 2.0 / 0.3, 0.3);
+  EXPECT_NEAR(off_sigma, 2.0, 0.1);
+  EXPECT_NEAR(high_sigma, 2.0, 0.1);
+}
 
 // A checkerboard 1.5 m ahead, facing the camera: its squares are black and white where the
 // pinhole model puts them, its depth is the board's plane, and supersampling keeps the labels

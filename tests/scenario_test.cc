@@ -118,11 +118,41 @@ TEST(ScenarioLoader, BundledScenariosLoad) {
 }
 
 // One test per validation rule: the whole message, so that the file, key path and value show.
+// Seed 002's settings: light levels by name or factor, light and ambient colours, the colour
+// camera at 128 x 128 with the Kinect's horizontal field of view, skin truth; bad values refused.
+TEST(ScenarioLoader, LightLevelsColoursAndTheHeadCamera) {
+  const std::string objects = "  - {name: s, class: stationary, shape: {sphere: {radius: 0.1}}, pose: {position: [0, 2, 1]}, material: {skin: true}}\n";
+  const Scenario high = Parse("light_level: high\nambient: [0.2, 0.1, 0.05]\nlights: [{direction: [0, 1, 0], color: [1, 0.5, 0]}]\n" +
+                              OneSensorScenario(objects, "    params: {rgb_resolution: [128, 128]}\n"));
+  EXPECT_EQ(high.light_level, 2.0);
+  EXPECT_DOUBLE_EQ(high.ambient, 0.2);
+  EXPECT_TRUE(high.ambient_color.isApprox(Eigen::Vector3d(1, 0.5, 0.25)));
+  EXPECT_TRUE(high.lights[0].color.isApprox(Eigen::Vector3d(1, 0.5, 0)));
+  EXPECT_TRUE(high.objects[0].material.skin);
+  EXPECT_TRUE(high.HasSkin());
+  const PinholeCamera& head = high.sensors[0].params.rgb;
+  EXPECT_EQ(head.width, 128);
+  EXPECT_EQ(head.height, 128);
+  EXPECT_DOUBLE_EQ(head.fx, 525.0 * 128 / 640);
+  EXPECT_DOUBLE_EQ(head.cx, 63.5);
+  EXPECT_EQ(Parse("light_level: low\n" + OneSensorScenario(objects)).light_level, 0.3);
+  EXPECT_EQ(Parse("light_level: 1.5\n" + OneSensorScenario(objects)).light_level, 1.5);
+  EXPECT_EQ(Parse(OneSensorScenario(objects)).light_level, 1.0);
+  EXPECT_NE(ErrorOf("light_level: dusk\n" + OneSensorScenario(objects)).find("light_level: expected high, normal, low or a factor"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("light_level: 0\n" + OneSensorScenario(objects)).find("light_level: expected a number in [0.01, 10]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(OneSensorScenario(objects, "    params: {rgb_resolution: [128]}\n")).find("rgb_resolution: expected [width, height]"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("lights: [{direction: [0, 1, 0], color: [2, 0, 0]}]\n" + OneSensorScenario(objects)).find("lights[0].color"),
+            std::string::npos);
+}
+
 TEST(ScenarioValidation, UnknownKey) {
   EXPECT_EQ(ErrorOf(OneSensorScenario("  - {name: a, class: background, shape: {box: {size: [1, 1, 1]}}, colour: red}\n")),
             testing::SourceDir().string() +
                 "/tests/data/t.yaml: objects[0].colour: unknown key 'colour' (allowed: name, class, shape, pose, "
-                "material, motion, template)");
+                "material, motion, template, parent, identity)");
 }
 
 TEST(ScenarioValidation, DuplicateKey) {

@@ -11,7 +11,7 @@ namespace kinsim::harness {
 const std::vector<TaskSpec>& TaskSpecs() {
   // One line per task, in the order `kinsim list metrics` prints them.
   static const std::vector<TaskSpec> specs = {PlanesTask(), ObjectsTask(), DynamicTask(), TrackTask(), RegisterTask(),
-                                              PoseTask(),   ColorSegTask(), PipelineTask(), CalibTask(), FusionTask(), PrescanTask(), NonrigidTask(),
+                                              PoseTask(),   ColorSegTask(), SkinTask(), PeriodicityTask(), FigureGroundTask(), PipelineTask(), CalibTask(), FusionTask(), PrescanTask(), NonrigidTask(),
                                               CaptureTask()};
   return specs;
 }
