@@ -343,7 +343,7 @@ reports::Report RunSuite(const RunOptions& options, const algorithms::Registry& 
     // The task specs' estimates (a wrong one only costs idle time at the end).
     for (const auto* v : job_variants[j]) {
       const TaskSpec& task = TaskSpecOf(v->task);
-      cost[j] += scenario.frames + task.cost_per_seed;
+      cost[j] += scenario.frames * task.cost_per_frame + task.cost_per_seed;
       if (jobs[j].seed_index == 0) cost[j] += task.cost_per_random_pose * scenario.random_poses;
     }
   }

@@ -51,9 +51,11 @@ struct TaskSpec {
   bool (*has_truth)(const sim::Scenario&) = nullptr;
   std::unique_ptr<TaskEvaluator> (*make_evaluator)(const EvaluatorInputs&) = nullptr;
   std::vector<MetricSpec> metrics;
-  /// The runner's cost estimate, in units of one frame of one variant (it orders the jobs
-  /// longest first and drives the ETA): each frame costs 1, plus this much per seed, plus this
-  /// much per random pose on the scenario's own seed.
+  /// The runner's cost estimate, in units of one frame of a typical variant (it orders the jobs
+  /// longest first, so that the long ones do not run alone at the end, and drives the ETA):
+  /// each frame costs cost_per_frame, plus this much per seed, plus this much per random pose
+  /// on the scenario's own seed.
+  double cost_per_frame = 1;
   double cost_per_seed = 0;
   double cost_per_random_pose = 0;
   /// The task takes every sensor of the scenario (TaskEvaluator::FrameOfRig); otherwise its

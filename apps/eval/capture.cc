@@ -320,6 +320,7 @@ TaskSpec CaptureTask() {
               {"model_fscore_gain", kHigher, "", true, "model_fscore_2cm - frame_model_fscore_2cm: what accumulation adds",
                -1}}};
   t.takes_rig = true;
+  t.cost_per_frame = 60;  // the whole capture system's frame: about 1.6 s
   return t;
 }
 

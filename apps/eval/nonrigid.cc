@@ -319,6 +319,7 @@ TaskSpec NonrigidTask() {
               {"rigid_translation_error_m", kLower, "m", true,
                "the same of the distance between where the tracked and the true motion put the model's centre"}}};
   t.takes_rig = true;
+  t.cost_per_frame = 25;  // a frame of the rig's tracker: 0.3-0.7 s against a typical variant's 20 ms
   return t;
 }
 
