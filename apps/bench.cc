@@ -11,6 +11,9 @@
 #include <thread>
 
 #include "algorithms/dynamic/dynamic.h"
+#include "algorithms/figureground/figureground.h"
+#include "algorithms/periodicity/periodicity.h"
+#include "algorithms/skin/skin.h"
 #include "algorithms/fusion/fusion.h"
 #include "algorithms/fusion/tsdf.h"
 #include "algorithms/capture/capture.h"
@@ -248,9 +251,11 @@ struct Recording {
   std::unique_ptr<TruthFrame> truth;  // of frame 0
 };
 
-std::unique_ptr<Recording> Record(const std::string& name, int max_frames) {
+std::unique_ptr<Recording> Record(const std::string& name, int max_frames,
+                                  const std::function<void(sim::Scenario*)>& tweak = {}) {
   auto r = std::make_unique<Recording>();
   r->scenario = LoadNamedScenario(name);
+  if (tweak) tweak(&r->scenario);
   sim::Simulator simulator(r->scenario);
   const int n = std::min(r->scenario.frames, max_frames);
   sim::FrameTruth truth;
@@ -628,6 +633,65 @@ std::vector<BenchResult> RunPipelineBench(const BenchOptions& options) {
       Result(timer, "pose.scaling_series_icp.6dof", "pose.scaling_series.6dof",
              "pose_objects: Scaling Series, then ICP from its estimate"),
   };
+}
+
+std::vector<BenchResult> RunHumanCuesBench(const BenchOptions& options) {
+  options.Check();
+  const algorithms::Registry& registry = algorithms::GlobalRegistry();
+  // Seed 002's sofa_wave_low as the robot's head sees it (128 x 128) and at the Kinect's 640 x 480.
+  const auto head = Record("sofa_wave_low", 90);
+  const auto full = Record("sofa_wave_low", 90, [](sim::Scenario* s) { s->sensors[0].params.rgb = sim::KinectParams().rgb; });
+  struct Size {
+    const char* tag;
+    const Recording* rec;
+    std::unique_ptr<algorithms::SkinDetector> skin;
+    std::unique_ptr<algorithms::PeriodicityDetector> periodic;
+    std::unique_ptr<sim::RgbRenderer> renderer;
+    sim::RgbRender colour;
+    Image<uint8_t> mask;
+  };
+  std::vector<Size> sizes;
+  for (const auto& [tag, rec] : {std::pair<const char*, const Recording*>{"128", head.get()}, {"640", full.get()}})
+    sizes.push_back({tag, rec, registry.MakeAs<algorithms::SkinDetector>("skin.hsv"),
+                     registry.MakeAs<algorithms::PeriodicityDetector>("periodicity.stft"),
+                     std::make_unique<sim::RgbRenderer>(rec->scenario), {}, {}});
+  Interleaved timer;
+  for (Size& z : sizes) {
+    const int n = static_cast<int>(z.rec->frames.size());
+    const sim::SensorSpec& sensor = z.rec->scenario.sensors[0];
+    const std::string tag = z.tag;
+    timer.Add("humancues.rgb_osmesa_" + tag, [&z, &sensor](int f) {
+      z.renderer->Render(sensor.params.rgb, sensor.params.WorldFromRgb(sensor.world_from_depth), z.rec->truth0.world_from_object,
+                         &z.colour);
+    });
+    timer.Add("humancues.skin_" + tag, [&z, n](int f) { z.skin->Detect(z.rec->frames[f % n].rgb, &z.mask); });
+    // Skin, tracking and the periodicity tests (every 16 frames, amortized), frame after frame.
+    timer.Add("humancues.per_frame_" + tag, [&z, n](int f) {
+      z.skin->Detect(z.rec->frames[f % n].rgb, &z.mask);
+      z.periodic->Frame(z.rec->frames[f % n]);
+    });
+  }
+  // The colour segmentation of one stationary image at 640 x 480 (figure-ground's step 1, then
+  // its fill): a fresh figure-ground on the first frame.
+  timer.Add("humancues.segmentation_640", [&](int f) {
+    auto fg = registry.MakeAs<algorithms::FigureGround>("figureground.arm_wave");
+    fg->Frame(full->frames[0]);
+    fg->Result();
+  });
+  timer.Run(options.seconds_per_case);
+  const std::string note = "sofa_wave_low, seed 002's arm over the sofa";
+  std::vector<BenchResult> out;
+  for (const std::string tag : {"128", "640"}) {
+    const std::string size = tag == "128" ? "128 x 128" : "640 x 480";
+    const std::string ref = "humancues.rgb_osmesa_" + tag;
+    out.push_back(Result(timer, ref, "", note + ", " + size + ": the colour camera's render (OSMesa), the reference"));
+    out.push_back(Result(timer, "humancues.skin_" + tag, ref, note + ", " + size + ": skin.hsv on a frame"));
+    out.push_back(Result(timer, "humancues.per_frame_" + tag, ref,
+                         note + ", " + size + ": skin + Lucas-Kanade tracking + periodicity.stft's tests, per frame"));
+  }
+  out.push_back(Result(timer, "humancues.segmentation_640", "humancues.rgb_osmesa_640",
+                       note + ", 640 x 480: graph segmentation of the stationary image and the regions' fill, once"));
+  return out;
 }
 
 void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json) {

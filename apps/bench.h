@@ -38,6 +38,11 @@ std::vector<BenchResult> RunFusionBench(const BenchOptions& options);
 /// Kinects, against fusing the same frame's maps whole.
 std::vector<BenchResult> RunNonrigidBench(const BenchOptions& options);
 
+/// Runs seed 002's human-cue benchmarks on sofa_wave_low at 128 x 128 and 640 x 480: skin,
+/// skin + tracking + periodicity per frame, and one colour segmentation, each against the colour
+/// camera's render of the same size.
+std::vector<BenchResult> RunHumanCuesBench(const BenchOptions& options);
+
 /// Prints the table to stdout and, when `json` is set, writes the bench JSON there.
 void ReportBench(const std::vector<BenchResult>& results, const std::optional<std::filesystem::path>& json);
 

@@ -129,8 +129,8 @@ int Main(int argc, char** argv) {
   std::string bench_what = "render";
   std::optional<std::string> bench_json;
   harness::BenchOptions bench_options;
-  bench->add_option("what", bench_what, "render | pipeline | fusion | nonrigid | soak | all")
-      ->check(CLI::IsMember({"render", "pipeline", "fusion", "nonrigid", "soak", "all"}));
+  bench->add_option("what", bench_what, "render | pipeline | fusion | nonrigid | humancues | soak | all")
+      ->check(CLI::IsMember({"render", "pipeline", "fusion", "nonrigid", "humancues", "soak", "all"}));
   harness::SoakOptions soak_options;
   bench->add_option("--frames", soak_options.frames, "soak: frames to render");
   bench->add_option("--every", soak_options.sample_every, "soak: frames between memory samples");
@@ -271,6 +271,10 @@ int Main(int argc, char** argv) {
     if (bench_what == "nonrigid" || bench_what == "all") {
       const auto nonrigid = harness::RunNonrigidBench(bench_options);
       results.insert(results.end(), nonrigid.begin(), nonrigid.end());
+    }
+    if (bench_what == "humancues" || bench_what == "all") {
+      const auto cues = harness::RunHumanCuesBench(bench_options);
+      results.insert(results.end(), cues.begin(), cues.end());
     }
     if (bench_what == "pipeline" || bench_what == "all") {
       const auto pipeline = harness::RunPipelineBench(bench_options);
