@@ -412,7 +412,6 @@ class Loader {
           l->Fail("expected high, normal, low or a factor in [0.01, 10]");
         s.light_level = l->InRange(0.01, 10);
       }
-      s.light_level_name = level;
     }
     if (auto t = top.Find("tasks")) {
       if (t->SequenceSize() == 0) t->Fail("list at least one task, or leave the key out");

@@ -161,7 +161,6 @@ struct Scenario {
   /// `light_level: high | normal | low | <factor>`: every light and the ambient scaled by it (the
   /// seed-002 paper's H and L: 2 saturates bright surfaces, 0.3 is a dim room), 1 for normal.
   double light_level = 1.0;
-  std::string light_level_name = "normal";  // high, normal, low, or the factor as written
   /// `waved_over: <identity>`: the object a person shows by waving over it (seed 002's
   /// figure-ground truth: every object of that identity), empty for none.
   std::string waved_over;
